@@ -1,0 +1,143 @@
+//! The one error type of `sonar-io`.
+
+use std::path::PathBuf;
+
+/// What went wrong reading, mapping or writing sonar imagery.
+///
+/// Every variant about a file names it (`path`); in-memory decoding names the data by the
+/// `origin` the caller passes (a path, or a label such as `<stdin>`).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The file does not exist.
+    #[error("{path}: file not found", path = .path.display())]
+    NotFound {
+        /// The file asked for.
+        path: PathBuf,
+    },
+    /// The operating system refused to read or write the file.
+    #[error("{path}: {source}", path = .path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying I/O error.
+        source: std::io::Error,
+    },
+    /// The file has no bytes at all.
+    #[error("{path}: the file is empty (0 bytes)", path = .path.display())]
+    EmptyFile {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The bytes are not an image format this crate reads.
+    #[error("{path}: unsupported format: {detail}", path = .path.display())]
+    UnsupportedFormat {
+        /// The file.
+        path: PathBuf,
+        /// What was found instead.
+        detail: String,
+    },
+    /// The format is known but its pixel layout or bit depth is not supported.
+    #[error("{path}: unsupported pixel type: {detail}", path = .path.display())]
+    UnsupportedPixelType {
+        /// The file.
+        path: PathBuf,
+        /// The pixel layout found.
+        detail: String,
+    },
+    /// The data is truncated or inconsistent.
+    #[error("{path}: truncated or corrupt data: {detail}", path = .path.display())]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// What the decoder found wrong.
+        detail: String,
+    },
+    /// The image declares a zero width or height.
+    #[error("{path}: zero-sized image ({width} x {height} pixels)", path = .path.display())]
+    ZeroSized {
+        /// The file.
+        path: PathBuf,
+        /// Declared width.
+        width: u64,
+        /// Declared height.
+        height: u64,
+    },
+    /// The image declares more pixels than the caller allows.
+    #[error(
+        "{path}: image of {width} x {height} pixels exceeds the limit of {max_pixels} pixels \
+         (raise LoadOptions::max_pixels if this is intended)",
+        path = .path.display()
+    )]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// Declared width.
+        width: u64,
+        /// Declared height.
+        height: u64,
+        /// The caller's limit.
+        max_pixels: u64,
+    },
+    /// A sample buffer does not hold `width * height` samples.
+    #[error("a {width} x {height} image needs {expected} samples, the buffer holds {len}")]
+    BufferSize {
+        /// Width asked for.
+        width: u32,
+        /// Height asked for.
+        height: u32,
+        /// `width * height`.
+        expected: u64,
+        /// Samples given.
+        len: usize,
+    },
+    /// A floating-point sample is NaN or infinite: no 8-bit value means that.
+    #[error(
+        "sample {index} (row {row}, column {column}) is {value}: only finite samples can be mapped to 8 bits"
+    )]
+    NonFiniteSample {
+        /// Index in row-major order.
+        index: usize,
+        /// Row of the sample.
+        row: u32,
+        /// Column of the sample.
+        column: u32,
+        /// The offending value.
+        value: f32,
+    },
+    /// An explicit mapping window is not finite with `lo < hi`.
+    #[error("invalid 8-bit window [{lo}, {hi}]: need finite lo < hi")]
+    InvalidWindow {
+        /// Lower end.
+        lo: f64,
+        /// Upper end.
+        hi: f64,
+    },
+    /// A window computed from the data is empty, so the mapping would divide by zero.
+    #[error(
+        "{mapping} mapping found the empty window [{lo}, {hi}] in the data \
+         (constant or nearly all-zero image); choose an explicit window"
+    )]
+    DegenerateWindow {
+        /// Which mapping computed it.
+        mapping: &'static str,
+        /// Lower end.
+        lo: f64,
+        /// Upper end.
+        hi: f64,
+    },
+    /// A percentile outside (0, 100] was asked for.
+    #[error("percentile {0} is outside (0, 100]")]
+    InvalidPercentile(f64),
+    /// Encoding an output image failed.
+    #[error("{path}: cannot write image: {detail}", path = .path.display())]
+    Encode {
+        /// The file.
+        path: PathBuf,
+        /// The encoder's message.
+        detail: String,
+    },
+}
+
+/// `Result` with this crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
