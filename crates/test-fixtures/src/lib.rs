@@ -28,3 +28,107 @@ pub fn bytes(relative: &str) -> Vec<u8> {
     let p = path(relative);
     std::fs::read(&p).unwrap_or_else(|e| panic!("cannot read fixture {}: {e}", p.display()))
 }
+
+/// FNV-1a 64 of `bytes`: the digest `fixtures/reference/make_fixtures.py` records for golden
+/// masks (over the row-major 0/1 bytes of `mask > 0`).
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xCBF2_9CE4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01B3)
+    })
+}
+
+/// One golden mask as recorded in `fixtures/reference/<kind>_masks.csv`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MaskDigest {
+    /// Rows of the mask.
+    pub rows: usize,
+    /// Columns of the mask.
+    pub cols: usize,
+    /// Foreground pixels.
+    pub count: usize,
+    /// [`fnv1a64`] of its 0/1 bytes.
+    pub fnv1a64: u64,
+}
+
+/// The golden-mask digests of `fixtures/reference/<kind>_masks.csv`, keyed by
+/// `(input name, mask name)`.
+pub fn mask_digests(kind: &str) -> std::collections::BTreeMap<(String, String), MaskDigest> {
+    let text = String::from_utf8(bytes(&format!("reference/{kind}_masks.csv"))).expect("UTF-8");
+    text.lines()
+        .skip(1)
+        .map(|line| {
+            let f: Vec<&str> = line.split(',').collect();
+            assert_eq!(f.len(), 6, "bad digest line {line:?}");
+            let num = |s: &str| s.parse::<usize>().expect("a count");
+            let digest = MaskDigest {
+                rows: num(f[2]),
+                cols: num(f[3]),
+                count: num(f[4]),
+                fnv1a64: u64::from_str_radix(f[5], 16).expect("hex digest"),
+            };
+            ((f[0].to_string(), f[1].to_string()), digest)
+        })
+        .collect()
+}
+
+/// Names of the reference inputs (`fixtures/reference/inputs/<name>.png`), sorted.
+pub fn reference_inputs() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(path("reference/inputs"))
+        .expect("reference inputs")
+        .filter_map(|e| {
+            let name = e.ok()?.file_name().into_string().ok()?;
+            name.strip_suffix(".png").map(str::to_string)
+        })
+        .collect();
+    names.sort();
+    names
+}
+
+/// A deterministic sonar-like 8-bit image for benchmarks: Rayleigh speckle (σ = 30) over the
+/// seabed, brighter discs (σ = 120) with darker shadows (σ = 4) to their right, like the
+/// reference's `syn_rayleigh` but of any size. Same `seed`, same pixels, on every machine.
+pub fn sonar_like_image(width: u32, height: u32, seed: u64) -> image::GrayImage {
+    let mut state = seed ^ 0x9E37_79B9_7F4A_7C15;
+    let mut uniform = move || {
+        // splitmix64 → (0, 1]
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 + f64::EPSILON
+    };
+    let blobs: Vec<(f64, f64, f64)> = (0..(width as u64 * height as u64 / 40_000).max(1))
+        .map(|_| {
+            (
+                uniform() * f64::from(width),
+                uniform() * f64::from(height),
+                4.0 + 20.0 * uniform(),
+            )
+        })
+        .collect();
+    let mut sigma = vec![30.0f64; (width * height) as usize];
+    for &(cx, cy, r) in &blobs {
+        let (x0, x1) = ((cx - r).max(0.0) as u32, ((cx + 4.0 * r) as u32).min(width));
+        let (y0, y1) = ((cy - r).max(0.0) as u32, ((cy + r) as u32 + 1).min(height));
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let (dx, dy) = (f64::from(x) - cx, f64::from(y) - cy);
+                let i = (y * width + x) as usize;
+                if dx * dx + dy * dy <= r * r {
+                    sigma[i] = 120.0;
+                } else if dx > 0.0 && dy.abs() <= r && sigma[i] == 30.0 {
+                    sigma[i] = 4.0;
+                }
+            }
+        }
+    }
+    let pixels = sigma
+        .iter()
+        .map(|&s| {
+            (s * (-2.0 * uniform().ln()).sqrt() + 0.5)
+                .floor()
+                .min(255.0) as u8
+        })
+        .collect();
+    image::GrayImage::from_raw(width, height, pixels).expect("one byte per pixel")
+}

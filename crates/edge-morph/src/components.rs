@@ -1,0 +1,291 @@
+//! Run-based two-pass connected components (union-find over horizontal runs).
+//!
+//! A row is split into maximal runs of the wanted value; each run is united with the runs of
+//! the row above that touch it (overlap for 4-connectivity, overlap or diagonal contact for
+//! 8-connectivity). Roots are always the smaller run index, so the root of a component is its
+//! first run in raster order, and numbering roots in run order labels components in raster
+//! order of their first pixel. Work is O(pixels) for the scan plus O(runs · α) for the unions;
+//! memory is O(runs). Every binary operation of the crate that needs components (labelling,
+//! `area_open`, `fill_holes`, N_x, Canny hysteresis) runs through [`Components`].
+
+use crate::mask::MaskView;
+
+/// Pixel adjacency used for components.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Connectivity {
+    /// Edge neighbours only (N, S, E, W).
+    Four,
+    /// Edge and corner neighbours: MATLAB's default for `bwlabel`, `bwareaopen`, `regionprops`.
+    #[default]
+    Eight,
+}
+
+/// A maximal horizontal run `[x0, x1)` of equal pixels on row `y`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Run {
+    pub y: u32,
+    pub x0: u32,
+    pub x1: u32,
+}
+
+impl Run {
+    pub fn len(&self) -> u64 {
+        u64::from(self.x1 - self.x0)
+    }
+}
+
+/// The components of the pixels equal to one value, as runs with a component index each.
+pub(crate) struct Components {
+    pub runs: Vec<Run>,
+    /// Component index (0-based, raster order of first pixel) of each run.
+    pub component_of_run: Vec<u32>,
+    pub count: usize,
+}
+
+impl Components {
+    /// Components of the foreground (`value = true`) or background pixels of `mask`.
+    pub fn of(mask: MaskView<'_>, value: bool, connectivity: Connectivity) -> Self {
+        let (w, h) = (mask.width(), mask.height());
+        let mut bits = vec![0u64; w.div_ceil(64)];
+        let mut runs = Vec::new();
+        let mut provisional: Vec<u32> = Vec::new();
+        let mut sets = Equivalences::default();
+        // Runs touch when they overlap after widening by `reach` (diagonal contact for 8).
+        let reach = u32::from(connectivity == Connectivity::Eight);
+        let mut prev_start = 0usize;
+        for y in 0..h {
+            let row_start = runs.len();
+            pack_row(mask.row(y), value, &mut bits);
+            push_runs(&bits, w as u32, y as u32, &mut runs);
+            let mut i = prev_start;
+            for j in row_start..runs.len() {
+                let b = runs[j];
+                // Runs above that end (widened) before b starts touch no later run either.
+                while i < row_start && runs[i].x1 + reach <= b.x0 {
+                    i += 1;
+                }
+                let mut label = None;
+                let mut k = i;
+                while k < row_start && runs[k].x0 < b.x1 + reach {
+                    let above = provisional[k];
+                    label = Some(match label {
+                        None => sets.representative(above),
+                        Some(l) => sets.union(l, above),
+                    });
+                    k += 1;
+                }
+                provisional.push(label.unwrap_or_else(|| sets.new_set()));
+            }
+            prev_start = row_start;
+        }
+        // Number components by their first run: raster order of first pixel.
+        let mut number = vec![u32::MAX; sets.len()];
+        let mut count = 0u32;
+        let component_of_run = provisional
+            .iter()
+            .map(|&l| {
+                let r = sets.representative(l) as usize;
+                if number[r] == u32::MAX {
+                    number[r] = count;
+                    count += 1;
+                }
+                number[r]
+            })
+            .collect();
+        Self {
+            runs,
+            component_of_run,
+            count: count as usize,
+        }
+    }
+
+    /// Pixel count of each component.
+    pub fn areas(&self) -> Vec<u64> {
+        let mut areas = vec![0u64; self.count];
+        for (run, &c) in self.runs.iter().zip(&self.component_of_run) {
+            areas[c as usize] += run.len();
+        }
+        areas
+    }
+
+    /// Iterates `(run, component)`.
+    pub fn iter(&self) -> impl Iterator<Item = (&Run, usize)> {
+        self.runs
+            .iter()
+            .zip(self.component_of_run.iter().map(|&c| c as usize))
+    }
+}
+
+/// Label equivalences with an always-current representative table (He, Chao & Suzuki 2008):
+/// `representative` is one lookup; `union` relabels the members of the smaller set, so each
+/// label moves O(log n) times in total.
+#[derive(Default)]
+struct Equivalences {
+    representative: Vec<u32>,
+    next: Vec<u32>,
+    tail: Vec<u32>,
+    size: Vec<u32>,
+}
+
+const END: u32 = u32::MAX;
+
+impl Equivalences {
+    fn len(&self) -> usize {
+        self.representative.len()
+    }
+
+    fn new_set(&mut self) -> u32 {
+        let l = self.representative.len() as u32;
+        self.representative.push(l);
+        self.next.push(END);
+        self.tail.push(l);
+        self.size.push(1);
+        l
+    }
+
+    #[inline]
+    fn representative(&self, label: u32) -> u32 {
+        self.representative[label as usize]
+    }
+
+    /// Merges the sets of representative `a` and label `b`; returns the new representative.
+    #[inline]
+    fn union(&mut self, a: u32, b: u32) -> u32 {
+        let b = self.representative(b);
+        if a == b {
+            return a;
+        }
+        let (big, small) = if self.size[a as usize] >= self.size[b as usize] {
+            (a, b)
+        } else {
+            (b, a)
+        };
+        let mut member = small;
+        while member != END {
+            self.representative[member as usize] = big;
+            member = self.next[member as usize];
+        }
+        let big_tail = self.tail[big as usize] as usize;
+        self.next[big_tail] = small;
+        self.tail[big as usize] = self.tail[small as usize];
+        self.size[big as usize] += self.size[small as usize];
+        big
+    }
+}
+
+/// Packs `row` into bits (bit `x % 64` of word `x / 64`), set where the pixel equals `value`;
+/// bits past the row's end are 0.
+#[inline]
+fn pack_row(row: &[u8], value: bool, bits: &mut [u64]) {
+    for (word, pixels) in bits.iter_mut().zip(row.chunks(64)) {
+        let mut packed = 0u64;
+        for (k, bytes) in pixels.chunks(8).enumerate() {
+            let byte = match <[u8; 8]>::try_from(bytes) {
+                Ok(eight) => nonzero_bits(u64::from_le_bytes(eight)),
+                Err(_) => bytes
+                    .iter()
+                    .enumerate()
+                    .fold(0, |acc, (i, &b)| acc | u8::from(b != 0) << i),
+            };
+            packed |= u64::from(byte) << (8 * k);
+        }
+        if !value {
+            packed = !packed;
+        }
+        if pixels.len() < 64 {
+            packed &= (1u64 << pixels.len()) - 1;
+        }
+        *word = packed;
+    }
+}
+
+/// Bit `i` set iff byte `i` of `word` is non-zero (a carry-free multiply gathers the bytes'
+/// flags into the top byte).
+#[inline]
+fn nonzero_bits(word: u64) -> u8 {
+    const LOW7: u64 = 0x7F7F_7F7F_7F7F_7F7F;
+    let high = (((word & LOW7) + LOW7) | word) & !LOW7;
+    ((high >> 7).wrapping_mul(0x0102_0408_1020_4080) >> 56) as u8
+}
+
+/// Appends the maximal runs of set bits: transitions are the set bits of `word ^ (word << 1)`,
+/// visited with `trailing_zeros`, so the cost follows the number of runs, not of pixels.
+#[inline]
+fn push_runs(bits: &[u64], width: u32, y: u32, runs: &mut Vec<Run>) {
+    let mut carry = 0u64;
+    let mut open = false;
+    let mut start = 0u32;
+    for (i, &word) in bits.iter().enumerate() {
+        let mut edges = word ^ ((word << 1) | carry);
+        carry = word >> 63;
+        while edges != 0 {
+            let x = i as u32 * 64 + edges.trailing_zeros();
+            edges &= edges - 1;
+            if open {
+                runs.push(Run {
+                    y,
+                    x0: start,
+                    x1: x,
+                });
+            } else {
+                start = x;
+            }
+            open = !open;
+        }
+    }
+    if open {
+        runs.push(Run {
+            y,
+            x0: start,
+            x1: width,
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nonzero_bits_flags_each_byte() {
+        assert_eq!(nonzero_bits(0), 0);
+        assert_eq!(nonzero_bits(0x0100_0000_0000_00FF), 0b1000_0001);
+        assert_eq!(nonzero_bits(0x8000_0000_0080_0100), 0b1000_0110);
+        assert_eq!(nonzero_bits(u64::MAX), 0xFF);
+    }
+
+    #[test]
+    fn runs_cover_word_boundaries_and_row_ends() {
+        for w in [1usize, 63, 64, 65, 130] {
+            for pattern in 0..4 {
+                let row: Vec<u8> = (0..w)
+                    .map(|x| u8::from((x / (pattern + 1)) % 2 == 0) * 255)
+                    .collect();
+                let mut bits = vec![0u64; w.div_ceil(64)];
+                for value in [true, false] {
+                    pack_row(&row, value, &mut bits);
+                    let mut runs = Vec::new();
+                    push_runs(&bits, w as u32, 0, &mut runs);
+                    let mut expected = Vec::new();
+                    let mut x = 0;
+                    while x < w {
+                        if (row[x] != 0) == value {
+                            let s = x;
+                            while x < w && (row[x] != 0) == value {
+                                x += 1;
+                            }
+                            expected.push(Run {
+                                y: 0,
+                                x0: s as u32,
+                                x1: x as u32,
+                            });
+                        } else {
+                            x += 1;
+                        }
+                    }
+                    assert_eq!(runs, expected, "w = {w}, pattern {pattern}, value {value}");
+                }
+            }
+        }
+    }
+}

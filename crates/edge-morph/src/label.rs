@@ -1,0 +1,151 @@
+//! Connected-component labelling and region properties (`bwlabel`, `regionprops`).
+
+use crate::components::{Components, Connectivity};
+use crate::mask::MaskView;
+
+/// Properties of one connected region, in 0-based pixel coordinates (`x` = column, `y` = row).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Region {
+    /// Number of pixels (`regionprops` Area).
+    pub area: u64,
+    /// Sum of the pixels' columns (exact, for centroids without rounding drift).
+    pub sum_x: u64,
+    /// Sum of the pixels' rows.
+    pub sum_y: u64,
+    /// Leftmost column.
+    pub min_x: u32,
+    /// Top row.
+    pub min_y: u32,
+    /// Rightmost column.
+    pub max_x: u32,
+    /// Bottom row.
+    pub max_y: u32,
+    /// The first pixel in a column-major scan, `(x, y)`: MATLAB's region order.
+    pub first_pixel_column_major: (u32, u32),
+}
+
+impl Region {
+    /// Centroid `(mean x, mean y)`, 0-based: each exact integer sum divided once by the area.
+    pub fn centroid(&self) -> (f64, f64) {
+        let a = self.area as f64;
+        (self.sum_x as f64 / a, self.sum_y as f64 / a)
+    }
+
+    /// MATLAB's 1-based `Centroid` as `mean(PixelList)`: the 1-based integer sums divided
+    /// once (adding 1 after dividing could differ in the last bit).
+    pub fn matlab_centroid(&self) -> (f64, f64) {
+        let a = self.area as f64;
+        (
+            (self.sum_x + self.area) as f64 / a,
+            (self.sum_y + self.area) as f64 / a,
+        )
+    }
+
+    /// Bounding box width in pixels.
+    pub fn width(&self) -> u32 {
+        self.max_x - self.min_x + 1
+    }
+
+    /// Bounding box height in pixels.
+    pub fn height(&self) -> u32 {
+        self.max_y - self.min_y + 1
+    }
+
+    /// MATLAB's `BoundingBox` `[x, y, w, h]`: 1-based with half-pixel corners, i.e. the
+    /// 0-based `min_x + 0.5`, `min_y + 0.5`.
+    pub fn matlab_bounding_box(&self) -> [f64; 4] {
+        [
+            f64::from(self.min_x) + 0.5,
+            f64::from(self.min_y) + 0.5,
+            f64::from(self.width()),
+            f64::from(self.height()),
+        ]
+    }
+
+    fn empty() -> Self {
+        Region {
+            area: 0,
+            sum_x: 0,
+            sum_y: 0,
+            min_x: u32::MAX,
+            min_y: u32::MAX,
+            max_x: 0,
+            max_y: 0,
+            first_pixel_column_major: (u32::MAX, u32::MAX),
+        }
+    }
+}
+
+/// A label image (0 = background, regions numbered 1.. in raster order of their first pixel)
+/// and the regions' properties (`regions[k]` is label `k + 1`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Labels {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// Row-major labels.
+    pub labels: Vec<u32>,
+    /// One entry per label.
+    pub regions: Vec<Region>,
+}
+
+/// Labels the foreground of `mask` (`bwlabel`) and measures every region in the same pass.
+///
+/// Regions are numbered in raster (row-major) order of their first pixel; MATLAB numbers them
+/// in column-major order, which [`Region::first_pixel_column_major`] recovers.
+/// O(pixels) time; one `u32` per pixel plus O(runs) memory.
+///
+/// ```
+/// use edge_morph::{Connectivity, Mask, label};
+/// let mask = Mask::from_fn(4, 3, |x, y| (x == 0 && y == 0) || (x == 1 && y == 1) || x == 3);
+/// assert_eq!(label(mask.view(), Connectivity::Eight).regions.len(), 2);
+/// assert_eq!(label(mask.view(), Connectivity::Four).regions.len(), 3);
+/// ```
+pub fn label(mask: MaskView<'_>, connectivity: Connectivity) -> Labels {
+    let components = Components::of(mask, true, connectivity);
+    let mut labels = vec![0u32; mask.width() * mask.height()];
+    for (run, c) in components.iter() {
+        let start = run.y as usize * mask.width();
+        labels[start + run.x0 as usize..start + run.x1 as usize].fill(c as u32 + 1);
+    }
+    Labels {
+        width: mask.width(),
+        height: mask.height(),
+        labels,
+        regions: region_stats(&components),
+    }
+}
+
+/// Region properties of the foreground (`regionprops` Area, Centroid, BoundingBox), in raster
+/// order of first pixel, without building a label image.
+///
+/// ```
+/// use edge_morph::{Connectivity, Mask, regions};
+/// let mask = Mask::from_fn(5, 5, |x, y| (1..4).contains(&x) && (1..3).contains(&y));
+/// let r = regions(mask.view(), Connectivity::Eight);
+/// assert_eq!(r[0].area, 6);
+/// assert_eq!(r[0].centroid(), (2.0, 1.5));
+/// assert_eq!(r[0].matlab_bounding_box(), [1.5, 1.5, 3.0, 2.0]);
+/// ```
+pub fn regions(mask: MaskView<'_>, connectivity: Connectivity) -> Vec<Region> {
+    region_stats(&Components::of(mask, true, connectivity))
+}
+
+fn region_stats(components: &Components) -> Vec<Region> {
+    let mut regions = vec![Region::empty(); components.count];
+    for (run, c) in components.iter() {
+        let r = &mut regions[c];
+        let len = run.len();
+        r.area += len;
+        // Σ x for x in [x0, x1) = (x0 + x1 − 1) · len / 2, exact in integers.
+        r.sum_x += (u64::from(run.x0) + u64::from(run.x1) - 1) * len / 2;
+        r.sum_y += u64::from(run.y) * len;
+        r.min_x = r.min_x.min(run.x0);
+        r.max_x = r.max_x.max(run.x1 - 1);
+        r.min_y = r.min_y.min(run.y);
+        r.max_y = r.max_y.max(run.y);
+        r.first_pixel_column_major = r.first_pixel_column_major.min((run.x0, run.y));
+    }
+    regions
+}

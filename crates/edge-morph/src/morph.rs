@@ -1,0 +1,269 @@
+//! Binary morphology with MATLAB semantics: `bwareaopen`, `bwmorph(…,'bridge')`,
+//! `imdilate(…, ones(n))` and `imfill(…,'holes')`.
+
+use crate::components::{Components, Connectivity};
+use crate::error::{Error, Result};
+use crate::mask::{Mask, MaskView};
+
+/// `bwareaopen(BW, min_area, conn)`: keeps the components with at least `min_area` pixels.
+/// O(pixels).
+///
+/// ```
+/// use edge_morph::{Connectivity, Mask, area_open};
+/// let mask = Mask::from_fn(6, 1, |x, _| x != 2); // runs of 2 and 3 pixels
+/// assert_eq!(area_open(mask.view(), 3, Connectivity::Eight).count(), 3);
+/// ```
+pub fn area_open(mask: MaskView<'_>, min_area: u64, connectivity: Connectivity) -> Mask {
+    let components = Components::of(mask, true, connectivity);
+    let areas = components.areas();
+    let mut out = Mask::new(mask.width(), mask.height());
+    paint(&mut out, &components, |c| areas[c] >= min_area);
+    out
+}
+
+/// The number of components with fewer than `below` pixels: exactly those that
+/// [`area_open`] with `min_area = below` removes (the improved Otsu's N_x).
+pub fn count_small_components(mask: MaskView<'_>, below: u64, connectivity: Connectivity) -> usize {
+    let components = Components::of(mask, true, connectivity);
+    components.areas().iter().filter(|&&a| a < below).count()
+}
+
+/// `imfill(BW, 'holes')`: sets every background pixel that a background path of the given
+/// connectivity cannot reach from the image border. MATLAB's default treats the background as
+/// [`Connectivity::Four`] (`imfill(BW, 8, 'holes')` is `Eight`). O(pixels).
+///
+/// ```
+/// use edge_morph::{Connectivity, Mask, fill_holes};
+/// let ring = Mask::from_fn(5, 5, |x, y| x.abs_diff(2).max(y.abs_diff(2)) == 1);
+/// assert_eq!(fill_holes(ring.view(), Connectivity::Four).count(), 9);
+/// ```
+pub fn fill_holes(mask: MaskView<'_>, background: Connectivity) -> Mask {
+    let (w, h) = (mask.width() as u32, mask.height() as u32);
+    let components = Components::of(mask, false, background);
+    let mut touches_border = vec![false; components.count];
+    for (run, c) in components.iter() {
+        if run.y == 0 || run.y + 1 == h || run.x0 == 0 || run.x1 == w {
+            touches_border[c] = true;
+        }
+    }
+    let mut out = mask.to_mask();
+    paint(&mut out, &components, |c| !touches_border[c]);
+    out
+}
+
+/// Sets the pixels of the components for which `keep` is true.
+fn paint(out: &mut Mask, components: &Components, keep: impl Fn(usize) -> bool) {
+    let w = out.width();
+    let bytes = out.bytes_mut();
+    for (run, c) in components.iter() {
+        if keep(c) {
+            let start = run.y as usize * w;
+            bytes[start + run.x0 as usize..start + run.x1 as usize].fill(1);
+        }
+    }
+}
+
+/// `imdilate(BW, ones(side))` for an odd `side`: pixels outside the image are background.
+///
+/// A square of side `2r + 1` is `r` successive 3×3 dilations, and each 3×3 dilation is a
+/// horizontal then a vertical 3-wide OR over contiguous rows (vectorised by the compiler).
+/// O(pixels · r).
+///
+/// ```
+/// use edge_morph::{Mask, dilate_square};
+/// let dot = Mask::from_fn(5, 5, |x, y| x == 2 && y == 2);
+/// assert_eq!(dilate_square(dot.view(), 3).unwrap().count(), 9);
+/// assert_eq!(dilate_square(dot.view(), 5).unwrap().count(), 25);
+/// ```
+pub fn dilate_square(mask: MaskView<'_>, side: usize) -> Result<Mask> {
+    if side % 2 == 0 {
+        return Err(Error::EvenStructuringElement(side));
+    }
+    if side == 1 {
+        return Ok(mask.to_mask());
+    }
+    let mut scratch = vec![0u8; mask.width() * mask.height()];
+    let mut out = Mask::new(mask.width(), mask.height());
+    dilate3(mask, &mut scratch, &mut out);
+    for _ in 1..side / 2 {
+        let previous = out.clone();
+        dilate3(previous.view(), &mut scratch, &mut out);
+    }
+    Ok(out)
+}
+
+/// One 3×3 dilation of `src` into `out`, with `scratch` (same size) for the horizontal pass.
+fn dilate3(src: MaskView<'_>, scratch: &mut [u8], out: &mut Mask) {
+    let (w, h) = (src.width(), src.height());
+    if w == 0 || h == 0 {
+        return;
+    }
+    // Horizontal: s[x] = (src[x − 1] | src[x] | src[x + 1]) != 0, as 0/1.
+    for (y, dst) in scratch.chunks_exact_mut(w).enumerate() {
+        or3_row(src.row(y), dst);
+    }
+    // Vertical: out[y] = s[y − 1] | s[y] | s[y + 1].
+    let bytes = out.bytes_mut();
+    for (y, dst) in bytes.chunks_exact_mut(w).enumerate() {
+        let mid = &scratch[y * w..(y + 1) * w];
+        let up = &scratch[y.saturating_sub(1) * w..][..w];
+        let down = &scratch[(y + 1).min(h - 1) * w..][..w];
+        for (((d, &a), &b), &c) in dst.iter_mut().zip(up).zip(mid).zip(down) {
+            *d = a | b | c;
+        }
+    }
+}
+
+/// `dst[x] = min(1, src[x − 1] | src[x] | src[x + 1])`, outside the row counting as 0.
+#[inline]
+fn or3_row(src: &[u8], dst: &mut [u8]) {
+    let w = src.len();
+    if w == 1 {
+        dst[0] = src[0].min(1);
+        return;
+    }
+    dst[0] = (src[0] | src[1]).min(1);
+    for (x, d) in dst[1..w - 1].iter_mut().enumerate() {
+        *d = (src[x] | src[x + 1] | src[x + 2]).min(1);
+    }
+    dst[w - 1] = (src[w - 2] | src[w - 1]).min(1);
+}
+
+/// Neighbour bit positions in a 3×3 index: `bit(dx, dy) = 3·(dx + 1) + (dy + 1)` (column-major
+/// groups of three, so moving one column right is a shift by 3).
+const fn bit(dx: i32, dy: i32) -> u32 {
+    (3 * (dx + 1) + (dy + 1)) as u32
+}
+
+/// The eight neighbours in ring order (clockwise from north-west): consecutive entries are
+/// 8-adjacent to each other.
+const RING: [(i32, i32); 8] = [
+    (-1, -1),
+    (0, -1),
+    (1, -1),
+    (1, 0),
+    (1, 1),
+    (0, 1),
+    (-1, 1),
+    (-1, 0),
+];
+
+/// Whether `bwmorph 'bridge'` turns on a background centre with this neighbourhood.
+///
+/// Rule (checked against Octave's table, see the reference README): the neighbours form at
+/// least two 8-connected groups among themselves, except when they are exactly two corners of
+/// one side (e.g. `1 0 1 / 0 0 0 / 0 0 0`).
+fn bridge_turns_on(index: u32) -> bool {
+    let on = |(dx, dy): (i32, i32)| index >> bit(dx, dy) & 1 == 1;
+    let ring: Vec<bool> = RING.iter().map(|&p| on(p)).collect();
+    let n = ring.iter().filter(|&&b| b).count();
+    if n < 2 {
+        return false;
+    }
+    // Groups of neighbours: ring-consecutive pixels touch; two edge neighbours also touch
+    // across a corner gap (N and E are diagonal neighbours).
+    let mut group = [usize::MAX; 8];
+    let mut groups = 0;
+    for start in 0..8 {
+        if !ring[start] || group[start] != usize::MAX {
+            continue;
+        }
+        let mut stack = vec![start];
+        group[start] = groups;
+        while let Some(i) = stack.pop() {
+            for j in 0..8 {
+                if ring[j] && group[j] == usize::MAX && ring_adjacent(i, j) {
+                    group[j] = groups;
+                    stack.push(j);
+                }
+            }
+        }
+        groups += 1;
+    }
+    let corners_of_one_side = n == 2
+        && [(0, 2), (2, 4), (4, 6), (6, 0)]
+            .iter()
+            .any(|&(a, b)| ring[a] && ring[b]);
+    groups >= 2 && !corners_of_one_side
+}
+
+/// 8-adjacency of two ring positions (as pixels of the 3×3 block, centre excluded).
+fn ring_adjacent(i: usize, j: usize) -> bool {
+    let (a, b) = (RING[i], RING[j]);
+    i != j && (a.0 - b.0).abs() <= 1 && (a.1 - b.1).abs() <= 1
+}
+
+/// The 512-entry `bridge` table: output bit for every 3×3 neighbourhood index.
+fn bridge_lut() -> [bool; 512] {
+    let mut lut = [false; 512];
+    for (index, out) in lut.iter_mut().enumerate() {
+        let centre = index as u32 >> bit(0, 0) & 1 == 1;
+        *out = centre || bridge_turns_on(index as u32);
+    }
+    lut
+}
+
+/// `bwmorph(BW, 'bridge')`: one pass of the 3×3 bridge table, zero padding outside.
+///
+/// ```
+/// use edge_morph::{Mask, bridge};
+/// // MATLAB's documented example: [1 0 0; 1 0 1; 0 0 1] -> [1 1 0; 1 1 1; 0 1 1]
+/// let m = Mask::from_bytes(3, 3, vec![1, 0, 0, 1, 0, 1, 0, 0, 1]).unwrap();
+/// assert_eq!(bridge(m.view()).as_bytes(), &[1, 1, 0, 1, 1, 1, 0, 1, 1]);
+/// ```
+pub fn bridge(mask: MaskView<'_>) -> Mask {
+    let lut = bridge_lut();
+    let (w, h) = (mask.width(), mask.height());
+    let mut out = Mask::new(w, h);
+    let zero_row = vec![0u8; w];
+    let bytes = out.bytes_mut();
+    for y in 0..h {
+        let up = if y > 0 { mask.row(y - 1) } else { &zero_row };
+        let mid = mask.row(y);
+        let down = if y + 1 < h {
+            mask.row(y + 1)
+        } else {
+            &zero_row
+        };
+        let column = |x: usize| {
+            u32::from(up[x] != 0) | u32::from(mid[x] != 0) << 1 | u32::from(down[x] != 0) << 2
+        };
+        // Rolling index: the window's three columns occupy bits 0–2, 3–5, 6–8.
+        let mut index = if w > 0 { column(0) << 6 } else { 0 };
+        let out_row = &mut bytes[y * w..(y + 1) * w];
+        for (x, o) in out_row.iter_mut().enumerate() {
+            let next = if x + 1 < w { column(x + 1) } else { 0 };
+            index = (index >> 3) | (next << 6);
+            *o = u8::from(lut[index as usize]);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bridge_table_has_119_new_pixels_like_octave() {
+        let lut = bridge_lut();
+        let turned_on = (0..512u32)
+            .filter(|&i| i >> bit(0, 0) & 1 == 0 && lut[i as usize])
+            .count();
+        assert_eq!(turned_on, 119);
+        // Foreground centres always stay.
+        assert!(
+            (0..512u32)
+                .filter(|&i| i >> bit(0, 0) & 1 == 1)
+                .all(|i| lut[i as usize])
+        );
+    }
+
+    #[test]
+    fn two_corners_of_one_side_stay_background() {
+        let idx = 1 << bit(-1, -1) | 1 << bit(1, -1);
+        assert!(!bridge_turns_on(idx));
+        let opposite = 1 << bit(-1, -1) | 1 << bit(1, 1);
+        assert!(bridge_turns_on(opposite));
+    }
+}
