@@ -1,0 +1,253 @@
+//! The improved Otsu TSM of Yuan et al. (2016), as the spec (§4) decides it.
+//!
+//! 1. `T = Otsu(I)`; `b = I > T` as 0/1 in f64.
+//! 2. `b` smoothed by `fspecial('gaussian', [3 3], 0.5)` (replicate borders), then Canny with
+//!    `high = canny_high`, `low = 0.4 · high`, σ = √2 (MATLAB semantics, `edge-morph`).
+//! 3. `N_x` = 8-connected edge components with fewer than `x` pixels: the sludge-and-fish
+//!    specks that Algorithm 2's area opening would remove.
+//! 4. `N_x ≤ limit`: the Otsu segmentation stands (`T* = T`, binary `I > T`).
+//! 5. `N_x > limit`: `T` is judged too low. `J = round(255 · (I/255)^γ)` (γ = 1.415; γ = 1 turns
+//!    the power law off); `T*` = Otsu of the histogram of `J` over the upper class `I > T` (the
+//!    narrowed search range); binary `J > T*`; `T*` on the original scale is `(T*/255)^(1/γ)`.
+//!
+//! The paper states the rule but not these details; each choice here is the project's
+//! (spec DECISION), and each constant is a field of [`ImprovedOtsuParams`].
+
+use crate::error::{Error, Result};
+use crate::histogram::Histogram;
+use crate::level::{GlobalThreshold, Level};
+use crate::otsu::{OtsuResult, TieRule, otsu};
+use edge_morph::{
+    CannyParams, CannyThresholds, Connectivity, FloatImage, Mask, canny, count_small_components,
+    filter_replicate, gaussian_kernel_2d,
+};
+use image::GrayImage;
+
+/// The paper's three image kinds, with its constants (spec §4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Preset {
+    /// High-resolution side-scan (the ship): `x = 30`, limit 300, Canny high 0.33.
+    HighResSss,
+    /// Low-resolution side-scan (the branch): `x = 15`, limit 100, Canny high 0.1255.
+    LowResSss,
+    /// Forward-looking sonar (the body): `x = 40`, limit 600, Canny high 0.13.
+    Fls,
+}
+
+impl Preset {
+    /// All presets, in the paper's order.
+    pub const ALL: [Preset; 3] = [Preset::HighResSss, Preset::LowResSss, Preset::Fls];
+
+    /// A stable snake-case name (`high_res_sss`, `low_res_sss`, `fls`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::HighResSss => "high_res_sss",
+            Preset::LowResSss => "low_res_sss",
+            Preset::Fls => "fls",
+        }
+    }
+}
+
+/// Every constant of the improved Otsu.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImprovedOtsuParams {
+    /// Edge components with fewer than `x` pixels are noise contours (also Algorithm 2's
+    /// area-opening size).
+    pub x: u64,
+    /// The rule fires when `N_x > limit`.
+    pub limit: usize,
+    /// Canny's high threshold (low = `canny_low_ratio · high`).
+    pub canny_high: f64,
+    /// Canny's low threshold as a fraction of the high one; MATLAB: 0.4.
+    pub canny_low_ratio: f64,
+    /// Canny's σ; MATLAB's default √2.
+    pub canny_sigma: f64,
+    /// σ of the 3×3 Gaussian applied to the Otsu binary before Canny.
+    pub presmooth_sigma: f64,
+    /// Power-law exponent; 1.415 in the paper, 1 turns it off.
+    pub gamma: f64,
+    /// Tie rule of both Otsu steps; MATLAB's mean by default.
+    pub ties: TieRule,
+}
+
+impl ImprovedOtsuParams {
+    /// The paper's constants for `preset`.
+    pub fn preset(preset: Preset) -> Self {
+        let (x, limit, canny_high) = match preset {
+            Preset::HighResSss => (30, 300, 0.33),
+            Preset::LowResSss => (15, 100, 0.1255),
+            Preset::Fls => (40, 600, 0.13),
+        };
+        Self {
+            x,
+            limit,
+            canny_high,
+            canny_low_ratio: 0.4,
+            canny_sigma: std::f64::consts::SQRT_2,
+            presmooth_sigma: 0.5,
+            gamma: 1.415,
+            ties: TieRule::Mean,
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        let bad = |name, value, why| Err(Error::InvalidParameter { name, value, why });
+        if !(self.gamma.is_finite() && self.gamma > 0.0) {
+            return bad("gamma", self.gamma, "must be finite and > 0");
+        }
+        if self.x == 0 {
+            return bad("x", 0.0, "must be >= 1");
+        }
+        if !(self.canny_low_ratio >= 0.0 && self.canny_low_ratio < 1.0) {
+            return bad("canny_low_ratio", self.canny_low_ratio, "must be in [0, 1)");
+        }
+        Ok(())
+    }
+}
+
+impl Default for ImprovedOtsuParams {
+    /// The high-resolution side-scan preset.
+    fn default() -> Self {
+        Self::preset(Preset::HighResSss)
+    }
+}
+
+/// Every intermediate of the improved Otsu.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImprovedOtsuReport {
+    /// `T`, traditional Otsu on the whole image.
+    pub otsu: OtsuResult,
+    /// Canny of the smoothed Otsu binary.
+    pub edges: Mask,
+    /// The Canny thresholds used `(low, high)`.
+    pub canny_thresholds: (f64, f64),
+    /// `N_x`: edge components with fewer than `x` pixels.
+    pub n_x: usize,
+    /// The limit `N_x` was compared with.
+    pub limit: usize,
+    /// Whether `N_x > limit`, i.e. the threshold was refined.
+    pub fired: bool,
+    /// `T*`, on the scale of the image thresholded last: `J` when the rule fired, `I`
+    /// otherwise (then `T* = T`).
+    pub refined: Level,
+    /// `T*` on the original image's scale, `(T*/255)^(1/γ)` in [0, 1] (equal to `T` when the
+    /// rule did not fire).
+    pub refined_on_original: f64,
+    /// The rule fired but the upper class held a single grey level, so there was nothing to
+    /// split: the binary stays `I > T` and `refined` is `J(⌊T⌋)`.
+    pub upper_class_degenerate: bool,
+    /// The final segmentation, ready for `edge_morph::landmark_centroids`.
+    pub binary: Mask,
+}
+
+/// Runs the improved Otsu (see the [module docs](self)).
+///
+/// ```
+/// use seg_otsu::{ImprovedOtsuParams, improved_otsu};
+/// // Dark seabed (20), one bright object (200) and 3×3 specks (150) every 10 pixels:
+/// // Otsu puts the specks with the object, and each gives a small Canny contour.
+/// let img = image::GrayImage::from_fn(80, 80, |x, y| {
+///     let object = (30..50).contains(&x) && (30..50).contains(&y);
+///     let speck = x % 10 < 3 && y % 10 < 3;
+///     image::Luma([if object { 200 } else if speck { 150 } else { 20 }])
+/// });
+/// let params = ImprovedOtsuParams { limit: 10, ..ImprovedOtsuParams::default() };
+/// let report = improved_otsu(&img, &params)?;
+/// assert!(report.fired, "{} specks counted", report.n_x);
+/// assert!(report.refined_on_original > report.otsu.level.value());
+/// assert_eq!(report.binary.count(), 400); // only the object is left
+/// # Ok::<(), seg_otsu::Error>(())
+/// ```
+pub fn improved_otsu(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<ImprovedOtsuReport> {
+    params.validate()?;
+    let otsu_t = otsu(&Histogram::of(image), params.ties)?;
+    let t = otsu_t.level;
+    let b = t.binarize(image);
+    let kernel = gaussian_kernel_2d(3, params.presmooth_sigma)?;
+    let smoothed = filter_replicate(&FloatImage::from_mask(&b), &kernel)?;
+    let canny_params = CannyParams {
+        thresholds: CannyThresholds::Pair {
+            low: params.canny_low_ratio * params.canny_high,
+            high: params.canny_high,
+        },
+        sigma: params.canny_sigma,
+        thin: false,
+    };
+    let edges = canny(&smoothed, &canny_params)?;
+    let n_x = count_small_components(edges.edges.view(), params.x, Connectivity::Eight);
+    let fired = n_x > params.limit;
+    let mut report = ImprovedOtsuReport {
+        otsu: otsu_t,
+        canny_thresholds: (edges.low, edges.high),
+        edges: edges.edges,
+        n_x,
+        limit: params.limit,
+        fired,
+        refined: t,
+        refined_on_original: t.value(),
+        upper_class_degenerate: false,
+        binary: b,
+    };
+    if fired {
+        refine(image, params, &mut report)?;
+    }
+    Ok(report)
+}
+
+/// Step 5: power law, Otsu on the upper class of `J`, binary `J > T*`.
+fn refine(
+    image: &GrayImage,
+    params: &ImprovedOtsuParams,
+    report: &mut ImprovedOtsuReport,
+) -> Result<()> {
+    let lut = power_law_lut(params.gamma);
+    let j = GrayImage::from_raw(
+        image.width(),
+        image.height(),
+        image
+            .as_raw()
+            .iter()
+            .map(|&v| lut[usize::from(v)])
+            .collect(),
+    )
+    .expect("one byte per pixel");
+    // `report.binary` is still `I > T`: the upper class.
+    let upper = Histogram::of_masked(&j, report.binary.view())?;
+    let t_star = otsu(&upper, params.ties)?.level;
+    if t_star.is_degenerate() {
+        let below = report.otsu.level.grey().floor() as usize;
+        report.refined = Level::from_grey(f64::from(lut[below]));
+        report.upper_class_degenerate = true;
+    } else {
+        report.refined = t_star;
+        report.binary = t_star.binarize(&j);
+    }
+    report.refined_on_original = report.refined.value().powf(1.0 / params.gamma);
+    Ok(())
+}
+
+/// `J(v) = ⌊255 · (v/255)^γ + 0.5⌋` for every grey level.
+pub fn power_law_lut(gamma: f64) -> [u8; 256] {
+    std::array::from_fn(|v| {
+        (255.0 * (v as f64 / 255.0).powf(gamma) + 0.5)
+            .floor()
+            .clamp(0.0, 255.0) as u8
+    })
+}
+
+/// The improved Otsu as a [`GlobalThreshold`] over images: its level is `T*` on the original
+/// scale. (The trait's histogram entry point cannot run Canny, so it is Otsu's.)
+impl GlobalThreshold for ImprovedOtsuParams {
+    fn name(&self) -> &'static str {
+        "improved-otsu"
+    }
+
+    fn level(&self, histogram: &Histogram) -> Result<Level> {
+        Ok(otsu(histogram, self.ties)?.level)
+    }
+
+    fn level_of(&self, image: &GrayImage) -> Result<Level> {
+        let report = improved_otsu(image, self)?;
+        Ok(Level::from_grey(report.refined_on_original * 255.0))
+    }
+}

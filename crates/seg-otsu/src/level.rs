@@ -1,0 +1,88 @@
+//! A threshold level, and binarisation with MATLAB's strict `>`.
+
+use edge_morph::Mask;
+use image::GrayImage;
+
+/// A global threshold: `grey` in grey levels (0..=255, fractional for tie means and iterative
+/// methods), `value() = grey / 255` in [0, 1] as MATLAB reports it. Foreground is `I > grey`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Level {
+    grey: f64,
+    degenerate: bool,
+}
+
+impl Level {
+    /// A level at `grey` grey levels, clamped to [0, 255].
+    pub fn from_grey(grey: f64) -> Self {
+        Self {
+            grey: grey.clamp(0.0, 255.0),
+            degenerate: false,
+        }
+    }
+
+    /// The level a method returns when the histogram cannot be split (constant image, or a
+    /// single occupied bin): grey 0 with the flag set, as Octave and OpenCV do for Otsu.
+    pub fn degenerate() -> Self {
+        Self {
+            grey: 0.0,
+            degenerate: true,
+        }
+    }
+
+    /// The threshold in grey levels.
+    pub fn grey(&self) -> f64 {
+        self.grey
+    }
+
+    /// The threshold on MATLAB's [0, 1] scale, `grey / 255`.
+    pub fn value(&self) -> f64 {
+        self.grey / 255.0
+    }
+
+    /// Whether the histogram gave the method nothing to split.
+    pub fn is_degenerate(&self) -> bool {
+        self.degenerate
+    }
+
+    /// The lowest grey level counted as foreground: `⌊grey⌋ + 1`, 256 when none is.
+    pub fn first_foreground(&self) -> u16 {
+        self.grey.floor() as u16 + 1
+    }
+
+    /// `image > grey` (`im2bw`/`imbinarize` semantics).
+    ///
+    /// ```
+    /// use seg_otsu::Level;
+    /// let img = image::GrayImage::from_raw(4, 1, vec![10, 104, 105, 200]).unwrap();
+    /// let bw = Level::from_grey(104.5).binarize(&img);
+    /// assert_eq!(bw.as_bytes(), &[0, 0, 1, 1]);
+    /// ```
+    pub fn binarize(&self, image: &GrayImage) -> Mask {
+        let cut = self.first_foreground();
+        Mask::from_bytes(
+            image.width() as usize,
+            image.height() as usize,
+            image
+                .as_raw()
+                .iter()
+                .map(|&v| u8::from(u16::from(v) >= cut))
+                .collect(),
+        )
+        .expect("one byte per pixel")
+    }
+}
+
+/// A global threshold method computed from a histogram; `seg-baselines` implements it too, so
+/// callers can swap methods.
+pub trait GlobalThreshold {
+    /// A short stable name (`"otsu"`, `"max-entropy"`, …).
+    fn name(&self) -> &'static str;
+
+    /// The level for this histogram. Errors only on an empty histogram.
+    fn level(&self, histogram: &crate::Histogram) -> crate::Result<Level>;
+
+    /// The level of an image's histogram.
+    fn level_of(&self, image: &GrayImage) -> crate::Result<Level> {
+        self.level(&crate::Histogram::of(image))
+    }
+}
