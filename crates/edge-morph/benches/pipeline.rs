@@ -6,8 +6,8 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use edge_morph::{
-    Algorithm2Params, CannyParams, CannyThresholds, Connectivity, FloatImage, Mask, area_open,
-    bridge, canny, dilate_square, fill_holes, label, landmark_centroids, regions,
+    Algorithm2Params, CannyParams, CannyPrecision, CannyThresholds, Connectivity, FloatImage, Mask,
+    area_open, bridge, canny, dilate_square, fill_holes, label, landmark_centroids, regions,
 };
 use std::hint::black_box;
 use std::time::Duration;
@@ -75,13 +75,19 @@ fn edges(c: &mut Criterion) {
     for &(name, w, h) in &SIZES {
         let img = FloatImage::from_gray(&test_fixtures::sonar_like_image(w, h, 1));
         group.throughput(Throughput::Elements(u64::from(w) * u64::from(h)));
-        let params = CannyParams {
-            thresholds: CannyThresholds::Scalar(0.33),
-            ..Default::default()
-        };
-        group.bench_with_input(BenchmarkId::new("sigma_sqrt2", name), &img, |b, img| {
-            b.iter(|| canny(black_box(img), &params).unwrap())
-        });
+        for (label, precision) in [
+            ("sigma_sqrt2", CannyPrecision::Exact),
+            ("sigma_sqrt2_fast", CannyPrecision::Fast),
+        ] {
+            let params = CannyParams {
+                thresholds: CannyThresholds::Scalar(0.33),
+                precision,
+                ..Default::default()
+            };
+            group.bench_with_input(BenchmarkId::new(label, name), &img, |b, img| {
+                b.iter(|| canny(black_box(img), &params).unwrap())
+            });
+        }
     }
     group.finish();
 }

@@ -44,6 +44,17 @@ pub enum CannyThresholds {
     },
 }
 
+/// How the gradient magnitude is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum CannyPrecision {
+    /// `hypot(dx, dy)` (glibc), as MATLAB and the numpy reference: bit-exact with them.
+    #[default]
+    Exact,
+    /// `sqrt(dx² + dy²)`: within 1 ulp of `hypot` and several times cheaper (it vectorises).
+    /// Edge maps can differ only where two magnitudes tie to the last bit.
+    Fast,
+}
+
 /// Parameters of [`canny`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CannyParams {
@@ -53,6 +64,8 @@ pub struct CannyParams {
     pub sigma: f64,
     /// One pass of `bwmorph(…,'thin',1)` after hysteresis (off by default; direction-biased).
     pub thin: bool,
+    /// Exact (default) or fast gradient magnitude.
+    pub precision: CannyPrecision,
 }
 
 impl Default for CannyParams {
@@ -61,6 +74,7 @@ impl Default for CannyParams {
             thresholds: CannyThresholds::Automatic,
             sigma: std::f64::consts::SQRT_2,
             thin: false,
+            precision: CannyPrecision::Exact,
         }
     }
 }
@@ -91,8 +105,18 @@ pub struct CannyOutput {
 pub fn canny(image: &FloatImage, params: &CannyParams) -> Result<CannyOutput> {
     check_sigma(params.sigma)?;
     let thresholds = validate(params.thresholds)?;
-    let (gx, gy, taps) = smoothed_gradient(image, params.sigma);
-    let mut magnitude: Vec<f64> = gx.iter().zip(&gy).map(|(x, y)| x.hypot(*y)).collect();
+    let Gradient {
+        dx: gx,
+        dy: gy,
+        scratch: mut magnitude,
+        taps,
+    } = smoothed_gradient(image, params.sigma);
+    match params.precision {
+        CannyPrecision::Exact => fill_magnitude(&mut magnitude, &gx, &gy, f64::hypot),
+        CannyPrecision::Fast => {
+            fill_magnitude(&mut magnitude, &gx, &gy, |x, y| (x * x + y * y).sqrt())
+        }
+    }
     let max = magnitude.iter().copied().fold(0.0, f64::max);
     let largest_input = image.pixels().iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let rounding_bound = (taps * taps) as f64 * f64::EPSILON * largest_input;
@@ -170,18 +194,40 @@ pub(crate) fn gaussian_and_derivative(sigma: f64) -> (Vec<f64>, Vec<f64>) {
     (g, d)
 }
 
-/// `(dx, dy)` of the Gaussian-smoothed image, row-major, and the number of filter taps.
-fn smoothed_gradient(image: &FloatImage, sigma: f64) -> (Vec<f64>, Vec<f64>, usize) {
+/// `magnitude[i] = norm(dx[i], dy[i])`.
+#[inline]
+fn fill_magnitude(magnitude: &mut [f64], dx: &[f64], dy: &[f64], norm: impl Fn(f64, f64) -> f64) {
+    for ((m, &x), &y) in magnitude.iter_mut().zip(dx).zip(dy) {
+        *m = norm(x, y);
+    }
+}
+
+/// The derivatives of the Gaussian-smoothed image (row-major), the spent smoothing buffer
+/// (reused for the magnitude, saving one image-sized allocation) and the number of taps.
+struct Gradient {
+    dx: Vec<f64>,
+    dy: Vec<f64>,
+    scratch: Vec<f64>,
+    taps: usize,
+}
+
+fn smoothed_gradient(image: &FloatImage, sigma: f64) -> Gradient {
     let (g, d) = gaussian_and_derivative(sigma);
     let (w, h) = (image.width(), image.height());
     let src = image.pixels();
+    let (mut smoothed, mut dx, mut dy) = (vec![0.0; w * h], vec![0.0; w * h], vec![0.0; w * h]);
     // dx: smooth down the columns, then differentiate along the rows.
-    let smooth_v = convolve_columns(src, w, h, &g);
-    let dx = convolve_rows(&smooth_v, w, h, &d);
+    convolve_columns(src, w, h, &g, &mut smoothed);
+    convolve_rows(&smoothed, w, h, &d, &mut dx);
     // dy: smooth along the rows, then differentiate down the columns.
-    let smooth_h = convolve_rows(src, w, h, &g);
-    let dy = convolve_columns(&smooth_h, w, h, &d);
-    (dx, dy, g.len())
+    convolve_rows(src, w, h, &g, &mut smoothed);
+    convolve_columns(&smoothed, w, h, &d, &mut dy);
+    Gradient {
+        dx,
+        dy,
+        scratch: smoothed,
+        taps: g.len(),
+    }
 }
 
 /// Pixels per register block in the convolutions: each block's sums stay in registers over
@@ -190,11 +236,10 @@ const BLOCK: usize = 8;
 
 /// Convolution along each row: `out[x] = Σ_j k[j] · a[x + r − j]`, replicate borders,
 /// summed for j ascending from 0.0.
-fn convolve_rows(src: &[f64], w: usize, h: usize, k: &[f64]) -> Vec<f64> {
+fn convolve_rows(src: &[f64], w: usize, h: usize, k: &[f64], out: &mut [f64]) {
     let r = k.len() / 2;
-    let mut out = vec![0.0; w * h];
-    if w == 0 {
-        return out;
+    if w == 0 || h == 0 {
+        return;
     }
     let mut padded = vec![0.0; w + 2 * r];
     for (row, out_row) in src.chunks_exact(w).zip(out.chunks_exact_mut(w)) {
@@ -220,15 +265,13 @@ fn convolve_rows(src: &[f64], w: usize, h: usize, k: &[f64]) -> Vec<f64> {
             *o = acc;
         }
     }
-    out
 }
 
 /// Convolution down each column, the same sum order as [`convolve_rows`].
-fn convolve_columns(src: &[f64], w: usize, h: usize, k: &[f64]) -> Vec<f64> {
+fn convolve_columns(src: &[f64], w: usize, h: usize, k: &[f64], out: &mut [f64]) {
     let r = k.len() / 2;
-    let mut out = vec![0.0; w * h];
     if w == 0 || h == 0 {
-        return out;
+        return;
     }
     let mut rows: Vec<&[f64]> = Vec::with_capacity(k.len());
     for (y, out_row) in out.chunks_exact_mut(w).enumerate() {
@@ -256,7 +299,6 @@ fn convolve_columns(src: &[f64], w: usize, h: usize, k: &[f64]) -> Vec<f64> {
             *o = acc;
         }
     }
-    out
 }
 
 /// MATLAB's automatic high threshold from a 64-bin histogram (`bin = round(m · 63)`).

@@ -98,35 +98,37 @@ fn dilate3(src: MaskView<'_>, scratch: &mut [u8], out: &mut Mask) {
     if w == 0 || h == 0 {
         return;
     }
-    // Horizontal: s[x] = (src[x − 1] | src[x] | src[x + 1]) != 0, as 0/1.
+    // Horizontal: s[x] = min(1, src[x − 1] | src[x] | src[x + 1]).
     for (y, dst) in scratch.chunks_exact_mut(w).enumerate() {
-        or3_row(src.row(y), dst);
+        let row = src.row(y);
+        dst.copy_from_slice(row);
+        if w > 1 {
+            or_into(&mut dst[1..], &row[..w - 1]);
+            or_into(&mut dst[..w - 1], &row[1..]);
+        }
+        for d in dst.iter_mut() {
+            *d = (*d).min(1);
+        }
     }
     // Vertical: out[y] = s[y − 1] | s[y] | s[y + 1].
     let bytes = out.bytes_mut();
     for (y, dst) in bytes.chunks_exact_mut(w).enumerate() {
-        let mid = &scratch[y * w..(y + 1) * w];
-        let up = &scratch[y.saturating_sub(1) * w..][..w];
-        let down = &scratch[(y + 1).min(h - 1) * w..][..w];
-        for (((d, &a), &b), &c) in dst.iter_mut().zip(up).zip(mid).zip(down) {
-            *d = a | b | c;
+        dst.copy_from_slice(&scratch[y * w..(y + 1) * w]);
+        if y > 0 {
+            or_into(dst, &scratch[(y - 1) * w..y * w]);
+        }
+        if y + 1 < h {
+            or_into(dst, &scratch[(y + 1) * w..(y + 2) * w]);
         }
     }
 }
 
-/// `dst[x] = min(1, src[x − 1] | src[x] | src[x + 1])`, outside the row counting as 0.
+/// `dst[x] |= src[x]`, a loop the compiler vectorises.
 #[inline]
-fn or3_row(src: &[u8], dst: &mut [u8]) {
-    let w = src.len();
-    if w == 1 {
-        dst[0] = src[0].min(1);
-        return;
+fn or_into(dst: &mut [u8], src: &[u8]) {
+    for (d, s) in dst.iter_mut().zip(src) {
+        *d |= *s;
     }
-    dst[0] = (src[0] | src[1]).min(1);
-    for (x, d) in dst[1..w - 1].iter_mut().enumerate() {
-        *d = (src[x] | src[x + 1] | src[x + 2]).min(1);
-    }
-    dst[w - 1] = (src[w - 2] | src[w - 1]).min(1);
 }
 
 /// Neighbour bit positions in a 3×3 index: `bit(dx, dy) = 3·(dx + 1) + (dy + 1)` (column-major

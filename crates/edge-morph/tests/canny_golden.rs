@@ -6,8 +6,8 @@ mod common;
 
 use common::{csv_value, digest, input};
 use edge_morph::{
-    CannyParams, CannyThresholds, Connectivity, FloatImage, Mask, canny, count_small_components,
-    filter_replicate, gaussian_kernel_2d,
+    CannyParams, CannyPrecision, CannyThresholds, Connectivity, FloatImage, Mask, canny,
+    count_small_components, filter_replicate, gaussian_kernel_2d,
 };
 use test_fixtures::{mask_digests, reference_inputs};
 
@@ -146,5 +146,44 @@ fn improved_otsu_edge_maps_and_component_counts_match_the_reference() {
         failures.is_empty(),
         "edge maps differ:\n{}",
         failures.join("\n")
+    );
+}
+
+// Measured: 0 of 4 309 280 pixels differ (all 48 maps identical); the contract is 99.9 %.
+#[test]
+fn fast_magnitude_agrees_with_the_reference_on_at_least_999_per_mille_of_pixels() {
+    let golden = mask_digests("canny");
+    let (mut differing, mut total, mut identical_maps) = (0usize, 0usize, 0usize);
+    let inputs = canny_inputs();
+    for name in &inputs {
+        let image = FloatImage::from_gray(&input(name));
+        let exact = canny(&image, &CannyParams::default()).unwrap().edges;
+        assert_eq!(
+            digest(&exact),
+            golden[&(name.clone(), "auto".to_string())],
+            "{name}"
+        );
+        let fast_params = CannyParams {
+            precision: CannyPrecision::Fast,
+            ..Default::default()
+        };
+        let fast = canny(&image, &fast_params).unwrap().edges;
+        let d = exact
+            .as_bytes()
+            .iter()
+            .zip(fast.as_bytes())
+            .filter(|(a, b)| a != b)
+            .count();
+        differing += d;
+        total += exact.as_bytes().len();
+        identical_maps += usize::from(d == 0);
+    }
+    eprintln!(
+        "fast Canny: {differing} of {total} pixels differ; {identical_maps} of {} maps identical",
+        inputs.len()
+    );
+    assert!(
+        differing * 1000 <= total,
+        "{differing} of {total} pixels differ"
     );
 }

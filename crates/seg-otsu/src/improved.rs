@@ -18,8 +18,8 @@ use crate::histogram::Histogram;
 use crate::level::{GlobalThreshold, Level};
 use crate::otsu::{OtsuResult, TieRule, otsu};
 use edge_morph::{
-    CannyParams, CannyThresholds, Connectivity, FloatImage, Mask, canny, count_small_components,
-    filter_replicate, gaussian_kernel_2d,
+    CannyParams, CannyPrecision, CannyThresholds, Connectivity, FloatImage, Mask, canny,
+    count_small_components, filter_replicate, gaussian_kernel_2d,
 };
 use image::GrayImage;
 
@@ -172,6 +172,7 @@ pub fn improved_otsu(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<I
         },
         sigma: params.canny_sigma,
         thin: false,
+        precision: CannyPrecision::Exact,
     };
     let edges = canny(&smoothed, &canny_params)?;
     let n_x = count_small_components(edges.edges.view(), params.x, Connectivity::Eight);
