@@ -29,6 +29,15 @@ impl Level {
         }
     }
 
+    /// A degenerate level at `grey`: for methods whose reference returns the constant grey
+    /// value of a constant image (scikit-image), so that `I > grey` is empty.
+    pub fn degenerate_at(grey: f64) -> Self {
+        Self {
+            grey: grey.clamp(0.0, 255.0),
+            degenerate: true,
+        }
+    }
+
     /// The threshold in grey levels.
     pub fn grey(&self) -> f64 {
         self.grey
