@@ -53,6 +53,16 @@ pub enum Error {
         /// What the decoder found wrong.
         detail: String,
     },
+    /// The data ends before a structure it declares (a final XTF packet cut short, …).
+    #[error("{path}: truncated at byte {offset}: {detail}", path = .path.display())]
+    Truncated {
+        /// The file.
+        path: PathBuf,
+        /// Byte offset of the structure that is cut short.
+        offset: u64,
+        /// What was expected.
+        detail: String,
+    },
     /// The image declares a zero width or height.
     #[error("{path}: zero-sized image ({width} x {height} pixels)", path = .path.display())]
     ZeroSized {
@@ -141,3 +151,16 @@ pub enum Error {
 
 /// `Result` with this crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    /// An I/O failure on `path`, with "not found" as its own variant.
+    pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> Self {
+        match source.kind() {
+            std::io::ErrorKind::NotFound => Error::NotFound { path: path.into() },
+            _ => Error::Io {
+                path: path.into(),
+                source,
+            },
+        }
+    }
+}

@@ -6,6 +6,8 @@
 //! - [`WideImage::to_gray8`] maps wide data to 8 bits by a documented [`Gray8Mapping`]
 //!   (default: linear, clipped at the 99.5th percentile, spec §2), because every threshold in
 //!   the workspace is a level on 256 grey values.
+//! - [`xtf`] streams XTF side-scan recordings and builds per-channel waterfalls; [`aris`]
+//!   streams Sound Metrics ARIS forward-looking sonar frames and draws them as fans.
 //! - [`save_gray_png`] and [`draw_overlay`] write what people look at.
 //!
 //! Every failure is an [`Error`] that names the file and says what is wrong; no file content
@@ -18,11 +20,14 @@
 //! # Ok::<(), sonar_io::Error>(())
 //! ```
 
+pub mod aris;
 mod error;
+mod fields;
 mod load;
 mod raster;
 mod to_gray8;
 mod write;
+pub mod xtf;
 
 pub use error::{Error, Result};
 pub use load::{

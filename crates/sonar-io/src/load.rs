@@ -65,13 +65,7 @@ pub fn load_raster(path: impl AsRef<Path>) -> Result<Raster> {
 /// [`load_raster`] with explicit options.
 pub fn load_raster_with(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Raster> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|source| match source.kind() {
-        std::io::ErrorKind::NotFound => Error::NotFound { path: path.into() },
-        _ => Error::Io {
-            path: path.into(),
-            source,
-        },
-    })?;
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     decode_raster(&bytes, path, options)
 }
 

@@ -1,0 +1,258 @@
+//! Per-channel waterfalls (rows = pings, columns = samples) and slant-range correction.
+
+use super::header::{ChannelKind, FileHeader};
+use super::packet::{Packet, PingHeader};
+use super::reader::{PacketCounts, XtfReader};
+use crate::error::{Error, Result};
+use crate::raster::WideImage;
+use std::path::Path;
+
+/// Column order of a waterfall.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SampleOrder {
+    /// As stored in the file. XTF stores port far range → nadir and starboard nadir → far.
+    #[default]
+    Stored,
+    /// Nadir at column 0 for every channel: port channels (`ChannelKind::Port`) are reversed.
+    NadirOutward,
+}
+
+/// One channel's waterfall.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChannelWaterfall {
+    /// Channel number in the pings.
+    pub channel_number: u16,
+    /// Kind from the file header.
+    pub kind: ChannelKind,
+    /// Name from the file header.
+    pub name: String,
+    /// Samples as a `u16` image: one row per ping, in file order.
+    pub image: WideImage<u16>,
+    /// Slant range (m) of each row.
+    pub slant_range: Vec<f32>,
+    /// Column order of `image`.
+    pub order: SampleOrder,
+    /// Rows shorter than the widest, padded with 0 at the far end.
+    pub padded_rows: usize,
+}
+
+/// Everything `read_waterfalls` gathers from a file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Waterfalls {
+    /// The file header.
+    pub header: FileHeader,
+    /// Ping headers, in file order (one per waterfall row).
+    pub pings: Vec<PingHeader>,
+    /// One waterfall per sonar channel that occurs in the pings, by channel number.
+    pub channels: Vec<ChannelWaterfall>,
+    /// Packet counts by type.
+    pub counts: PacketCounts,
+}
+
+/// Reads every side-scan ping of an XTF file into per-channel waterfalls.
+///
+/// ```no_run
+/// use sonar_io::{Gray8Mapping, xtf::{SampleOrder, read_waterfalls}};
+/// let w = read_waterfalls("survey.xtf", SampleOrder::NadirOutward)?;
+/// for channel in &w.channels {
+///     let grey = channel.image.to_gray8(&Gray8Mapping::default())?;
+///     println!("{}: {} pings x {} samples", channel.name, grey.height(), grey.width());
+/// }
+/// # Ok::<(), sonar_io::Error>(())
+/// ```
+pub fn read_waterfalls(path: impl AsRef<Path>, order: SampleOrder) -> Result<Waterfalls> {
+    Waterfalls::from_reader(XtfReader::open(path.as_ref())?, order)
+}
+
+impl Waterfalls {
+    /// [`read_waterfalls`] from any reader (in-memory data, standard input, …).
+    pub fn from_reader<R: std::io::Read>(reader: XtfReader<R>, order: SampleOrder) -> Result<Self> {
+        build(reader, order)
+    }
+}
+
+fn build<R: std::io::Read>(mut reader: XtfReader<R>, order: SampleOrder) -> Result<Waterfalls> {
+    let header = reader.header().clone();
+    let mut pings = Vec::new();
+    // Per channel number: rows of samples and slant ranges.
+    let mut rows: Vec<(u16, Vec<Vec<u16>>, Vec<f32>)> = Vec::new();
+    while let Some(packet) = reader.next_packet() {
+        let Packet::Sonar(ping) = packet? else {
+            continue;
+        };
+        let row_index = pings.len();
+        for channel in &ping.channels {
+            let slot = match rows.iter().position(|(n, ..)| *n == channel.channel_number) {
+                Some(i) => i,
+                None => {
+                    rows.push((channel.channel_number, Vec::new(), Vec::new()));
+                    rows.len() - 1
+                }
+            };
+            let (_, samples, ranges) = &mut rows[slot];
+            // A channel missing from earlier pings gets empty rows there.
+            samples.resize_with(row_index, Vec::new);
+            ranges.resize(row_index, 0.0);
+            let mut row = Vec::with_capacity(channel.samples.len());
+            channel.samples.extend_u16(&mut row);
+            samples.push(row);
+            ranges.push(channel.slant_range);
+        }
+        pings.push(ping.header);
+    }
+    let counts = reader.counts().clone();
+    let channels = rows
+        .into_iter()
+        .map(|(number, mut samples, mut ranges)| {
+            samples.resize_with(pings.len(), Vec::new);
+            ranges.resize(pings.len(), 0.0);
+            let info = header.channels.get(usize::from(number));
+            let kind = info.map_or(ChannelKind::Other(u8::MAX), |i| i.kind);
+            let reverse = order == SampleOrder::NadirOutward && kind == ChannelKind::Port;
+            assemble(
+                number,
+                kind,
+                info.map(|i| i.name.clone()).unwrap_or_default(),
+                samples,
+                ranges,
+                order,
+                reverse,
+            )
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Waterfalls {
+        header,
+        pings,
+        channels,
+        counts,
+    })
+}
+
+fn assemble(
+    channel_number: u16,
+    kind: ChannelKind,
+    name: String,
+    rows: Vec<Vec<u16>>,
+    slant_range: Vec<f32>,
+    order: SampleOrder,
+    reverse: bool,
+) -> Result<ChannelWaterfall> {
+    let width = rows.iter().map(Vec::len).max().unwrap_or(0);
+    let mut padded_rows = 0;
+    let mut data = Vec::with_capacity(width * rows.len());
+    for mut row in rows {
+        if reverse {
+            row.reverse();
+        }
+        padded_rows += usize::from(row.len() < width);
+        let len = row.len();
+        data.extend(row);
+        data.extend(std::iter::repeat_n(0, width - len));
+    }
+    let height = slant_range.len();
+    let to_u32 = |v: usize| {
+        u32::try_from(v).map_err(|_| Error::BufferSize {
+            width: u32::MAX,
+            height: u32::MAX,
+            expected: v as u64,
+            len: v,
+        })
+    };
+    let image = WideImage::from_vec(to_u32(width)?, to_u32(height)?, data)?;
+    Ok(ChannelWaterfall {
+        channel_number,
+        kind,
+        name,
+        image,
+        slant_range,
+        order,
+        padded_rows,
+    })
+}
+
+/// A waterfall resampled to ground range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroundRangeWaterfall {
+    /// Samples on a uniform ground-range grid, nadir at column 0; 0 where `valid` is false.
+    pub image: WideImage<u16>,
+    /// Whether each pixel has data (false beyond the last recorded slant range).
+    pub valid: Vec<bool>,
+    /// Ground-range spacing of each row, metres per column (the row's slant spacing).
+    pub spacing: Vec<f32>,
+    /// Water-column samples (slant range below the altitude) dropped from each row.
+    pub water_column: Vec<usize>,
+}
+
+impl ChannelWaterfall {
+    /// Flat-seafloor slant-range correction: sample `i` lies at slant range `r = i · Δr`
+    /// (`Δr` = slant range / samples, nadir at `i = 0`), ground range `g = √(r² − h²)` with
+    /// `h` the ping's altitude. Each row is resampled to `g_j = j · Δr` by linear interpolation
+    /// between the two nearest samples; samples with `r < h` (the water column) have no ground
+    /// position and are dropped, never invented; cells beyond the last sample are invalid.
+    /// `altitudes` holds one altitude (m) per row; non-finite or negative ones count as 0.
+    pub fn to_ground_range(&self, altitudes: &[f32]) -> Result<GroundRangeWaterfall> {
+        let (w, h) = (self.image.width() as usize, self.image.height() as usize);
+        if altitudes.len() != h {
+            return Err(Error::BufferSize {
+                width: 1,
+                height: h as u32,
+                expected: h as u64,
+                len: altitudes.len(),
+            });
+        }
+        let mut data = vec![0u16; w * h];
+        let mut valid = vec![false; w * h];
+        let (mut spacing, mut water_column) = (Vec::with_capacity(h), Vec::with_capacity(h));
+        for y in 0..h {
+            let stored = self.image.row(y as u32).expect("row in range");
+            // Work nadir-outward.
+            let row: Vec<u16> = match (self.order, self.kind) {
+                (SampleOrder::Stored, ChannelKind::Port) => stored.iter().rev().copied().collect(),
+                _ => stored.to_vec(),
+            };
+            let dr = if w > 0 {
+                f64::from(self.slant_range[y]) / w as f64
+            } else {
+                0.0
+            };
+            let alt = f64::from(altitudes[y]);
+            let alt = if alt.is_finite() && alt > 0.0 {
+                alt
+            } else {
+                0.0
+            };
+            spacing.push(dr as f32);
+            water_column.push(if dr > 0.0 {
+                ((alt / dr).ceil() as usize).min(w)
+            } else {
+                0
+            });
+            if !(dr > 0.0 && dr.is_finite()) {
+                continue;
+            }
+            for j in 0..w {
+                let g = j as f64 * dr;
+                let index = (g * g + alt * alt).sqrt() / dr;
+                let i0 = index.floor() as usize;
+                if i0 + 1 >= w {
+                    if i0 + 1 == w && index == i0 as f64 {
+                        data[y * w + j] = row[i0];
+                        valid[y * w + j] = true;
+                    }
+                    continue;
+                }
+                let t = index - i0 as f64;
+                let v = f64::from(row[i0]) * (1.0 - t) + f64::from(row[i0 + 1]) * t;
+                data[y * w + j] = (v + 0.5).floor() as u16;
+                valid[y * w + j] = true;
+            }
+        }
+        let image = WideImage::from_vec(w as u32, h as u32, data)?;
+        Ok(GroundRangeWaterfall {
+            image,
+            valid,
+            spacing,
+            water_column,
+        })
+    }
+}
