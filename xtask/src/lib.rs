@@ -1,0 +1,9 @@
+//! The project's tasks as a library, so that tests can pin their output with snapshots.
+
+pub mod paper;
+pub mod reproduce;
+
+/// The workspace's `fixtures/` folder.
+pub fn fixtures_dir() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../fixtures")
+}
