@@ -205,11 +205,12 @@ fn r2sonic_multibeam_file_skips_unknown_packets() {
         (h.channels[0].kind, h.channels[0].name.as_str()),
         (ChannelKind::Bathymetry, "BATHY")
     );
-    let mut first_attitude = None;
+    let (mut first_attitude, mut first_fix) = (None, None);
     let mut sonar = 0;
     while let Some(packet) = reader.next_packet() {
         match packet.unwrap() {
             Packet::Attitude(a) if first_attitude.is_none() => first_attitude = Some(a),
+            Packet::Navigation(n) if first_fix.is_none() => first_fix = Some(n),
             Packet::Sonar(_) => sonar += 1,
             _ => {}
         }
@@ -220,13 +221,21 @@ fn r2sonic_multibeam_file_skips_unknown_packets() {
     assert_eq!(counts.by_type.get(&3), Some(&1203));
     assert_eq!(counts.by_type.get(&65), Some(&923));
     assert_eq!(counts.by_type.len(), 3);
-    assert_eq!(counts.skipped, 1204 + 923);
+    assert_eq!(
+        counts.skipped, 923,
+        "only type 65 (R2Sonic bathymetry) is not decoded"
+    );
     assert_eq!(reader.offset(), 2_163_520);
     let a = first_attitude.unwrap();
     assert!((a.pitch - -0.70488).abs() < 1e-5 && (a.roll - 0.21709).abs() < 1e-5);
     assert!((a.heave - -0.02779).abs() < 1e-5 && (a.heading - 250.880).abs() < 1e-3);
     assert_eq!(a.time.to_string(), "2015-07-08 23:52:15.908");
     assert_eq!(a.time_tag, 85_935_908);
+    // The first raw navigation fix, as pyxtf 1.5.0 reads it.
+    let n = first_fix.unwrap();
+    assert_eq!(n.time.to_string(), "2015-07-08 23:52:15.908");
+    assert_eq!((n.y, n.x), (37.75684982829624, -122.377451444202));
+    assert!((n.altitude - 2.0500199794769287).abs() < 1e-12);
     let w = read_waterfalls(path(R2SONIC), SampleOrder::Stored).unwrap();
     assert!(w.pings.is_empty() && w.channels.is_empty());
 }

@@ -1,8 +1,8 @@
 //! XTF (eXtended Triton Format, Rev. 41): the de-facto side-scan survey format.
 //!
 //! - [`XtfReader`] streams packets with one reusable buffer: every packet is framed by its
-//!   magic number `0xFACE` and `NumBytesThisRecord`; types other than side-scan pings (0) and
-//!   attitude (3) are skipped by length and counted, never fatal; a truncated final packet is
+//!   magic number `0xFACE` and `NumBytesThisRecord`; types other than side-scan pings (0),
+//!   attitude (3) and raw navigation (107) are skipped by length and counted, never fatal; a truncated final packet is
 //!   [`crate::Error::Truncated`], never read past.
 //! - [`read_waterfalls`] builds one `u16` waterfall per sonar channel (rows = pings, columns =
 //!   samples), in stored or nadir-outward order, ready for [`crate::WideImage::to_gray8`] and so

@@ -16,6 +16,13 @@ pub mod header_type {
     pub const SONAR: u8 = 0;
     /// `XTF_HEADER_ATTITUDE`.
     pub const ATTITUDE: u8 = 3;
+    /// `XTF_HEADER_POS_RAW_NAVIGATION`.
+    pub const POS_RAW_NAVIGATION: u8 = 107;
+
+    /// Whether this crate decodes packets of `header_type` (others are skipped by length).
+    pub fn is_decoded(header_type: u8) -> bool {
+        matches!(header_type, SONAR | ATTITUDE | POS_RAW_NAVIGATION)
+    }
 }
 
 /// Date and time as XTF stores them.
@@ -172,6 +179,27 @@ pub struct Attitude {
     pub heading: f32,
 }
 
+/// A raw navigation fix (`XTFPOSRAWNAVIGATION`, header type 107).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RawNavigation {
+    /// Fix time (the field's tenths of milliseconds rounded down to milliseconds).
+    pub time: XtfTime,
+    /// Raw Y coordinate (latitude or northing).
+    pub y: f64,
+    /// Raw X coordinate (longitude or easting).
+    pub x: f64,
+    /// Altitude, metres (may hold an RTK height).
+    pub altitude: f64,
+    /// Pitch, degrees.
+    pub pitch: f32,
+    /// Roll, degrees.
+    pub roll: f32,
+    /// Heave, metres.
+    pub heave: f32,
+    /// Heading, degrees.
+    pub heading: f32,
+}
+
 /// One packet of the stream, decoded where this crate knows its type.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Packet<'a> {
@@ -179,6 +207,8 @@ pub enum Packet<'a> {
     Sonar(SonarPing<'a>),
     /// Header type 3.
     Attitude(Attitude),
+    /// Header type 107.
+    Navigation(RawNavigation),
     /// Any other header type: skipped by its `NumBytesThisRecord`.
     Other {
         /// The header type.
@@ -233,6 +263,7 @@ pub(crate) fn decode<'a>(
     match header.header_type {
         header_type::SONAR => decode_ping(header, record, channels).map(Packet::Sonar),
         header_type::ATTITUDE => decode_attitude(record).map(Packet::Attitude),
+        header_type::POS_RAW_NAVIGATION => decode_navigation(record).map(Packet::Navigation),
         other => Ok(Packet::Other {
             header_type: other,
             len: record.len(),
@@ -351,5 +382,32 @@ fn decode_attitude(record: &[u8]) -> Result<Attitude, PacketProblem> {
         heave: g(38),
         yaw: g(42),
         heading: g(50),
+    })
+}
+
+fn decode_navigation(record: &[u8]) -> Result<RawNavigation, PacketProblem> {
+    const LEN: usize = 63;
+    if record.len() < LEN {
+        return Err(too_short(LEN, record));
+    }
+    let f = Fields(record);
+    let g = |at| f.f32(at).unwrap_or(0.0);
+    Ok(RawNavigation {
+        time: XtfTime {
+            year: f.u16(14).unwrap_or(0),
+            month: f.u8(16).unwrap_or(0),
+            day: f.u8(17).unwrap_or(0),
+            hour: f.u8(18).unwrap_or(0),
+            minute: f.u8(19).unwrap_or(0),
+            second: f.u8(20).unwrap_or(0),
+            millisecond: f.u16(21).unwrap_or(0) / 10,
+        },
+        y: f.f64(23).unwrap_or(0.0),
+        x: f.f64(31).unwrap_or(0.0),
+        altitude: f.f64(39).unwrap_or(0.0),
+        pitch: g(47),
+        roll: g(51),
+        heave: g(55),
+        heading: g(59),
     })
 }

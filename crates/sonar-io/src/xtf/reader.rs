@@ -212,10 +212,7 @@ impl<R: Read> XtfReader<R> {
         self.offset += u64::from(header.len);
         *self.counts.by_type.entry(header.header_type).or_default() += 1;
         self.counts.bytes += u64::from(header.len);
-        if !matches!(
-            header.header_type,
-            packet::header_type::SONAR | packet::header_type::ATTITUDE
-        ) {
+        if !packet::header_type::is_decoded(header.header_type) {
             self.counts.skipped += 1;
         }
         Ok(Some(header))
