@@ -1,0 +1,105 @@
+//! Filter step costs for 50, 200 and 1000 landmarks: predict, a one-observation update, a
+//! ten-observation batch, augmentation, and a baseline that reads a buffer the size of P once.
+//! Run: `cargo bench -p aekf-slam`.
+
+// criterion_group! and criterion_main! generate undocumented items.
+#![allow(missing_docs)]
+
+use aekf_slam::{FrontSteered, Observation, Options, Pose, Slam, SpeedSteer, models::observe};
+use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use std::time::Duration;
+
+fn mapped(landmarks: usize) -> Slam<FrontSteered> {
+    let mut slam = Slam::new(
+        FrontSteered::default(),
+        Pose {
+            x: 0.0,
+            y: 0.0,
+            phi: 0.0,
+        },
+        Options::default(),
+    )
+    .unwrap();
+    let obs: Vec<(u64, Observation)> = (0..landmarks as u64)
+        .map(|id| {
+            (
+                id,
+                Observation {
+                    range: 5.0 + (id % 25) as f64,
+                    bearing: -1.5 + 3.0 * (id as f64 / landmarks as f64),
+                },
+            )
+        })
+        .collect();
+    slam.observe_known(&obs).unwrap();
+    for _ in 0..10 {
+        slam.predict(
+            &SpeedSteer {
+                speed: 3.0,
+                steer: 0.1,
+            },
+            0.025,
+        )
+        .unwrap();
+    }
+    slam
+}
+
+fn observations(slam: &Slam<FrontSteered>, count: usize) -> Vec<(u64, Observation)> {
+    slam.landmarks()
+        .take(count)
+        .map(|(id, m)| (id, observe(&slam.pose(), m).0))
+        .collect()
+}
+
+fn filter(c: &mut Criterion) {
+    let mut group = c.benchmark_group("aekf");
+    group
+        .sample_size(20)
+        .measurement_time(Duration::from_secs(3))
+        .warm_up_time(Duration::from_millis(500));
+    for n in [50usize, 200, 1000] {
+        let base = mapped(n);
+        let dim = 3 + 2 * n;
+        let buffer = vec![1.0f64; dim * dim];
+        group.bench_with_input(BenchmarkId::new("read_P_once", n), &buffer, |b, p| {
+            b.iter(|| black_box(p).iter().sum::<f64>())
+        });
+        let mut slam = base.clone();
+        group.bench_function(BenchmarkId::new("predict", n), |b| {
+            b.iter(|| {
+                slam.predict(
+                    black_box(&SpeedSteer {
+                        speed: 3.0,
+                        steer: 0.05,
+                    }),
+                    0.025,
+                )
+                .unwrap()
+            })
+        });
+        for k in [1usize, 10] {
+            let mut slam = base.clone();
+            let obs = observations(&slam, k);
+            group.bench_function(BenchmarkId::new(format!("update_{k}_obs"), n), |b| {
+                b.iter(|| slam.observe_known(black_box(&obs)).unwrap())
+            });
+        }
+        let z = Observation {
+            range: 12.0,
+            bearing: 0.3,
+        };
+        group.bench_function(BenchmarkId::new("augment", n), |b| {
+            b.iter_batched(
+                || base.clone(),
+                |mut s| s.augment(black_box(&z)).unwrap(),
+                BatchSize::LargeInput,
+            )
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, filter);
+criterion_main!(benches);

@@ -1,0 +1,345 @@
+//! Data association: known ids, Bailey's gated nearest neighbour, and joint compatibility
+//! branch and bound (Neira & Tardós 2001).
+
+use crate::error::Result;
+use crate::models::{MotionModel, Observation};
+use crate::slam::{Slam, check_observation};
+use crate::update::{Block, innovation_covariance};
+
+/// What happened to one observation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Outcome {
+    /// Used to update landmark `id`; `nis` is its normalised innovation squared.
+    Associated {
+        /// Landmark id.
+        id: u64,
+        /// NIS against that landmark.
+        nis: f64,
+    },
+    /// Started a new landmark.
+    NewLandmark {
+        /// The new landmark's id.
+        id: u64,
+    },
+    /// Neither close enough to a landmark nor far enough from all of them: dropped.
+    Rejected {
+        /// The smallest NIS over the landmarks.
+        nis: f64,
+    },
+}
+
+/// Bailey's two gates on the NIS: accept a landmark below `accept`; start a new landmark when
+/// the nearest is above `new_landmark`; reject in between.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gates {
+    /// Acceptance gate (Bailey: 4.0).
+    pub accept: f64,
+    /// New-landmark gate (Bailey: 25.0).
+    pub new_landmark: f64,
+}
+
+impl Default for Gates {
+    fn default() -> Self {
+        Self {
+            accept: 4.0,
+            new_landmark: 25.0,
+        }
+    }
+}
+
+/// How observations are matched with landmarks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Associator {
+    /// Per observation, the landmark with the smallest `NIS + ln det S` among those with
+    /// `NIS < accept` (Bailey's `data_associate`).
+    NearestNeighbour(Gates),
+    /// The largest set of jointly compatible pairings (joint NIS below the χ² quantile at
+    /// `confidence` for its degrees of freedom), ties broken by the smaller joint NIS;
+    /// individual pairings gated at the same confidence; at most `max_nodes` search nodes.
+    /// Unpaired observations then follow the `gates` for new landmarks.
+    JointCompatibility {
+        /// Gates for unpaired observations.
+        gates: Gates,
+        /// χ² confidence, e.g. 0.95.
+        confidence: f64,
+        /// Bound on the search.
+        max_nodes: usize,
+    },
+}
+
+impl Associator {
+    /// JCBB at 95 % with Bailey's gates and 100 000 nodes.
+    pub fn jcbb() -> Self {
+        Associator::JointCompatibility {
+            gates: Gates::default(),
+            confidence: 0.95,
+            max_nodes: 100_000,
+        }
+    }
+}
+
+/// The χ² quantile for an even number of degrees of freedom `dof = 2k`, by bisection on the
+/// closed-form CDF `1 − e^{−x/2} Σ_{i<k} (x/2)^i / i!`.
+pub fn chi2_quantile_even(dof: usize, p: f64) -> f64 {
+    let k = dof / 2;
+    let cdf = |x: f64| {
+        let (h, mut term, mut sum) = (x / 2.0, 1.0, 0.0);
+        for i in 0..k {
+            if i > 0 {
+                term *= h / i as f64;
+            }
+            sum += term;
+        }
+        1.0 - (-h).exp() * sum
+    };
+    let (mut lo, mut hi) = (0.0, 10.0 + 10.0 * dof as f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if cdf(mid) < p { lo = mid } else { hi = mid }
+    }
+    0.5 * (lo + hi)
+}
+
+/// NIS and `ln det S` of one block.
+fn nis(s: &nalgebra::DMatrix<f64>, v: &[f64]) -> Option<(f64, f64)> {
+    let chol = s.clone().cholesky()?;
+    let v = nalgebra::DVector::from_column_slice(v);
+    let y = chol.l().solve_lower_triangular(&v)?;
+    let log_det = 2.0 * chol.l().diagonal().iter().map(|d| d.ln()).sum::<f64>();
+    Some((y.norm_squared(), log_det))
+}
+
+impl<M: MotionModel> Slam<M> {
+    /// `(NIS, ln det S)` of observation `z` against landmark index `k`.
+    fn score(&self, k: usize, z: &Observation) -> Option<(f64, f64, Block)> {
+        let (block, _) = self.block(k, z);
+        let (s, _) = innovation_covariance(&self.p, &[block]);
+        nis(&s, &block.innovation).map(|(n, d)| (n, d, block))
+    }
+
+    /// Associates, updates with the associated observations (in the configured mode), then adds
+    /// new landmarks from the updated pose. On error the filter is unchanged.
+    ///
+    /// ```
+    /// use aekf_slam::{Associator, FrontSteered, Observation, Options, Outcome, Pose, Slam};
+    /// let mut slam = Slam::new(FrontSteered::default(), Pose { x: 0.0, y: 0.0, phi: 0.0 }, Options::default())?;
+    /// let z = Observation { range: 10.0, bearing: 0.1 };
+    /// let first = slam.observe(&[z], &Associator::NearestNeighbour(Default::default()))?;
+    /// assert!(matches!(first[0], Outcome::NewLandmark { .. }));
+    /// let again = slam.observe(&[z], &Associator::NearestNeighbour(Default::default()))?;
+    /// assert!(matches!(again[0], Outcome::Associated { id: 0, .. }));
+    /// # Ok::<(), aekf_slam::Error>(())
+    /// ```
+    pub fn observe(
+        &mut self,
+        observations: &[Observation],
+        associator: &Associator,
+    ) -> Result<Vec<Outcome>> {
+        for (i, z) in observations.iter().enumerate() {
+            check_observation(i, z)?;
+        }
+        let (pairs, mut outcomes) = match *associator {
+            Associator::NearestNeighbour(gates) => self.nearest_neighbour(observations, &gates),
+            Associator::JointCompatibility {
+                gates,
+                confidence,
+                max_nodes,
+            } => self.jcbb(observations, &gates, confidence, max_nodes),
+        };
+        self.update_associated(&pairs)?;
+        for (i, z) in observations.iter().enumerate() {
+            if let Outcome::NewLandmark { .. } = outcomes[i] {
+                let id = self.augment(z)?;
+                outcomes[i] = Outcome::NewLandmark { id };
+            }
+        }
+        Ok(outcomes)
+    }
+
+    /// Updates with observations of known landmark ids; ids the filter has not seen start new
+    /// landmarks (with that id).
+    pub fn observe_known(&mut self, observations: &[(u64, Observation)]) -> Result<Vec<Outcome>> {
+        for (i, (_, z)) in observations.iter().enumerate() {
+            check_observation(i, z)?;
+        }
+        let mut pairs = Vec::new();
+        let mut outcomes = Vec::with_capacity(observations.len());
+        for (i, (id, z)) in observations.iter().enumerate() {
+            match self.index_of(*id) {
+                Ok(k) => {
+                    let nis = self.score(k, z).map_or(f64::INFINITY, |s| s.0);
+                    pairs.push((i, k, *z));
+                    outcomes.push(Outcome::Associated { id: *id, nis });
+                }
+                Err(_) => outcomes.push(Outcome::NewLandmark { id: *id }),
+            }
+        }
+        self.update_associated(&pairs)?;
+        for (i, (id, z)) in observations.iter().enumerate() {
+            if matches!(outcomes[i], Outcome::NewLandmark { .. }) && self.index_of(*id).is_err() {
+                self.augment_with_id(z, *id);
+            }
+        }
+        Ok(outcomes)
+    }
+
+    fn nearest_neighbour(
+        &self,
+        observations: &[Observation],
+        gates: &Gates,
+    ) -> (Vec<(usize, usize, Observation)>, Vec<Outcome>) {
+        let mut pairs = Vec::new();
+        let outcomes = observations
+            .iter()
+            .enumerate()
+            .map(|(i, z)| {
+                let (mut best, mut best_k, mut outer) = (f64::INFINITY, None, f64::INFINITY);
+                for k in 0..self.ids.len() {
+                    let Some((nis, log_det, _)) = self.score(k, z) else {
+                        continue;
+                    };
+                    if nis < gates.accept && nis + log_det < best {
+                        best = nis + log_det;
+                        best_k = Some((k, nis));
+                    }
+                    outer = outer.min(nis);
+                }
+                match best_k {
+                    Some((k, nis)) => {
+                        pairs.push((i, k, *z));
+                        Outcome::Associated {
+                            id: self.ids[k],
+                            nis,
+                        }
+                    }
+                    None if outer > gates.new_landmark => Outcome::NewLandmark { id: u64::MAX },
+                    None => Outcome::Rejected { nis: outer },
+                }
+            })
+            .collect();
+        (pairs, outcomes)
+    }
+
+    fn jcbb(
+        &self,
+        observations: &[Observation],
+        gates: &Gates,
+        confidence: f64,
+        max_nodes: usize,
+    ) -> (Vec<(usize, usize, Observation)>, Vec<Outcome>) {
+        let individual_gate = chi2_quantile_even(2, confidence);
+        // Individually compatible candidates per observation, and each one's smallest NIS.
+        let mut candidates = Vec::with_capacity(observations.len());
+        let mut nearest = Vec::with_capacity(observations.len());
+        for z in observations {
+            let mut c = Vec::new();
+            let mut outer = f64::INFINITY;
+            for k in 0..self.ids.len() {
+                if let Some((nis, _, block)) = self.score(k, z) {
+                    outer = outer.min(nis);
+                    if nis < individual_gate {
+                        c.push((k, block));
+                    }
+                }
+            }
+            candidates.push(c);
+            nearest.push(outer);
+        }
+        let mut search = Search {
+            slam_p: &self.p,
+            candidates: &candidates,
+            best: Vec::new(),
+            best_nis: f64::INFINITY,
+            nodes: 0,
+            max_nodes,
+            confidence,
+        };
+        let mut current = vec![None; observations.len()];
+        search.branch(0, &mut current, &mut Vec::new());
+        let best = search.best;
+        let mut pairs = Vec::new();
+        let outcomes = (0..observations.len())
+            .map(|i| match best.get(i).copied().flatten() {
+                Some(c) => {
+                    let (k, block) = candidates[i][c];
+                    let (s, _) = innovation_covariance(&self.p, &[block]);
+                    let nis = nis(&s, &block.innovation).map_or(f64::INFINITY, |v| v.0);
+                    pairs.push((i, k, observations[i]));
+                    Outcome::Associated {
+                        id: self.ids[k],
+                        nis,
+                    }
+                }
+                None if nearest[i] > gates.new_landmark => Outcome::NewLandmark { id: u64::MAX },
+                None => Outcome::Rejected { nis: nearest[i] },
+            })
+            .collect();
+        (pairs, outcomes)
+    }
+}
+
+/// Branch-and-bound state: `current[i]` is the candidate index paired with observation `i`.
+struct Search<'a> {
+    slam_p: &'a crate::covariance::Covariance,
+    candidates: &'a [Vec<(usize, Block)>],
+    best: Vec<Option<usize>>,
+    best_nis: f64,
+    nodes: usize,
+    max_nodes: usize,
+    confidence: f64,
+}
+
+impl Search<'_> {
+    fn pairings(h: &[Option<usize>]) -> usize {
+        h.iter().filter(|c| c.is_some()).count()
+    }
+
+    fn joint_nis(&self, blocks: &[Block]) -> Option<f64> {
+        if blocks.is_empty() {
+            return Some(0.0);
+        }
+        let (s, _) = innovation_covariance(self.slam_p, blocks);
+        let v: Vec<f64> = blocks.iter().flat_map(|b| b.innovation).collect();
+        nis(&s, &v).map(|x| x.0)
+    }
+
+    fn branch(&mut self, i: usize, current: &mut Vec<Option<usize>>, blocks: &mut Vec<Block>) {
+        self.nodes += 1;
+        if self.nodes > self.max_nodes {
+            return;
+        }
+        let n = self.candidates.len();
+        if i == n {
+            let (pairs, best_pairs) = (Self::pairings(current), Self::pairings(&self.best));
+            let joint = self.joint_nis(blocks).unwrap_or(f64::INFINITY);
+            if pairs > best_pairs || (pairs == best_pairs && joint < self.best_nis) {
+                self.best = current.clone();
+                self.best_nis = joint;
+            }
+            return;
+        }
+        for c in 0..self.candidates[i].len() {
+            let (k, block) = self.candidates[i][c];
+            // One landmark per observation set.
+            if current
+                .iter()
+                .enumerate()
+                .any(|(j, cj)| cj.is_some_and(|cj| self.candidates[j][cj].0 == k))
+            {
+                continue;
+            }
+            blocks.push(block);
+            let gate = chi2_quantile_even(2 * blocks.len(), self.confidence);
+            if self.joint_nis(blocks).is_some_and(|nis| nis < gate) {
+                current[i] = Some(c);
+                self.branch(i + 1, current, blocks);
+                current[i] = None;
+            }
+            blocks.pop();
+        }
+        // Leave observation i unpaired, if that can still beat the best.
+        if Self::pairings(current) + (n - i - 1) >= Self::pairings(&self.best) {
+            self.branch(i + 1, current, blocks);
+        }
+    }
+}

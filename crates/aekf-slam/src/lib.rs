@@ -1,0 +1,44 @@
+//! Augmented EKF-SLAM with point landmarks (Yuan et al. 2016, §4; Bailey & Nieto's simulator).
+//!
+//! State `x = [x, y, φ, m₁x, m₁y, …]` (metres, radians; x east, y north, φ counter-clockwise
+//! from +x, wrapped to (−π, π]) with covariance `P`, in contiguous storage that grows by
+//! doubling. Per step:
+//!
+//! - [`Slam::predict`]: `x_v ← f(x_v, u)`, `P_vv ← G_v P_vv G_vᵀ + G_u Q G_uᵀ`,
+//!   `P_vm ← G_v P_vm` (O(n)); [`FrontSteered`] (Bailey's vehicle) or any [`MotionModel`].
+//! - [`Slam::observe`]: range–bearing `z = [√(Δx²+Δy²), wrap(atan2(Δy, Δx) − φ)]` with exact
+//!   Jacobians; association by gated nearest neighbour or JCBB ([`Associator`]), or
+//!   [`Slam::observe_known`]; update by the Cholesky factor of the symmetrised `S`
+//!   (`P ← P − W₁W₁ᵀ`, `W₁ = P Hᵀ L⁻ᵀ`), batch or sequential ([`UpdateMode`]), optional Joseph
+//!   form; new landmarks augmented with their full cross-covariances.
+//!
+//! Every bearing difference is wrapped. Errors leave the filter unchanged.
+//!
+//! ```
+//! use aekf_slam::{FrontSteered, Observation, Options, Pose, Slam, SpeedSteer};
+//! let mut slam = Slam::new(FrontSteered::default(), Pose { x: 0.0, y: 0.0, phi: 0.0 }, Options::default())?;
+//! slam.observe_known(&[(7, Observation { range: 20.0, bearing: 0.3 })])?;
+//! for _ in 0..40 {
+//!     slam.predict(&SpeedSteer { speed: 3.0, steer: 0.0 }, 0.025)?;
+//! }
+//! let outcomes = slam.observe_known(&[(7, Observation { range: 17.1, bearing: 0.35 })])?;
+//! let (id, m) = slam.landmarks().next().unwrap();
+//! assert_eq!(id, 7);
+//! assert!((m[0] - 19.1).abs() < 1.0 && slam.pose().x > 2.5);
+//! # let _ = outcomes;
+//! # Ok::<(), aekf_slam::Error>(())
+//! ```
+
+mod association;
+mod covariance;
+mod error;
+pub mod models;
+mod slam;
+mod update;
+
+pub use association::{Associator, Gates, Outcome, chi2_quantile_even};
+pub use error::{Error, Result};
+pub use models::{
+    FrontSteered, MotionModel, Observation, Pose, SpeedSteer, SpeedTurn, Unicycle, wrap,
+};
+pub use slam::{ObservationNoise, Options, Slam, UpdateMode};

@@ -1,0 +1,191 @@
+//! Motion and observation models with their exact Jacobians.
+
+use std::f64::consts::PI;
+
+/// Wraps an angle to (−π, π].
+pub fn wrap(angle: f64) -> f64 {
+    let a = (angle + PI).rem_euclid(2.0 * PI) - PI;
+    if a <= -PI { a + 2.0 * PI } else { a }
+}
+
+/// The vehicle pose: position in metres, heading φ in radians (x east, y north, φ from +x,
+/// counter-clockwise).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// x, m.
+    pub x: f64,
+    /// y, m.
+    pub y: f64,
+    /// Heading, rad, in (−π, π].
+    pub phi: f64,
+}
+
+/// A motion model: the new pose, its Jacobians with respect to pose and control, and the
+/// control noise. Plugged into the filter by [`crate::Slam::new`].
+pub trait MotionModel {
+    /// The control input.
+    type Control: Copy;
+    /// Number of control components.
+    const CONTROL_DIM: usize;
+
+    /// Control components as a slice-able array (checked for finiteness by the filter).
+    fn components(control: &Self::Control) -> Vec<f64>;
+
+    /// `(pose', ∂pose'/∂pose (3×3, row-major), ∂pose'/∂control)`, the control Jacobian as one
+    /// column `[∂x', ∂y', ∂φ']` per control component.
+    fn step(
+        &self,
+        pose: &Pose,
+        control: &Self::Control,
+        dt: f64,
+    ) -> (Pose, [[f64; 3]; 3], Vec<[f64; 3]>);
+
+    /// Control noise covariance (CONTROL_DIM × CONTROL_DIM, row-major).
+    fn noise(&self, control: &Self::Control) -> Vec<f64>;
+}
+
+/// Bailey's front-steered vehicle: speed `V`, steering angle `G`, wheelbase `B`:
+/// `x' = x + V dt cos(φ + G)`, `y' = y + V dt sin(φ + G)`, `φ' = wrap(φ + V dt sin(G) / B)`;
+/// `Q = diag(σ_V², σ_G²)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrontSteered {
+    /// Wheelbase `B`, m (Bailey: 4).
+    pub wheelbase: f64,
+    /// Speed noise σ_V, m/s (Bailey: 0.3).
+    pub sigma_speed: f64,
+    /// Steering noise σ_G, rad (Bailey: 3°).
+    pub sigma_steer: f64,
+}
+
+impl Default for FrontSteered {
+    /// Bailey's simulator: B = 4 m, σ_V = 0.3 m/s, σ_G = 3°.
+    fn default() -> Self {
+        Self {
+            wheelbase: 4.0,
+            sigma_speed: 0.3,
+            sigma_steer: 3f64.to_radians(),
+        }
+    }
+}
+
+/// Control of [`FrontSteered`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpeedSteer {
+    /// Speed `V`, m/s.
+    pub speed: f64,
+    /// Steering angle `G`, rad.
+    pub steer: f64,
+}
+
+impl MotionModel for FrontSteered {
+    type Control = SpeedSteer;
+    const CONTROL_DIM: usize = 2;
+
+    fn components(c: &SpeedSteer) -> Vec<f64> {
+        vec![c.speed, c.steer]
+    }
+
+    fn step(&self, p: &Pose, c: &SpeedSteer, dt: f64) -> (Pose, [[f64; 3]; 3], Vec<[f64; 3]>) {
+        let (v, g, b) = (c.speed, c.steer, self.wheelbase);
+        let (s, co) = (p.phi + g).sin_cos();
+        let pose = Pose {
+            x: p.x + v * dt * co,
+            y: p.y + v * dt * s,
+            phi: wrap(p.phi + v * dt * g.sin() / b),
+        };
+        let gv = [
+            [1.0, 0.0, -v * dt * s],
+            [0.0, 1.0, v * dt * co],
+            [0.0, 0.0, 1.0],
+        ];
+        let d_speed = [dt * co, dt * s, dt * g.sin() / b];
+        let d_steer = [-v * dt * s, v * dt * co, v * dt * g.cos() / b];
+        (pose, gv, vec![d_speed, d_steer])
+    }
+
+    fn noise(&self, _: &SpeedSteer) -> Vec<f64> {
+        vec![self.sigma_speed.powi(2), 0.0, 0.0, self.sigma_steer.powi(2)]
+    }
+}
+
+/// A unicycle: speed `v` and turn rate `ω`: `x' = x + v dt cos φ`, `y' = y + v dt sin φ`,
+/// `φ' = wrap(φ + ω dt)`; `Q = diag(σ_v², σ_ω²)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Unicycle {
+    /// Speed noise, m/s.
+    pub sigma_speed: f64,
+    /// Turn-rate noise, rad/s.
+    pub sigma_turn: f64,
+}
+
+/// Control of [`Unicycle`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpeedTurn {
+    /// Speed, m/s.
+    pub speed: f64,
+    /// Turn rate, rad/s.
+    pub turn_rate: f64,
+}
+
+impl MotionModel for Unicycle {
+    type Control = SpeedTurn;
+    const CONTROL_DIM: usize = 2;
+
+    fn components(c: &SpeedTurn) -> Vec<f64> {
+        vec![c.speed, c.turn_rate]
+    }
+
+    fn step(&self, p: &Pose, c: &SpeedTurn, dt: f64) -> (Pose, [[f64; 3]; 3], Vec<[f64; 3]>) {
+        let (s, co) = p.phi.sin_cos();
+        let v = c.speed;
+        let pose = Pose {
+            x: p.x + v * dt * co,
+            y: p.y + v * dt * s,
+            phi: wrap(p.phi + c.turn_rate * dt),
+        };
+        let gv = [
+            [1.0, 0.0, -v * dt * s],
+            [0.0, 1.0, v * dt * co],
+            [0.0, 0.0, 1.0],
+        ];
+        (pose, gv, vec![[dt * co, dt * s, 0.0], [0.0, 0.0, dt]])
+    }
+
+    fn noise(&self, _: &SpeedTurn) -> Vec<f64> {
+        vec![self.sigma_speed.powi(2), 0.0, 0.0, self.sigma_turn.powi(2)]
+    }
+}
+
+/// A range–bearing measurement of a point: range in metres, bearing in radians relative to the
+/// vehicle heading (counter-clockwise positive), in (−π, π].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Observation {
+    /// Range, m (> 0).
+    pub range: f64,
+    /// Bearing, rad.
+    pub bearing: f64,
+}
+
+/// `h(pose, m)` and its Jacobians: `(z, ∂z/∂pose (2×3), ∂z/∂m (2×2))`.
+pub fn observe(pose: &Pose, landmark: [f64; 2]) -> (Observation, [[f64; 3]; 2], [[f64; 2]; 2]) {
+    let (dx, dy) = (landmark[0] - pose.x, landmark[1] - pose.y);
+    let d2 = dx * dx + dy * dy;
+    let d = d2.sqrt();
+    let z = Observation {
+        range: d,
+        bearing: wrap(dy.atan2(dx) - pose.phi),
+    };
+    let hp = [[-dx / d, -dy / d, 0.0], [dy / d2, -dx / d2, -1.0]];
+    let hm = [[dx / d, dy / d], [-dy / d2, dx / d2]];
+    (z, hp, hm)
+}
+
+/// The landmark seen at `z` from `pose`, and the Jacobians `(m, ∂m/∂pose (2×3), ∂m/∂z (2×2))`.
+pub fn inverse_observe(pose: &Pose, z: &Observation) -> ([f64; 2], [[f64; 3]; 2], [[f64; 2]; 2]) {
+    let (s, c) = (pose.phi + z.bearing).sin_cos();
+    let r = z.range;
+    let m = [pose.x + r * c, pose.y + r * s];
+    let gv = [[1.0, 0.0, -r * s], [0.0, 1.0, r * c]];
+    let gz = [[c, -r * s], [s, r * c]];
+    (m, gv, gz)
+}

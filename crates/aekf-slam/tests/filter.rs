@@ -1,0 +1,449 @@
+//! Filter behaviour: batch versus sequential updates, long-run covariance health, association
+//! and errors.
+
+use aekf_slam::{
+    Associator, Error, FrontSteered, Gates, Observation, ObservationNoise, Options, Outcome, Pose,
+    Slam, SpeedSteer, UpdateMode, models::observe,
+};
+use proptest::prelude::*;
+
+/// splitmix64 → uniform (0, 1), and standard normals by Box–Muller.
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 + 1e-300
+    }
+
+    fn normal(&mut self) -> f64 {
+        (-2.0 * self.uniform().ln()).sqrt() * (2.0 * std::f64::consts::PI * self.uniform()).cos()
+    }
+}
+
+fn filter(mode: UpdateMode) -> Slam<FrontSteered> {
+    Slam::new(
+        FrontSteered::default(),
+        Pose {
+            x: 0.0,
+            y: 0.0,
+            phi: 0.3,
+        },
+        Options {
+            mode,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+/// A filter with `landmarks` known landmarks and some pose uncertainty.
+fn mapped(seed: u64, landmarks: usize, mode: UpdateMode) -> (Slam<FrontSteered>, Rng) {
+    let mut rng = Rng(seed);
+    let mut slam = filter(mode);
+    let obs: Vec<(u64, Observation)> = (0..landmarks as u64)
+        .map(|id| {
+            (
+                id,
+                Observation {
+                    range: 5.0 + 20.0 * rng.uniform(),
+                    bearing: 2.0 * rng.uniform() - 1.0,
+                },
+            )
+        })
+        .collect();
+    slam.observe_known(&obs).unwrap();
+    for _ in 0..20 {
+        slam.predict(
+            &SpeedSteer {
+                speed: 3.0,
+                steer: 0.2 * rng.normal(),
+            },
+            0.025,
+        )
+        .unwrap();
+    }
+    (slam, rng)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn sequential_at_the_batch_linearisation_equals_batch(seed in any::<u64>(), k in 1usize..6) {
+        let (mut batch, mut rng) = mapped(seed, 6, UpdateMode::Batch);
+        let mut fixed = with_mode(batch.clone(), UpdateMode::SequentialFixedLinearisation);
+        let obs = noisy_observations(&batch, k, &mut rng);
+        batch.observe_known(&obs).unwrap();
+        fixed.observe_known(&obs).unwrap();
+        let ((xb, pb), (xs, ps)) = (batch.state(), fixed.state());
+        for (a, b) in xb.iter().zip(xs) {
+            prop_assert!((a - b).abs() < 1e-9, "{} vs {}", a, b);
+        }
+        prop_assert!((pb - ps).abs().max() < 1e-9);
+    }
+}
+
+/// Noisy readings of the first `count` landmarks from the current estimate.
+fn noisy_observations(
+    slam: &Slam<FrontSteered>,
+    count: usize,
+    rng: &mut Rng,
+) -> Vec<(u64, Observation)> {
+    (0..count as u64)
+        .map(|id| {
+            let m = slam.landmarks().find(|(i, _)| *i == id).unwrap().1;
+            let z = observe(&slam.pose(), m).0;
+            (
+                id,
+                Observation {
+                    range: z.range + 0.1 * rng.normal(),
+                    bearing: z.bearing + 0.01 * rng.normal(),
+                },
+            )
+        })
+        .collect()
+}
+
+fn with_mode(slam: Slam<FrontSteered>, mode: UpdateMode) -> Slam<FrontSteered> {
+    let mut s = slam;
+    s.set_options(Options {
+        mode,
+        ..s.options()
+    });
+    s
+}
+
+#[test]
+fn twenty_thousand_cycles_keep_p_symmetric_and_positive_definite() {
+    let mut rng = Rng(42);
+    let landmarks: Vec<[f64; 2]> = (0..12)
+        .map(|_| [100.0 * rng.uniform() - 50.0, 100.0 * rng.uniform() - 50.0])
+        .collect();
+    let mut slam = Slam::new(
+        FrontSteered::default(),
+        Pose {
+            x: 0.0,
+            y: 0.0,
+            phi: 0.0,
+        },
+        Options::default(),
+    )
+    .unwrap();
+    let mut truth = Pose {
+        x: 0.0,
+        y: 0.0,
+        phi: 0.0,
+    };
+    let noise = ObservationNoise::default();
+    for step in 0..20_000 {
+        let steer = 0.3 * (step as f64 / 400.0).sin();
+        let control = SpeedSteer { speed: 3.0, steer };
+        truth = aekf_slam::MotionModel::step(&FrontSteered::default(), &truth, &control, 0.025).0;
+        let noisy = SpeedSteer {
+            speed: 3.0 + 0.3 * rng.normal(),
+            steer: steer + 3f64.to_radians() * rng.normal(),
+        };
+        slam.predict(&noisy, 0.025).unwrap();
+        if step % 8 == 0 {
+            let obs: Vec<(u64, Observation)> = landmarks
+                .iter()
+                .enumerate()
+                .filter_map(|(id, &m)| {
+                    let z = observe(&truth, m).0;
+                    (z.range < 30.0).then(|| {
+                        (
+                            id as u64,
+                            Observation {
+                                range: z.range + noise.range * rng.normal(),
+                                bearing: z.bearing + noise.bearing * rng.normal(),
+                            },
+                        )
+                    })
+                })
+                .collect();
+            slam.observe_known(&obs).unwrap();
+        }
+    }
+    let (x, p) = slam.state();
+    assert!(x.iter().all(|v| v.is_finite()) && p.iter().all(|v| v.is_finite()));
+    let scale = p.abs().max();
+    assert!(
+        (&p - p.transpose()).abs().max() <= 1e-12 * scale,
+        "asymmetry"
+    );
+    let eigen = p.clone().symmetric_eigen();
+    let min = eigen.eigenvalues.min();
+    assert!(min > 0.0, "smallest eigenvalue {min}");
+    assert!(!slam.is_empty());
+    eprintln!(
+        "20000 cycles: {} landmarks, pose ({:.2}, {:.2}), min eigenvalue {min:.3e}, asymmetry {:.1e}",
+        slam.len(),
+        x[0],
+        x[1],
+        (&p - p.transpose()).abs().max()
+    );
+}
+
+#[test]
+fn jcbb_keeps_a_scan_consistent_where_nearest_neighbour_does_not() {
+    // Two landmarks 0.5 m apart along x; the vehicle's x is uncertain (σ ≈ 0.45 m) and the
+    // estimate is 0.5 m behind the truth. From the truth, landmark 1 reads 9.5 m and landmark 2
+    // 10.0 m: nearest neighbour pairs the second reading with landmark 1 (predicted 10.0 m);
+    // jointly, one common 0.5 m shift explains both readings only as 1→1, 2→2.
+    let options = Options {
+        noise: ObservationNoise {
+            range: 0.1,
+            bearing: 0.01,
+        },
+        ..Default::default()
+    };
+    let mut slam = Slam::new(
+        FrontSteered::default(),
+        Pose {
+            x: 0.0,
+            y: 0.0,
+            phi: 0.0,
+        },
+        options,
+    )
+    .unwrap();
+    slam.observe_known(&[
+        (
+            1,
+            Observation {
+                range: 10.0,
+                bearing: 0.0,
+            },
+        ),
+        (
+            2,
+            Observation {
+                range: 10.5,
+                bearing: 0.0,
+            },
+        ),
+    ])
+    .unwrap();
+    // Uncertainty along x only: drive straight with speed noise.
+    for _ in 0..60 {
+        slam.predict(
+            &SpeedSteer {
+                speed: 0.0,
+                steer: 0.0,
+            },
+            0.5,
+        )
+        .unwrap();
+    }
+    let sx = slam.pose_covariance()[0][0].sqrt();
+    assert!(sx > 0.3, "x uncertainty {sx}");
+    let scan = [
+        Observation {
+            range: 9.5,
+            bearing: 0.0,
+        },
+        Observation {
+            range: 10.0,
+            bearing: 0.0,
+        },
+    ];
+    let nn = slam
+        .clone()
+        .observe(&scan, &Associator::NearestNeighbour(Gates::default()))
+        .unwrap();
+    let ids: Vec<Option<u64>> = nn
+        .iter()
+        .map(|o| {
+            if let Outcome::Associated { id, .. } = o {
+                Some(*id)
+            } else {
+                None
+            }
+        })
+        .collect();
+    assert_eq!(
+        ids,
+        vec![Some(1), Some(1)],
+        "nearest neighbour: both readings to landmark 1: {nn:?}"
+    );
+    let jc = slam.clone().observe(&scan, &Associator::jcbb()).unwrap();
+    let ids: Vec<Option<u64>> = jc
+        .iter()
+        .map(|o| {
+            if let Outcome::Associated { id, .. } = o {
+                Some(*id)
+            } else {
+                None
+            }
+        })
+        .collect();
+    assert_eq!(ids, vec![Some(1), Some(2)], "JCBB: {jc:?}");
+}
+
+#[test]
+fn an_observation_between_the_gates_is_rejected() {
+    let mut slam = filter(UpdateMode::Batch);
+    slam.observe_known(&[(
+        0,
+        Observation {
+            range: 10.0,
+            bearing: 0.0,
+        },
+    )])
+    .unwrap();
+    // σ_r = 0.1 and a fresh landmark: S_rr ≈ 0.02, so 0.5 m off gives NIS ≈ 12 (between 4 and 25).
+    let out = slam
+        .observe(
+            &[Observation {
+                range: 10.5,
+                bearing: 0.0,
+            }],
+            &Associator::NearestNeighbour(Gates::default()),
+        )
+        .unwrap();
+    match out[0] {
+        Outcome::Rejected { nis } => assert!(nis > 4.0 && nis < 25.0, "nis {nis}"),
+        other => panic!("expected rejection, got {other:?}"),
+    }
+    assert_eq!(slam.len(), 1);
+    // Far beyond the outer gate: a new landmark.
+    let out = slam
+        .observe(
+            &[Observation {
+                range: 20.0,
+                bearing: 1.0,
+            }],
+            &Associator::NearestNeighbour(Gates::default()),
+        )
+        .unwrap();
+    assert!(matches!(out[0], Outcome::NewLandmark { id: 1 }), "{out:?}");
+}
+
+#[test]
+fn bad_input_is_an_error_and_changes_nothing() {
+    let mut slam = filter(UpdateMode::Batch);
+    slam.observe_known(&[(
+        3,
+        Observation {
+            range: 10.0,
+            bearing: 0.2,
+        },
+    )])
+    .unwrap();
+    let before = slam.state().1;
+    assert!(matches!(
+        slam.predict(
+            &SpeedSteer {
+                speed: f64::NAN,
+                steer: 0.0
+            },
+            0.1
+        ),
+        Err(Error::NonFiniteControl(_))
+    ));
+    assert!(matches!(
+        slam.predict(
+            &SpeedSteer {
+                speed: 1.0,
+                steer: 0.0
+            },
+            f64::INFINITY
+        ),
+        Err(Error::NonFiniteControl(_))
+    ));
+    for z in [
+        Observation {
+            range: -1.0,
+            bearing: 0.0,
+        },
+        Observation {
+            range: 0.0,
+            bearing: 0.0,
+        },
+        Observation {
+            range: 5.0,
+            bearing: f64::NAN,
+        },
+    ] {
+        let good = Observation {
+            range: 10.0,
+            bearing: 0.2,
+        };
+        let err = slam.observe_known(&[(3, good), (3, z)]).unwrap_err();
+        assert!(
+            matches!(err, Error::InvalidObservation { index: 1, .. }),
+            "{err}"
+        );
+    }
+    assert_eq!(slam.state().1, before);
+    assert!(matches!(
+        slam.landmark_covariance(99),
+        Err(Error::UnknownLandmark(99))
+    ));
+    let bad_noise = Options {
+        noise: ObservationNoise {
+            range: 0.0,
+            bearing: 0.1,
+        },
+        ..Default::default()
+    };
+    assert!(matches!(
+        Slam::new(
+            FrontSteered::default(),
+            Pose {
+                x: 0.0,
+                y: 0.0,
+                phi: 0.0
+            },
+            bad_noise
+        ),
+        Err(Error::InvalidNoise { .. })
+    ));
+}
+
+#[test]
+fn augmentation_keeps_the_full_cross_covariance() {
+    let mut slam = filter(UpdateMode::Batch);
+    for _ in 0..40 {
+        slam.predict(
+            &SpeedSteer {
+                speed: 3.0,
+                steer: 0.1,
+            },
+            0.025,
+        )
+        .unwrap();
+    }
+    slam.observe_known(&[(
+        0,
+        Observation {
+            range: 12.0,
+            bearing: 0.4,
+        },
+    )])
+    .unwrap();
+    let (_, p) = slam.state();
+    // The new landmark is correlated with the pose (never P = I).
+    assert!(p[(3, 0)].abs() > 1e-6 && p[(0, 3)] == p[(3, 0)]);
+    assert!(p.clone().symmetric_eigen().eigenvalues.min() > -1e-12);
+}
+
+#[test]
+fn sequential_relinearising_is_close_to_batch() {
+    let (batch, mut rng) = mapped(7, 5, UpdateMode::Batch);
+    let mut seq = with_mode(batch.clone(), UpdateMode::Sequential);
+    let mut batch = batch;
+    let obs = noisy_observations(&batch, 5, &mut rng);
+    batch.observe_known(&obs).unwrap();
+    seq.observe_known(&obs).unwrap();
+    let (xb, xs) = (batch.state().0.to_vec(), seq.state().0.to_vec());
+    // Re-linearisation changes the answer only at second order in the innovations.
+    assert!(
+        xb.iter().zip(&xs).all(|(a, b)| (a - b).abs() < 0.05),
+        "{xb:?}\n{xs:?}"
+    );
+}
