@@ -400,17 +400,7 @@ pub fn pictures(
             &out.filled.to_gray(),
             dir.join(format!("{stem}_{method}_algorithm2.png")),
         )?;
-        let marks: Vec<sonar_io::Annotation> = out
-            .regions
-            .iter()
-            .map(|r| sonar_io::Annotation {
-                left: r.min_x,
-                top: r.min_y,
-                width: r.width(),
-                height: r.height(),
-                centroid: r.centroid(),
-            })
-            .collect();
+        let marks: Vec<sonar_io::Annotation> = out.regions.iter().map(Into::into).collect();
         sonar_io::save_rgb_png(
             &sonar_io::draw_overlay(&input.image, &marks),
             dir.join(format!("{stem}_{method}_centroids.png")),

@@ -149,3 +149,16 @@ fn region_stats(components: &Components) -> Vec<Region> {
     }
     regions
 }
+
+/// The region's box and centroid, for `sonar_io::draw_overlay`.
+impl From<&Region> for sonar_io::Annotation {
+    fn from(r: &Region) -> Self {
+        sonar_io::Annotation {
+            left: r.min_x,
+            top: r.min_y,
+            width: r.width(),
+            height: r.height(),
+            centroid: r.centroid(),
+        }
+    }
+}

@@ -1,0 +1,229 @@
+//! `sonar-landmarks`: detect landmarks in sonar images and recordings.
+
+mod detect;
+mod inspect;
+mod segment;
+
+use clap::{Parser, Subcommand};
+use detect::{DetectOptions, Row, detect_file};
+use rayon::prelude::*;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Detect landmarks (object centroids) in side-scan and forward-looking sonar data.
+///
+/// Reads XTF side-scan recordings, Sound Metrics ARIS recordings and images (PNG, JPEG, TIFF,
+/// PGM; 8, 16 or 32-bit float). Segments them with the improved Otsu of Yuan et al. (2016) or
+/// any other method of the workspace, cleans the binary with the paper's morphology
+/// (Algorithm 2) and reports every region with its centroid and box.
+#[derive(Parser)]
+#[command(name = "sonar-landmarks", version, about, long_about, after_help = EXAMPLES)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+const EXAMPLES: &str = "Examples:
+  sonar-landmarks detect survey.xtf --channel starboard --overlay out/
+  sonar-landmarks detect tiles/ --method max-entropy --preset low-res-sss --json
+  sonar-landmarks inspect survey.xtf
+  sonar-landmarks waterfall survey.xtf --out waterfall.png
+
+Exit status: 0 when every input was processed, 1 when any failed (each failure is named on
+standard error and the others are still processed), 2 for usage errors.";
+
+#[derive(Subcommand)]
+enum Command {
+    /// Detect regions and centroids in every input; write CSV (default) or JSON.
+    Detect {
+        /// Files, directories (their sonar and image files) or glob patterns.
+        #[arg(required = true)]
+        inputs: Vec<String>,
+        #[command(flatten)]
+        options: DetectOptions,
+        /// Write JSON instead of CSV.
+        #[arg(long)]
+        json: bool,
+        /// Write to this file instead of standard output.
+        #[arg(long, short)]
+        output: Option<PathBuf>,
+    },
+    /// Describe what a file holds (format, channels, pings or frames, sizes, time span,
+    /// navigation extent, packet counts).
+    Inspect {
+        /// The file.
+        input: PathBuf,
+    },
+    /// Write the 8-bit picture of a recording: an XTF waterfall (port | starboard) or an ARIS
+    /// frame as a fan.
+    Waterfall {
+        /// The file.
+        input: PathBuf,
+        /// Output PNG.
+        #[arg(long)]
+        out: PathBuf,
+        /// ARIS: frame to draw.
+        #[arg(long, default_value_t = 0)]
+        frame: usize,
+    },
+}
+
+/// What kind of data a path holds, by extension.
+pub(crate) enum Kind {
+    Xtf,
+    Aris,
+    Image,
+}
+
+pub(crate) fn kind_of(path: &Path) -> Kind {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("xtf") => Kind::Xtf,
+        Some("aris") => Kind::Aris,
+        _ => Kind::Image,
+    }
+}
+
+const EXTENSIONS: &[&str] = &[
+    "xtf", "aris", "png", "jpg", "jpeg", "tif", "tiff", "pgm", "pnm", "ppm",
+];
+
+/// Files named by `inputs`: files as given, directories by their sonar/image files (sorted),
+/// glob patterns expanded. A name that matches nothing is reported as missing.
+fn expand(inputs: &[String]) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for input in inputs {
+        let path = PathBuf::from(input);
+        if path.is_dir() {
+            let mut files: Vec<PathBuf> = std::fs::read_dir(&path)
+                .into_iter()
+                .flatten()
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    p.is_file()
+                        && p.extension()
+                            .and_then(|e| e.to_str())
+                            .is_some_and(|e| EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
+                })
+                .collect();
+            files.sort();
+            out.extend(files);
+        } else if input.contains(['*', '?', '[']) {
+            let matched: Vec<PathBuf> = glob::glob(input)
+                .into_iter()
+                .flatten()
+                .filter_map(Result::ok)
+                .collect();
+            if matched.is_empty() {
+                out.push(path);
+            }
+            out.extend(matched);
+        } else {
+            out.push(path);
+        }
+    }
+    out
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli.command) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("sonar-landmarks: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(command: Command) -> Result<ExitCode, String> {
+    match command {
+        Command::Inspect { input } => {
+            print!("{}", inspect::inspect(&input)?);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Waterfall { input, out, frame } => {
+            let image = inspect::waterfall(&input, frame)?;
+            sonar_io::save_gray_png(&image, &out).map_err(|e| e.to_string())?;
+            eprintln!(
+                "sonar-landmarks: wrote {} ({} × {})",
+                out.display(),
+                image.width(),
+                image.height()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Detect {
+            inputs,
+            options,
+            json,
+            output,
+        } => {
+            if let Some(dir) = &options.overlay {
+                std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            }
+            let files = expand(&inputs);
+            let start = std::time::Instant::now();
+            let bar = indicatif::ProgressBar::new(files.len() as u64);
+            if !std::io::stderr().is_terminal() {
+                bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+            }
+            let results: Vec<Result<Vec<Row>, String>> = files
+                .par_iter()
+                .map(|f| {
+                    let r = detect_file(f, &options);
+                    bar.inc(1);
+                    r
+                })
+                .collect();
+            bar.finish_and_clear();
+            let mut rows = Vec::new();
+            let mut failed = 0;
+            for result in results {
+                match result {
+                    Ok(r) => rows.extend(r),
+                    Err(e) => {
+                        failed += 1;
+                        eprintln!("sonar-landmarks: {e}");
+                    }
+                }
+            }
+            write_rows(&rows, json, output.as_deref())?;
+            let landmarks = rows.iter().filter(|r| r.landmark).count();
+            eprintln!(
+                "sonar-landmarks: {} inputs, {} regions ({landmarks} landmarks), {failed} failed, in {:.2} s",
+                files.len(),
+                rows.len(),
+                start.elapsed().as_secs_f64()
+            );
+            Ok(if failed == 0 {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
+        }
+    }
+}
+
+fn write_rows(rows: &[Row], json: bool, output: Option<&Path>) -> Result<(), String> {
+    let sink: Box<dyn std::io::Write> = match output {
+        Some(p) => Box::new(std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?),
+        None => Box::new(std::io::stdout().lock()),
+    };
+    if json {
+        let mut sink = sink;
+        serde_json::to_writer_pretty(&mut sink, rows).map_err(|e| e.to_string())?;
+        writeln!(sink).map_err(|e| e.to_string())
+    } else {
+        let mut writer = csv::Writer::from_writer(sink);
+        for row in rows {
+            writer.serialize(row).map_err(|e| e.to_string())?;
+        }
+        writer.flush().map_err(|e| e.to_string())
+    }
+}

@@ -1,0 +1,345 @@
+//! The `sonar-landmarks` binary end to end on the bundled real data, and its messages.
+
+use std::path::Path;
+use std::process::{Command, Output};
+use test_fixtures::path;
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sonar-landmarks"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn p(relative: &str) -> String {
+    path(relative).display().to_string()
+}
+
+/// Rows of the JSON output.
+fn json_rows(o: &Output) -> Vec<serde_json::Value> {
+    serde_json::from_slice::<Vec<serde_json::Value>>(&o.stdout)
+        .unwrap_or_else(|e| panic!("JSON: {e}\n{}", stderr(o)))
+}
+
+#[test]
+fn scotsman_wreck_largest_region_holds_the_labelled_hit() {
+    let o = run(&[
+        "detect",
+        &p("xtf/scotsman-iver2.xtf"),
+        "--channel",
+        "starboard",
+        "--preset",
+        "high-res-sss",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = json_rows(&o);
+    let largest = rows
+        .iter()
+        .max_by_key(|r| r["area"].as_u64().unwrap())
+        .unwrap();
+    let (x0, y0) = (
+        largest["bbox_x"].as_f64().unwrap(),
+        largest["bbox_y"].as_f64().unwrap(),
+    );
+    let (w, h) = (
+        largest["bbox_w"].as_f64().unwrap(),
+        largest["bbox_h"].as_f64().unwrap(),
+    );
+    // OpenSidescan's hit: channel 1 (starboard), sample 138, ping 281.
+    assert!(
+        (x0..x0 + w).contains(&138.0) && (y0..y0 + h).contains(&281.0),
+        "{largest}"
+    );
+    // On the wreck: the rough hull box of SOURCES.md, samples 150–450, pings 165–390.
+    let (cx, cy) = (
+        largest["centroid_x"].as_f64().unwrap(),
+        largest["centroid_y"].as_f64().unwrap(),
+    );
+    assert!(
+        (150.0..=450.0).contains(&cx) && (165.0..=390.0).contains(&cy),
+        "centroid ({cx}, {cy})"
+    );
+    // Georeferenced near the survey (48.4457 N, 68.8281 W), starboard of the track.
+    assert!((largest["latitude"].as_f64().unwrap() - 48.4457).abs() < 0.001);
+    assert!((largest["longitude"].as_f64().unwrap() + 68.8281).abs() < 0.001);
+    assert!(largest["across_track_m"].as_f64().unwrap() > 0.0);
+    assert_eq!(largest["source"], "starboard");
+}
+
+#[test]
+fn mannequin_tiles_ppv_and_recall() {
+    let dir = path("reference/inputs");
+    let tiles: Vec<String> = {
+        let mut t: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .map(|e| e.path())
+            .filter(|q| {
+                let n = q.file_name().unwrap().to_str().unwrap();
+                n.starts_with("sdvds_") && !n.ends_with("_mask.png")
+            })
+            .map(|q| q.display().to_string())
+            .collect();
+        t.sort();
+        t
+    };
+    assert_eq!(tiles.len(), 10);
+    let mut args = vec!["detect", "--preset", "low-res-sss", "--json"];
+    args.extend(tiles.iter().map(String::as_str));
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = json_rows(&o);
+    let mut table =
+        String::from("| tile | landmarks | on target | PPV | recall |\n|---|---|---|---|---|\n");
+    for tile in &tiles {
+        let mask_path = tile.replace(".png", "_mask.png");
+        let sonar_io::Raster::Gray8(mask) = sonar_io::load_raster(&mask_path).unwrap() else {
+            panic!("8-bit mask")
+        };
+        let on_mask = |r: &serde_json::Value| {
+            let (x, y) = (
+                r["centroid_x"].as_f64().unwrap().round() as u32,
+                r["centroid_y"].as_f64().unwrap().round() as u32,
+            );
+            mask.get_pixel(x.min(mask.width() - 1), y.min(mask.height() - 1))
+                .0[0]
+                > 0
+        };
+        let landmarks: Vec<&serde_json::Value> = rows
+            .iter()
+            .filter(|r| r["file"] == tile.as_str() && r["landmark"] == true)
+            .collect();
+        let hits = landmarks.iter().filter(|r| on_mask(r)).count();
+        let ppv = if landmarks.is_empty() {
+            "—".to_string()
+        } else {
+            format!("{:.2}", hits as f64 / landmarks.len() as f64)
+        };
+        let name = Path::new(tile)
+            .file_stem()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .trim_start_matches("sdvds_");
+        table.push_str(&format!(
+            "| {name} | {} | {hits} | {ppv} | {} |\n",
+            landmarks.len(),
+            u8::from(hits > 0)
+        ));
+    }
+    insta::assert_snapshot!("mannequin_tiles", table);
+}
+
+#[test]
+fn detect_writes_csv_and_overlays() {
+    let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-overlays");
+    let _ = std::fs::remove_dir_all(&out);
+    let o = run(&[
+        "detect",
+        &p("sdvds/tile.png"),
+        "--method",
+        "max-entropy",
+        "--overlay",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = stdout(&o);
+    assert!(csv.starts_with("file,source,area,centroid_x,centroid_y,bbox_x,bbox_y,bbox_w,bbox_h,landmark,level,ping,across_track_m,latitude,longitude\n"), "{csv}");
+    assert!(csv.lines().count() > 1);
+    assert!(out.join("tile_image.png").exists());
+    assert!(
+        stderr(&o).contains("1 inputs"),
+        "summary line: {}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn detect_aris_frames_and_every_method_runs() {
+    let o = run(&[
+        "detect",
+        &p("aris/sample.aris"),
+        "--frame",
+        "2",
+        "--preset",
+        "fls",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(json_rows(&o).iter().all(|r| r["source"] == "frame 2"));
+    for method in [
+        "otsu",
+        "local",
+        "iterative",
+        "isodata",
+        "li",
+        "yen",
+        "triangle",
+        "mean",
+        "moments",
+        "intermeans",
+        "sauvola",
+        "niblack",
+    ] {
+        let o = run(&["detect", &p("nksid/cylinder_183.jpg"), "--method", method]);
+        assert!(o.status.success(), "{method}: {}", stderr(&o));
+    }
+    let o = run(&[
+        "detect",
+        &p("xtf/scotsman-iver2.xtf"),
+        "--slant-correct",
+        "--channel",
+        "port",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        json_rows(&o)
+            .iter()
+            .all(|r| r["across_track_m"].as_f64().unwrap() <= 0.0),
+        "port is to the left"
+    );
+}
+
+#[test]
+fn inspect_describes_recordings() {
+    let o = run(&["inspect", &p("xtf/scotsman-iver2.xtf")]);
+    assert!(o.status.success());
+    let text = stdout(&o);
+    for needle in [
+        "Format: XTF",
+        "Side-scan pings: 461",
+        "2013-09-10 21:13:08.000 to 2013-09-10 21:14:00.230",
+        "Navigation extent: lat 48.44",
+        "type 0: 461",
+    ] {
+        assert!(text.contains(needle), "missing {needle:?} in\n{text}");
+    }
+    let text = stdout(&run(&["inspect", &p("xtf/0009_150708_R2Testing_0001.xtf")]));
+    assert!(
+        text.contains("type 3: 1203")
+            && text.contains("type 65: 923")
+            && text.contains("923 skipped"),
+        "{text}"
+    );
+    let text = stdout(&run(&["inspect", &p("aris/sample.aris")]));
+    assert!(
+        text.contains("Frames: 6") && text.contains("48 × 2000"),
+        "{text}"
+    );
+    let text = stdout(&run(&["inspect", &p("synthetic/float32.tif")]));
+    assert!(text.contains("37 × 23 pixels, f32"), "{text}");
+}
+
+#[test]
+fn waterfall_writes_pictures() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let out = dir.join("scotsman_waterfall.png");
+    let o = run(&[
+        "waterfall",
+        &p("xtf/scotsman-iver2.xtf"),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sonar_io::Raster::Gray8(img) = sonar_io::load_raster(&out).unwrap() else {
+        panic!()
+    };
+    assert_eq!(img.dimensions(), (2048, 461), "port | starboard");
+    let fan = dir.join("aris_fan.png");
+    assert!(
+        run(&[
+            "waterfall",
+            &p("aris/sample.aris"),
+            "--out",
+            fan.to_str().unwrap(),
+            "--frame",
+            "5"
+        ])
+        .status
+        .success()
+    );
+    let o = run(&[
+        "waterfall",
+        &p("aris/sample.aris"),
+        "--out",
+        fan.to_str().unwrap(),
+        "--frame",
+        "9",
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains("frame 9 requested, the recording has 6"));
+}
+
+#[test]
+fn help_reads_like_a_manual() {
+    let o = run(&["--help"]);
+    assert!(o.status.success());
+    let text = stdout(&o);
+    for needle in ["detect", "inspect", "waterfall", "Examples:", "Exit status"] {
+        assert!(text.contains(needle), "{needle}");
+    }
+    let text = stdout(&run(&["detect", "--help"]));
+    for needle in [
+        "--method",
+        "improved-otsu",
+        "--preset",
+        "--slant-correct",
+        "--overlay",
+        "--json",
+    ] {
+        assert!(text.contains(needle), "{needle}");
+    }
+}
+
+#[test]
+fn bad_input_gets_one_line_each_and_the_others_are_still_processed() {
+    let bad_dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-bad");
+    std::fs::create_dir_all(&bad_dir).unwrap();
+    let corrupt = bad_dir.join("corrupt.xtf");
+    let mut bytes = test_fixtures::bytes("xtf/scotsman-iver2.xtf")[..1024 + 3 * 4480].to_vec();
+    bytes[1024 + 4480] = 0; // break the second packet's magic number
+    std::fs::write(&corrupt, bytes).unwrap();
+    let text = bad_dir.join("notes.png");
+    std::fs::write(&text, "not an image").unwrap();
+    let o = run(&[
+        "detect",
+        "/no/such/file.png",
+        corrupt.to_str().unwrap(),
+        text.to_str().unwrap(),
+        &p("sdvds/tile.png"),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("/no/such/file.png: file not found"), "{err}");
+    assert!(err.contains("no packet magic 0xFACE at byte 5504"), "{err}");
+    assert!(err.contains("notes.png: unsupported format"), "{err}");
+    assert!(
+        err.contains("4 inputs") && err.contains("3 failed"),
+        "{err}"
+    );
+    assert!(
+        !err.contains("panicked") && !err.contains("backtrace"),
+        "{err}"
+    );
+    assert!(
+        stdout(&o).lines().count() > 1,
+        "the good tile is still reported"
+    );
+    // Usage errors exit with 2.
+    assert_eq!(run(&["detect"]).status.code(), Some(2));
+    assert_eq!(
+        run(&["detect", "x.png", "--method", "nonsense"])
+            .status
+            .code(),
+        Some(2)
+    );
+}
