@@ -161,3 +161,12 @@ fn every_prefix_of_real_files_is_an_error_or_an_image() {
         }
     }
 }
+
+#[test]
+fn fuzzer_found_inputs_are_errors_not_panics() {
+    // Found by `cargo fuzz run image`: a TIFF whose SampleFormat tag has no values made
+    // tiff 0.10 index an empty vector (fixed by moving to tiff 0.11).
+    let data = bytes("fuzz-regressions/tiff-empty-sampleformat.bin");
+    let err = decode_raster(&data, Path::new("crash.tif"), &LoadOptions::default()).unwrap_err();
+    assert!(matches!(err, Error::Corrupt { .. } | Error::UnsupportedPixelType { .. } | Error::ZeroSized { .. }), "{err:?}");
+}
