@@ -42,3 +42,6 @@ pub use models::{
     FrontSteered, MotionModel, Observation, Pose, SpeedSteer, SpeedTurn, Unicycle, wrap,
 };
 pub use slam::{ObservationNoise, Options, Slam, UpdateMode};
+
+/// Re-exported so callers use the same nalgebra as the filter.
+pub use nalgebra;

@@ -168,5 +168,11 @@ fn fuzzer_found_inputs_are_errors_not_panics() {
     // tiff 0.10 index an empty vector (fixed by moving to tiff 0.11).
     let data = bytes("fuzz-regressions/tiff-empty-sampleformat.bin");
     let err = decode_raster(&data, Path::new("crash.tif"), &LoadOptions::default()).unwrap_err();
-    assert!(matches!(err, Error::Corrupt { .. } | Error::UnsupportedPixelType { .. } | Error::ZeroSized { .. }), "{err:?}");
+    assert!(
+        matches!(
+            err,
+            Error::Corrupt { .. } | Error::UnsupportedPixelType { .. } | Error::ZeroSized { .. }
+        ),
+        "{err:?}"
+    );
 }

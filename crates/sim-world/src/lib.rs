@@ -1,0 +1,21 @@
+//! Simulated worlds for judging SLAM filters, in the manner of Bailey & Nieto's EKF-SLAM
+//! simulator: a front-steered vehicle follows waypoints, a range–bearing sensor sees point
+//! landmarks, and [`aekf_slam`] estimates the map. Runs are seeded (ChaCha8) and reproducible on
+//! every machine; [`monte_carlo`] repeats them over seeds in parallel, with results independent
+//! of the thread count.
+//!
+//! ```
+//! use sim_world::{Association, Config, World, run};
+//! let world = World { landmarks: vec![[10.0, 5.0], [20.0, -5.0]], waypoints: vec![[30.0, 0.0], [0.0, 0.0]] };
+//! let config = Config { loops: 1, ..Config::default() };
+//! let result = run(&world, &config, Association::Known, 7)?;
+//! assert_eq!(result.mapped, 2);
+//! assert!(result.final_pose_error < 1.0);
+//! # Ok::<(), sim_world::Error>(())
+//! ```
+
+mod vehicle;
+
+pub use vehicle::{
+    Association, Config, Error, MonteCarlo, RunResult, StepLog, World, chi2_band, monte_carlo, run,
+};

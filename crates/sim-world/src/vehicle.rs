@@ -1,0 +1,524 @@
+//! The vehicle world: configuration, the run loop, metrics and Monte-Carlo runs.
+
+use aekf_slam::models::{MotionModel, observe};
+use aekf_slam::{
+    Associator, FrontSteered, Gates, Observation, ObservationNoise, Options, Outcome, Pose, Slam,
+    SpeedSteer, wrap,
+};
+use rand_chacha::ChaCha8Rng;
+use rand_core::{RngCore, SeedableRng};
+use rayon::prelude::*;
+use std::path::Path;
+
+/// What can go wrong setting up or running a world.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A CSV file could not be read.
+    #[error("{path}: {detail}")]
+    Csv {
+        /// The file.
+        path: String,
+        /// What was wrong.
+        detail: String,
+    },
+    /// The world has no waypoints.
+    #[error("the world has no waypoints")]
+    NoWaypoints,
+    /// The filter refused a step.
+    #[error(transparent)]
+    Filter(#[from] aekf_slam::Error),
+}
+
+/// Landmarks and the waypoint loop, in metres. The vehicle starts at (0, 0) heading 0.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct World {
+    /// Point landmarks.
+    pub landmarks: Vec<[f64; 2]>,
+    /// Waypoints in order; the loop returns to the first after the last.
+    pub waypoints: Vec<[f64; 2]>,
+}
+
+impl World {
+    /// Reads `landmarks.csv` and `waypoints.csv` (columns `id,x_m,y_m`) from a directory.
+    pub fn from_csv_dir(dir: &Path) -> Result<Self, Error> {
+        let read = |name: &str| -> Result<Vec<[f64; 2]>, Error> {
+            let path = dir.join(name);
+            let err = |detail: String| Error::Csv {
+                path: path.display().to_string(),
+                detail,
+            };
+            let mut reader = csv::Reader::from_path(&path).map_err(|e| err(e.to_string()))?;
+            reader
+                .records()
+                .map(|r| {
+                    let r = r.map_err(|e| err(e.to_string()))?;
+                    let f = |i: usize| {
+                        r.get(i)
+                            .ok_or_else(|| err(format!("row {r:?}: missing column {i}")))?
+                            .trim()
+                            .parse::<f64>()
+                            .map_err(|e| err(e.to_string()))
+                    };
+                    Ok([f(1)?, f(2)?])
+                })
+                .collect()
+        };
+        Ok(Self {
+            landmarks: read("landmarks.csv")?,
+            waypoints: read("waypoints.csv")?,
+        })
+    }
+}
+
+/// Every parameter of a run. `Default` is Bailey's simulator configuration.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Config {
+    /// Speed, m/s.
+    pub speed: f64,
+    /// Maximum steering angle, rad.
+    pub max_steer: f64,
+    /// Maximum steering rate, rad/s.
+    pub steer_rate: f64,
+    /// Wheelbase, m.
+    pub wheelbase: f64,
+    /// Control period, s.
+    pub dt: f64,
+    /// Speed noise σ_V, m/s (true and assumed).
+    pub sigma_speed: f64,
+    /// Steering noise σ_G, rad.
+    pub sigma_steer: f64,
+    /// Observation period, s.
+    pub observe_every: f64,
+    /// Sensor range, m (forward half-plane).
+    pub max_range: f64,
+    /// Range noise σ_r, m.
+    pub sigma_range: f64,
+    /// Bearing noise σ_θ, rad.
+    pub sigma_bearing: f64,
+    /// A waypoint is reached within this distance, m.
+    pub arrival: f64,
+    /// Loops of the waypoint list.
+    pub loops: usize,
+    /// Safety bound on control steps.
+    pub max_steps: usize,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            speed: 3.0,
+            max_steer: 30f64.to_radians(),
+            steer_rate: 20f64.to_radians(),
+            wheelbase: 4.0,
+            dt: 0.025,
+            sigma_speed: 0.3,
+            sigma_steer: 3f64.to_radians(),
+            observe_every: 0.2,
+            max_range: 30.0,
+            sigma_range: 0.1,
+            sigma_bearing: 1f64.to_radians(),
+            arrival: 1.0,
+            loops: 2,
+            max_steps: 1_000_000,
+        }
+    }
+}
+
+/// How observations are associated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Association {
+    /// True landmark ids.
+    Known,
+    /// Bailey's gated nearest neighbour.
+    NearestNeighbour,
+    /// Joint compatibility branch and bound.
+    Jcbb,
+}
+
+/// One observation step of a run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct StepLog {
+    /// Time, s.
+    pub time: f64,
+    /// True pose `[x, y, φ]`.
+    pub truth: [f64; 3],
+    /// Estimated pose.
+    pub estimate: [f64; 3],
+    /// Pose NEES (3 dof), when the pose covariance is positive definite.
+    pub nees: Option<f64>,
+    /// Landmarks in view.
+    pub visible: usize,
+    /// NIS of each associated observation (2 dof).
+    pub nis: Vec<f64>,
+    /// Observations that started landmarks.
+    pub new_landmarks: usize,
+    /// Observations rejected by the gates.
+    pub rejected: usize,
+}
+
+/// The outcome of one run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct RunResult {
+    /// Per observation step.
+    pub log: Vec<StepLog>,
+    /// Landmarks in the final map.
+    pub mapped: usize,
+    /// True landmarks ever seen.
+    pub seen: usize,
+    /// Final position error, m.
+    pub final_pose_error: f64,
+    /// RMS position error over the observation steps, m.
+    pub rms_pose_error: f64,
+    /// RMS landmark error after an optimal one-to-one matching of estimated to true landmarks
+    /// (Hungarian algorithm on distances), m.
+    pub landmark_rms: f64,
+    /// Estimated landmark positions, and the true landmark each was matched to.
+    pub landmarks: Vec<([f64; 2], Option<usize>)>,
+}
+
+/// A splitmix-seeded ChaCha8 stream of standard normals (Box–Muller).
+struct Noise(ChaCha8Rng);
+
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        ((self.0.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+
+    fn normal(&mut self) -> f64 {
+        (-2.0 * self.uniform().ln()).sqrt() * (std::f64::consts::TAU * self.uniform()).cos()
+    }
+}
+
+/// One run of `world` under `config` with `association`, seeded by `seed`.
+pub fn run(
+    world: &World,
+    config: &Config,
+    association: Association,
+    seed: u64,
+) -> Result<RunResult, Error> {
+    if world.waypoints.is_empty() {
+        return Err(Error::NoWaypoints);
+    }
+    let mut noise = Noise(ChaCha8Rng::seed_from_u64(seed));
+    let model = FrontSteered {
+        wheelbase: config.wheelbase,
+        sigma_speed: config.sigma_speed,
+        sigma_steer: config.sigma_steer,
+    };
+    let options = Options {
+        noise: ObservationNoise {
+            range: config.sigma_range,
+            bearing: config.sigma_bearing,
+        },
+        ..Options::default()
+    };
+    let start = Pose {
+        x: 0.0,
+        y: 0.0,
+        phi: 0.0,
+    };
+    let mut slam = Slam::new(model, start, options)?;
+    let associator = match association {
+        Association::Jcbb => Some(Associator::jcbb()),
+        Association::NearestNeighbour => Some(Associator::NearestNeighbour(Gates::default())),
+        Association::Known => None,
+    };
+    let (mut truth, mut steer, mut waypoint, mut loops_left) =
+        (start, 0.0f64, 0usize, config.loops);
+    let (mut since_observe, mut time) = (0.0, 0.0);
+    let mut seen = vec![false; world.landmarks.len()];
+    let mut log = Vec::new();
+    for _ in 0..config.max_steps {
+        // Steering toward the current waypoint, switching within the arrival distance.
+        let mut target = world.waypoints[waypoint];
+        if (target[0] - truth.x).hypot(target[1] - truth.y) < config.arrival {
+            waypoint += 1;
+            if waypoint == world.waypoints.len() {
+                waypoint = 0;
+                loops_left -= 1;
+                if loops_left == 0 {
+                    break;
+                }
+            }
+            target = world.waypoints[waypoint];
+        }
+        let wanted = wrap((target[1] - truth.y).atan2(target[0] - truth.x) - truth.phi - steer);
+        let max_delta = config.steer_rate * config.dt;
+        steer = (steer + wanted.clamp(-max_delta, max_delta))
+            .clamp(-config.max_steer, config.max_steer);
+        let control = SpeedSteer {
+            speed: config.speed,
+            steer,
+        };
+        truth = model.step(&truth, &control, config.dt).0;
+        let noisy = SpeedSteer {
+            speed: config.speed + config.sigma_speed * noise.normal(),
+            steer: steer + config.sigma_steer * noise.normal(),
+        };
+        slam.predict(&noisy, config.dt)?;
+        time += config.dt;
+        since_observe += config.dt;
+        if since_observe + 1e-9 < config.observe_every {
+            continue;
+        }
+        since_observe = 0.0;
+        let visible: Vec<(usize, Observation)> = world
+            .landmarks
+            .iter()
+            .enumerate()
+            .filter_map(|(id, &m)| {
+                let (dx, dy) = (m[0] - truth.x, m[1] - truth.y);
+                let ahead = dx * truth.phi.cos() + dy * truth.phi.sin() > 0.0;
+                if !ahead || dx * dx + dy * dy >= config.max_range * config.max_range {
+                    return None;
+                }
+                let z = observe(&truth, m).0;
+                let range = (z.range + config.sigma_range * noise.normal()).max(1e-6);
+                Some((
+                    id,
+                    Observation {
+                        range,
+                        bearing: wrap(z.bearing + config.sigma_bearing * noise.normal()),
+                    },
+                ))
+            })
+            .collect();
+        for (id, _) in &visible {
+            seen[*id] = true;
+        }
+        let outcomes = match &associator {
+            None => slam.observe_known(
+                &visible
+                    .iter()
+                    .map(|(id, z)| (*id as u64, *z))
+                    .collect::<Vec<_>>(),
+            )?,
+            Some(a) => slam.observe(&visible.iter().map(|(_, z)| *z).collect::<Vec<_>>(), a)?,
+        };
+        log.push(step_log(time, &truth, &slam, visible.len(), &outcomes));
+    }
+    Ok(summarise(world, log, &slam, &truth, &seen))
+}
+
+fn step_log(
+    time: f64,
+    truth: &Pose,
+    slam: &Slam<FrontSteered>,
+    visible: usize,
+    outcomes: &[Outcome],
+) -> StepLog {
+    let est = slam.pose();
+    let e = [est.x - truth.x, est.y - truth.y, wrap(est.phi - truth.phi)];
+    let p = slam.pose_covariance();
+    let nees = Matrix3::from_fn(|i, j| p[i][j]).cholesky().map(|c| {
+        let v = aekf_slam::nalgebra::Vector3::new(e[0], e[1], e[2]);
+        c.l()
+            .solve_lower_triangular(&v)
+            .expect("positive diagonal")
+            .norm_squared()
+    });
+    let nis = outcomes
+        .iter()
+        .filter_map(|o| {
+            if let Outcome::Associated { nis, .. } = o {
+                Some(*nis)
+            } else {
+                None
+            }
+        })
+        .collect();
+    StepLog {
+        time,
+        truth: [truth.x, truth.y, truth.phi],
+        estimate: [est.x, est.y, est.phi],
+        nees,
+        visible,
+        nis,
+        new_landmarks: outcomes
+            .iter()
+            .filter(|o| matches!(o, Outcome::NewLandmark { .. }))
+            .count(),
+        rejected: outcomes
+            .iter()
+            .filter(|o| matches!(o, Outcome::Rejected { .. }))
+            .count(),
+    }
+}
+
+type Matrix3 = aekf_slam::nalgebra::Matrix3<f64>;
+
+fn summarise(
+    world: &World,
+    log: Vec<StepLog>,
+    slam: &Slam<FrontSteered>,
+    truth: &Pose,
+    seen: &[bool],
+) -> RunResult {
+    let est = slam.pose();
+    let final_pose_error = (est.x - truth.x).hypot(est.y - truth.y);
+    let rms_pose_error = if log.is_empty() {
+        0.0
+    } else {
+        (log.iter()
+            .map(|s| (s.estimate[0] - s.truth[0]).powi(2) + (s.estimate[1] - s.truth[1]).powi(2))
+            .sum::<f64>()
+            / log.len() as f64)
+            .sqrt()
+    };
+    let estimated: Vec<[f64; 2]> = slam.landmarks().map(|(_, m)| m).collect();
+    let assignment = hungarian(&estimated, &world.landmarks);
+    let matched: Vec<f64> = assignment
+        .iter()
+        .enumerate()
+        .filter_map(|(i, a)| a.map(|j| dist2(estimated[i], world.landmarks[j])))
+        .collect();
+    let landmark_rms = if matched.is_empty() {
+        0.0
+    } else {
+        (matched.iter().sum::<f64>() / matched.len() as f64).sqrt()
+    };
+    RunResult {
+        log,
+        mapped: estimated.len(),
+        seen: seen.iter().filter(|&&s| s).count(),
+        final_pose_error,
+        rms_pose_error,
+        landmark_rms,
+        landmarks: estimated.into_iter().zip(assignment).collect(),
+    }
+}
+
+fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
+}
+
+/// Minimum-total-distance one-to-one matching of `rows` to `cols` (Hungarian algorithm,
+/// O(n²m)); rows beyond the number of columns stay unmatched.
+fn hungarian(rows: &[[f64; 2]], cols: &[[f64; 2]]) -> Vec<Option<usize>> {
+    // Work with the smaller side as rows of the square-ish problem.
+    let transpose = rows.len() > cols.len();
+    let (a, b) = if transpose {
+        (cols, rows)
+    } else {
+        (rows, cols)
+    };
+    let (n, m) = (a.len(), b.len());
+    let cost = |i: usize, j: usize| dist2(a[i], b[j]).sqrt();
+    let (mut u, mut v) = (vec![0.0; n + 1], vec![0.0; m + 1]);
+    let (mut p, mut way) = (vec![0usize; m + 1], vec![0usize; m + 1]);
+    for i in 1..=n {
+        p[0] = i;
+        let mut j0 = 0;
+        let mut minv = vec![f64::INFINITY; m + 1];
+        let mut used = vec![false; m + 1];
+        loop {
+            used[j0] = true;
+            let (i0, mut delta, mut j1) = (p[j0], f64::INFINITY, 0);
+            for j in 1..=m {
+                if !used[j] {
+                    let cur = cost(i0 - 1, j - 1) - u[i0] - v[j];
+                    if cur < minv[j] {
+                        minv[j] = cur;
+                        way[j] = j0;
+                    }
+                    if minv[j] < delta {
+                        delta = minv[j];
+                        j1 = j;
+                    }
+                }
+            }
+            for j in 0..=m {
+                if used[j] {
+                    u[p[j]] += delta;
+                    v[j] -= delta;
+                } else {
+                    minv[j] -= delta;
+                }
+            }
+            j0 = j1;
+            if p[j0] == 0 {
+                break;
+            }
+        }
+        loop {
+            let j1 = way[j0];
+            p[j0] = p[j1];
+            j0 = j1;
+            if j0 == 0 {
+                break;
+            }
+        }
+    }
+    let mut of_a = vec![None; n];
+    for j in 1..=m {
+        if p[j] != 0 {
+            of_a[p[j] - 1] = Some(j - 1);
+        }
+    }
+    if !transpose {
+        return of_a;
+    }
+    let mut of_rows = vec![None; rows.len()];
+    for (i, j) in of_a.iter().enumerate() {
+        if let Some(j) = j {
+            of_rows[*j] = Some(i);
+        }
+    }
+    of_rows
+}
+
+/// Summary of runs over seeds.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct MonteCarlo {
+    /// Results in seed order.
+    pub runs: Vec<RunResult>,
+}
+
+impl MonteCarlo {
+    /// Mean over runs of the pose NEES at observation step `k` (runs that reached it), and the
+    /// number of runs averaged.
+    pub fn mean_nees(&self, k: usize) -> Option<(f64, usize)> {
+        let v: Vec<f64> = self
+            .runs
+            .iter()
+            .filter_map(|r| r.log.get(k).and_then(|s| s.nees))
+            .collect();
+        (!v.is_empty()).then(|| (v.iter().sum::<f64>() / v.len() as f64, v.len()))
+    }
+
+    /// Mean NIS over every associated observation of every run up to step `k`, and the count.
+    pub fn mean_nis(&self, up_to: usize) -> (f64, usize) {
+        let v: Vec<f64> = self
+            .runs
+            .iter()
+            .flat_map(|r| r.log.iter().take(up_to).flat_map(|s| s.nis.iter().copied()))
+            .collect();
+        (v.iter().sum::<f64>() / v.len().max(1) as f64, v.len())
+    }
+}
+
+/// Runs `seeds` in parallel; the result is in seed order and does not depend on the number of
+/// threads (each run owns its generator).
+pub fn monte_carlo(
+    world: &World,
+    config: &Config,
+    association: Association,
+    seeds: &[u64],
+) -> Result<MonteCarlo, Error> {
+    let runs = seeds
+        .par_iter()
+        .map(|&s| run(world, config, association, s))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(MonteCarlo { runs })
+}
+
+/// The two-sided 95 % band of the average of `runs` χ²(`dof`) variables: the 2.5 % and 97.5 %
+/// quantiles of χ²(runs·dof) divided by `runs`, from the Wilson–Hilferty approximation
+/// (within 0.01 of the exact band for runs·dof ≥ 40).
+pub fn chi2_band(dof: usize, runs: usize) -> (f64, f64) {
+    let k = (dof * runs) as f64;
+    let q =
+        |z: f64| k * (1.0 - 2.0 / (9.0 * k) + z * (2.0 / (9.0 * k)).sqrt()).powi(3) / runs as f64;
+    (q(-1.959_963_984_540_054), q(1.959_963_984_540_054))
+}

@@ -1,0 +1,123 @@
+//! Bailey's webmap (fixtures/bailey-webmap): determinism, seeded snapshots, association
+//! robustness and consistency. Figures and their discussion: docs/SLAM.md.
+
+use sim_world::{Association, Config, World, chi2_band, monte_carlo, run};
+use std::fmt::Write;
+
+fn webmap() -> World {
+    World::from_csv_dir(&test_fixtures::path("bailey-webmap")).unwrap()
+}
+
+#[test]
+fn the_webmap_fixture_is_bailey_s() {
+    let w = webmap();
+    assert_eq!((w.landmarks.len(), w.waypoints.len()), (35, 17));
+}
+
+#[test]
+fn same_seed_same_run_and_thread_count_does_not_matter() {
+    let (w, c) = (
+        webmap(),
+        Config {
+            loops: 1,
+            ..Config::default()
+        },
+    );
+    let a = run(&w, &c, Association::NearestNeighbour, 11).unwrap();
+    let b = run(&w, &c, Association::NearestNeighbour, 11).unwrap();
+    assert_eq!(a, b);
+    assert_ne!(a, run(&w, &c, Association::NearestNeighbour, 12).unwrap());
+    let seeds: Vec<u64> = (1..=6).collect();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let m1 = one.install(|| monte_carlo(&w, &c, Association::Known, &seeds).unwrap());
+    let m2 = two.install(|| monte_carlo(&w, &c, Association::Known, &seeds).unwrap());
+    assert_eq!(m1, m2);
+}
+
+#[test]
+fn seeded_two_loop_runs() {
+    let (w, c) = (webmap(), Config::default());
+    let mut s = String::new();
+    for association in [
+        Association::Known,
+        Association::NearestNeighbour,
+        Association::Jcbb,
+    ] {
+        let r = run(&w, &c, association, 1).unwrap();
+        writeln!(s, "{association:?}: {} observation steps, {} landmarks mapped of {} seen, final pose error {:.3} m, landmark RMS {:.3} m", r.log.len(), r.mapped, r.seen, r.final_pose_error, r.landmark_rms).unwrap();
+    }
+    insta::assert_snapshot!("webmap_seed_1", s);
+}
+
+#[test]
+fn association_robustness_over_20_seeds() {
+    let (w, c) = (webmap(), Config::default());
+    let seeds: Vec<u64> = (1..=20).collect();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let mut s = String::from(
+        "| association | runs with duplicates | final pose error median (max) | landmark RMS median (max) |\n|---|---|---|---|\n",
+    );
+    for association in [Association::NearestNeighbour, Association::Jcbb] {
+        let mc = monte_carlo(&w, &c, association, &seeds).unwrap();
+        let dup = mc.runs.iter().filter(|r| r.mapped > r.seen).count();
+        let fe: Vec<f64> = mc.runs.iter().map(|r| r.final_pose_error).collect();
+        let lr: Vec<f64> = mc.runs.iter().map(|r| r.landmark_rms).collect();
+        let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+        writeln!(
+            s,
+            "| {association:?} | {dup} of 20 | {:.2} m ({:.2} m) | {:.2} m ({:.2} m) |",
+            median(fe.clone()),
+            max(&fe),
+            median(lr.clone()),
+            max(&lr)
+        )
+        .unwrap();
+    }
+    insta::assert_snapshot!("webmap_association_20_seeds", s);
+}
+
+/// Over 50 known-association runs of one loop, the pose ANEES stays in the 95 % band for the
+/// first 500 observation steps and the NIS average is in its band; later the filter becomes
+/// optimistic (docs/SLAM.md shows the whole curve).
+#[test]
+fn consistent_over_the_documented_horizon() {
+    let (w, c) = (
+        webmap(),
+        Config {
+            loops: 1,
+            ..Config::default()
+        },
+    );
+    let seeds: Vec<u64> = (1..=50).collect();
+    let mc = monte_carlo(&w, &c, Association::Known, &seeds).unwrap();
+    let (lo, hi) = chi2_band(3, 50);
+    assert!(
+        (lo - 2.360).abs() < 0.01 && (hi - 3.716).abs() < 0.01,
+        "band [{lo}, {hi}]"
+    );
+    for k in (25..=500).step_by(25) {
+        let (m, n) = mc.mean_nees(k).unwrap();
+        assert_eq!(n, 50);
+        assert!(
+            (lo..=hi).contains(&m),
+            "ANEES {m:.3} after {k} observations"
+        );
+    }
+    let (nis, count) = mc.mean_nis(usize::MAX);
+    let (nlo, nhi) = chi2_band(2, 50);
+    assert!((nlo - 1.484).abs() < 0.01 && (nhi - 2.591).abs() < 0.01);
+    assert!(
+        (nlo..=nhi).contains(&nis) && count > 10_000,
+        "NIS {nis} over {count}"
+    );
+}
