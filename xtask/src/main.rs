@@ -4,7 +4,7 @@ use std::fmt::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use xtask::paper::{METHODS, PAPER};
-use xtask::reproduce::{pictures, real_inputs, reproduce, tables, timings};
+use xtask::reproduce::{pictures, real_inputs, reproduce, slam_tables, tables, timings};
 
 /// The subcommands, with one line each; `help` prints this table.
 const SUBCOMMANDS: &[(&str, &str)] = &[
@@ -71,6 +71,8 @@ fn reproduce_paper(args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
         .map(reproduce)
         .collect::<Result<Vec<_>, _>>()?;
     let mut text = tables(&reports);
+    text.push('\n');
+    text.push_str(&slam_tables()?);
     // Timings are measured here, printed and written, never snapshotted.
     writeln!(
         text,

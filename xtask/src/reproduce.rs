@@ -344,7 +344,7 @@ pub fn tables(reports: &[InputReport]) -> String {
     for (k, method) in ["improved Otsu", "maximum entropy"].iter().enumerate() {
         row(w, "all 10 mannequin tiles", method, &mannequin[k]);
     }
-    writeln!(w, "\nNot yet reproduced: the synthetic ship, branch and body scenes (sim-world) and the AEKF-SLAM landmark tables (aekf-slam, sim-world).").unwrap();
+    writeln!(w, "\nNot yet reproduced: the synthetic ship, branch and body sonar scenes (sim-world); the SLAM tables below use the paper's landmark coordinates directly.").unwrap();
     s
 }
 
@@ -411,4 +411,74 @@ pub fn pictures(
         dir.join(format!("{stem}_improved_otsu_binary.png")),
     )?;
     Ok(())
+}
+
+/// The paper's SLAM tables (spec §10) from `sim-world`: for each landmark set, one seeded run's
+/// true-versus-estimated table next to the paper's estimates, and the landmark RMS error over 50
+/// seeds. Bailey's configuration, 2 loops, gated nearest neighbour, our waypoint loop
+/// (`sim_world::paper::WAYPOINTS`).
+pub fn slam_tables() -> Result<String, Box<dyn std::error::Error>> {
+    use sim_world::{Association, Config, monte_carlo, paper::PAPER_SETS, run};
+    let mut s = String::new();
+    let w = &mut s;
+    writeln!(
+        w,
+        "## AEKF-SLAM landmarks (paper: Section 4 tables; seed 1, 2 loops, gated nearest neighbour)\n"
+    )?;
+    let config = Config::default();
+    for set in &PAPER_SETS {
+        let world = set.world();
+        let r = run(&world, &config, Association::NearestNeighbour, 1)?;
+        writeln!(w, "### {} landmarks\n", set.method)?;
+        writeln!(
+            w,
+            "| landmark | true | ours (seed 1) | error | paper's estimate | paper's error |"
+        )?;
+        writeln!(w, "|---|---|---|---|---|---|")?;
+        for (k, name) in set.names.iter().enumerate() {
+            let t = set.truth[k];
+            let ours = r
+                .landmarks
+                .iter()
+                .find(|(_, m)| *m == Some(k))
+                .map(|(e, _)| *e);
+            let p = set.paper_estimate[k];
+            let err = |e: [f64; 2]| ((e[0] - t[0]).powi(2) + (e[1] - t[1]).powi(2)).sqrt();
+            let (ours_s, ours_e) = match ours {
+                Some(e) => (
+                    format!("({:.2}, {:.2})", e[0], e[1]),
+                    format!("{:.2} m", err(e)),
+                ),
+                None => ("not mapped".into(), "—".into()),
+            };
+            writeln!(
+                w,
+                "| {name} | ({:.2}, {:.2}) | {ours_s} | {ours_e} | ({:.2}, {:.2}) | {:.2} m |",
+                t[0],
+                t[1],
+                p[0],
+                p[1],
+                err(p)
+            )?;
+        }
+        let seeds: Vec<u64> = (1..=50).collect();
+        let mc = monte_carlo(&world, &config, Association::NearestNeighbour, &seeds)?;
+        let rms: Vec<f64> = mc.runs.iter().map(|r| r.landmark_rms).collect();
+        let mean = rms.iter().sum::<f64>() / rms.len() as f64;
+        let std =
+            (rms.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (rms.len() - 1) as f64).sqrt();
+        let complete = mc
+            .runs
+            .iter()
+            .filter(|r| r.mapped == set.truth.len())
+            .count();
+        writeln!(
+            w,
+            "\nLandmark RMS error: seed 1 {:.2} m; 50 seeds {mean:.2} ± {std:.2} m (mean ± std; {complete} of 50 runs map exactly the {} landmarks); the paper's single run {:.2} m.\n",
+            r.landmark_rms,
+            set.truth.len(),
+            set.paper_rms()
+        )?;
+    }
+    Ok(s)
 }

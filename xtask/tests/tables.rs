@@ -13,3 +13,11 @@ fn reproduced_tables_on_real_data() {
     assert_eq!(reports[0].improved.n_x, 404);
     insta::assert_snapshot!("reproduced_tables", tables(&reports));
 }
+
+#[test]
+fn reproduced_slam_tables() {
+    insta::assert_snapshot!(
+        "reproduced_slam_tables",
+        xtask::reproduce::slam_tables().unwrap()
+    );
+}

@@ -14,6 +14,7 @@
 //! # Ok::<(), sim_world::Error>(())
 //! ```
 
+pub mod paper;
 mod vehicle;
 
 pub use vehicle::{

@@ -121,3 +121,28 @@ fn consistent_over_the_documented_horizon() {
         "NIS {nis} over {count}"
     );
 }
+
+#[test]
+fn the_paper_scenario_maps_every_landmark() {
+    for set in &sim_world::paper::PAPER_SETS {
+        let r = run(
+            &set.world(),
+            &Config::default(),
+            Association::NearestNeighbour,
+            1,
+        )
+        .unwrap();
+        assert_eq!(
+            r.seen,
+            set.truth.len(),
+            "{}: the loop passes every landmark",
+            set.method
+        );
+        assert_eq!(r.mapped, set.truth.len(), "{}: no duplicates", set.method);
+        // The error itself is reported by `xtask reproduce-paper` (seed 1 and 50 seeds), not
+        // asserted: it is dominated by the vehicle's drift before each first sighting.
+        assert!(r.landmark_rms.is_finite() && r.landmark_rms > 0.0);
+    }
+    assert!((sim_world::paper::PAPER_SETS[0].paper_rms() - 0.15).abs() < 0.01);
+    assert!((sim_world::paper::PAPER_SETS[1].paper_rms() - 1.54).abs() < 0.01);
+}
