@@ -1,7 +1,9 @@
 //! Bailey's webmap: association robustness over 20 seeds and consistency over 50 runs.
 //!
-//! `cargo run --release -p sim-world --example webmap -- fixtures/bailey-webmap`
+//! `cargo run --release -p sim-world --example webmap -- fixtures/bailey-webmap [OUT_DIR]`
+//! (pictures and a CSV log go to OUT_DIR, default `target/sim-world`)
 
+use sim_world::plot::{anees_svg, trajectory_svg};
 use sim_world::{Association, Config, World, chi2_band, monte_carlo, run};
 use std::time::Instant;
 
@@ -27,6 +29,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         one.final_pose_error,
         one.landmark_rms
     );
+    let out = std::path::PathBuf::from(
+        std::env::args()
+            .nth(2)
+            .unwrap_or_else(|| "target/sim-world".into()),
+    );
+    std::fs::create_dir_all(&out)?;
+    std::fs::write(
+        out.join("webmap_nn_seed1.svg"),
+        trajectory_svg(&world, &one),
+    )?;
+    one.write_log_csv(std::fs::File::create(out.join("webmap_nn_seed1.csv"))?)?;
+    let jcbb = run(&world, &config, Association::Jcbb, 2)?;
+    std::fs::write(
+        out.join("webmap_jcbb_seed2.svg"),
+        trajectory_svg(&world, &jcbb),
+    )?;
     let seeds: Vec<u64> = (1..=20).collect();
     println!(
         "\n| association | runs with duplicates | final pose error median (max) | landmark RMS median (max) |\n|---|---|---|---|"
@@ -64,6 +82,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
     }
+    std::fs::write(out.join("webmap_anees_50.svg"), anees_svg(&mc, (lo, hi)))?;
+    println!("pictures and the seed-1 log in {}", out.display());
     let (nis, count) = mc.mean_nis(usize::MAX);
     let (nlo, nhi) = chi2_band(2, 50);
     println!(

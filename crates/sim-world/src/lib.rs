@@ -15,6 +15,7 @@
 //! ```
 
 pub mod paper;
+pub mod plot;
 mod vehicle;
 
 pub use vehicle::{

@@ -145,6 +145,8 @@ pub struct StepLog {
     pub truth: [f64; 3],
     /// Estimated pose.
     pub estimate: [f64; 3],
+    /// Pose covariance, upper triangle `[xx, xy, xφ, yy, yφ, φφ]`.
+    pub pose_covariance: [f64; 6],
     /// Pose NEES (3 dof), when the pose covariance is positive definite.
     pub nees: Option<f64>,
     /// Landmarks in view.
@@ -175,6 +177,61 @@ pub struct RunResult {
     pub landmark_rms: f64,
     /// Estimated landmark positions, and the true landmark each was matched to.
     pub landmarks: Vec<([f64; 2], Option<usize>)>,
+    /// The 2×2 covariance of each estimated landmark, in the same order.
+    pub landmark_covariances: Vec<[[f64; 2]; 2]>,
+}
+
+impl RunResult {
+    /// Writes the per-step log as CSV: time, true and estimated pose, the pose covariance's
+    /// upper triangle, NEES, landmarks in view, associated / new / rejected observations and
+    /// their mean NIS.
+    pub fn write_log_csv<W: std::io::Write>(&self, out: W) -> csv::Result<()> {
+        let mut w = csv::Writer::from_writer(out);
+        w.write_record([
+            "time",
+            "true_x",
+            "true_y",
+            "true_phi",
+            "est_x",
+            "est_y",
+            "est_phi",
+            "p_xx",
+            "p_xy",
+            "p_xphi",
+            "p_yy",
+            "p_yphi",
+            "p_phiphi",
+            "nees",
+            "visible",
+            "associated",
+            "new",
+            "rejected",
+            "mean_nis",
+        ])?;
+        for s in &self.log {
+            let mean_nis = if s.nis.is_empty() {
+                String::new()
+            } else {
+                (s.nis.iter().sum::<f64>() / s.nis.len() as f64).to_string()
+            };
+            let mut row: Vec<String> = vec![s.time.to_string()];
+            row.extend(
+                s.truth
+                    .iter()
+                    .chain(&s.estimate)
+                    .chain(&s.pose_covariance)
+                    .map(f64::to_string),
+            );
+            row.push(s.nees.map_or(String::new(), |v| v.to_string()));
+            row.extend(
+                [s.visible, s.nis.len(), s.new_landmarks, s.rejected].map(|v| v.to_string()),
+            );
+            row.push(mean_nis);
+            w.write_record(&row)?;
+        }
+        w.flush()?;
+        Ok(())
+    }
 }
 
 /// A splitmix-seeded ChaCha8 stream of standard normals (Box–Muller).
@@ -332,6 +389,7 @@ fn step_log(
         time,
         truth: [truth.x, truth.y, truth.phi],
         estimate: [est.x, est.y, est.phi],
+        pose_covariance: [p[0][0], p[0][1], p[0][2], p[1][1], p[1][2], p[2][2]],
         nees,
         visible,
         nis,
@@ -367,6 +425,10 @@ fn summarise(
             .sqrt()
     };
     let estimated: Vec<[f64; 2]> = slam.landmarks().map(|(_, m)| m).collect();
+    let landmark_covariances = slam
+        .landmarks()
+        .map(|(id, _)| slam.landmark_covariance(id).expect("a mapped id"))
+        .collect();
     let assignment = hungarian(&estimated, &world.landmarks);
     let matched: Vec<f64> = assignment
         .iter()
@@ -386,6 +448,7 @@ fn summarise(
         rms_pose_error,
         landmark_rms,
         landmarks: estimated.into_iter().zip(assignment).collect(),
+        landmark_covariances,
     }
 }
 

@@ -146,3 +146,27 @@ fn the_paper_scenario_maps_every_landmark() {
     assert!((sim_world::paper::PAPER_SETS[0].paper_rms() - 0.15).abs() < 0.01);
     assert!((sim_world::paper::PAPER_SETS[1].paper_rms() - 1.54).abs() < 0.01);
 }
+
+#[test]
+fn logs_and_pictures() {
+    let (w, c) = (
+        webmap(),
+        Config {
+            loops: 1,
+            ..Config::default()
+        },
+    );
+    let r = run(&w, &c, Association::Known, 3).unwrap();
+    let mut csv = Vec::new();
+    r.write_log_csv(&mut csv).unwrap();
+    let text = String::from_utf8(csv).unwrap();
+    assert!(text.starts_with("time,true_x,true_y,true_phi,est_x,est_y,est_phi,p_xx,"));
+    assert_eq!(text.lines().count(), r.log.len() + 1);
+    let svg = sim_world::plot::trajectory_svg(&w, &r);
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert_eq!(svg.matches("<ellipse").count(), r.mapped);
+    assert_eq!(svg.matches("<polyline").count(), 2);
+    let mc = monte_carlo(&w, &c, Association::Known, &[1, 2]).unwrap();
+    let anees = sim_world::plot::anees_svg(&mc, chi2_band(3, 2));
+    assert_eq!(anees.matches("<line").count(), 2, "the two band edges");
+}
