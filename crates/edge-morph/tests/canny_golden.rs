@@ -4,12 +4,12 @@
 
 mod common;
 
-use common::{csv_value, digest, input};
+use common::digest;
 use edge_morph::{
     CannyParams, CannyPrecision, CannyThresholds, Connectivity, FloatImage, Mask, canny,
     count_small_components, filter_replicate, gaussian_kernel_2d,
 };
-use test_fixtures::{mask_digests, reference_inputs};
+use test_fixtures::{csv_value, mask_digests, reference_input as input, reference_inputs};
 
 const PRESETS: [(&str, u64, f64); 3] = [
     ("high_res_sss", 30, 0.33),

@@ -3,11 +3,11 @@
 
 mod common;
 
-use common::{csv_value, digest, input};
+use common::digest;
 use edge_morph::{
     Connectivity, Mask, Region, area_open, bridge, dilate_square, fill_holes, regions,
 };
-use test_fixtures::{mask_digests, path, reference_inputs};
+use test_fixtures::{csv_value, mask_digests, path, reference_input as input, reference_inputs};
 
 /// `bw0 = double(I) > graythresh(I) * 255`, with Octave's own level.
 fn octave_bw0(name: &str) -> Mask {

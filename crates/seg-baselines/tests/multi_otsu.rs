@@ -3,14 +3,7 @@
 
 use seg_baselines::multi_otsu;
 use seg_otsu::{Histogram, TieRule, otsu};
-use test_fixtures::{path, reference_inputs};
-
-fn input(name: &str) -> image::GrayImage {
-    match sonar_io::load_raster(path(&format!("reference/inputs/{name}.png"))).unwrap() {
-        sonar_io::Raster::Gray8(g) => g,
-        other => panic!("{name}: expected 8-bit, got {}", other.sample_type()),
-    }
-}
+use test_fixtures::{path, reference_input as input, reference_inputs};
 
 #[test]
 fn two_classes_is_first_maximum_otsu_on_every_input() {

@@ -3,28 +3,11 @@
 
 use image::GrayImage;
 use seg_otsu::{Histogram, ImprovedOtsuParams, Preset, TieRule, improved_otsu, otsu};
-use test_fixtures::{path, reference_inputs};
-
-fn input(name: &str) -> GrayImage {
-    match sonar_io::load_raster(path(&format!("reference/inputs/{name}.png"))).unwrap() {
-        sonar_io::Raster::Gray8(g) => g,
-        other => panic!("{name}: expected 8-bit, got {}", other.sample_type()),
-    }
-}
+use test_fixtures::{csv_value, path, reference_input as input, reference_inputs};
 
 /// `column` of the row whose first field is `key`, as f64.
 fn value(relative: &str, key: &str, column: &str) -> f64 {
-    let mut reader = csv::Reader::from_path(path(relative)).unwrap();
-    let col = reader
-        .headers()
-        .unwrap()
-        .iter()
-        .position(|h| h == column)
-        .unwrap();
-    let row = reader.records().map(Result::unwrap).find(|r| &r[0] == key);
-    row.unwrap_or_else(|| panic!("{relative}: no row {key}"))[col]
-        .parse()
-        .unwrap()
+    csv_value(relative, key, column).parse().unwrap()
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! Finds files under the workspace's `fixtures/` folder, for tests and benchmarks.
 //!
 //! Tests must pass on a fresh clone with nothing beside it, so they read only what is committed
-//! under `fixtures/` (see `fixtures/README.md` for origins and licenses), never `../shared`.
+//! under `fixtures/` (see `fixtures/README.md` for origins and licenses), never the shared data folder beside the checkout.
 
 use std::path::PathBuf;
 
@@ -131,4 +131,31 @@ pub fn sonar_like_image(width: u32, height: u32, seed: u64) -> image::GrayImage 
         })
         .collect();
     image::GrayImage::from_raw(width, height, pixels).expect("one byte per pixel")
+}
+
+/// The reference input `fixtures/reference/inputs/<name>.png` (8-bit grey).
+pub fn reference_input(name: &str) -> image::GrayImage {
+    let p = path(&format!("reference/inputs/{name}.png"));
+    match image::open(&p) {
+        Ok(image::DynamicImage::ImageLuma8(g)) => g,
+        Ok(other) => panic!("{name}: 8-bit grey expected, got {:?}", other.color()),
+        Err(e) => panic!("{}: {e}", p.display()),
+    }
+}
+
+/// The field in `column` of the row whose first field is `key`, in the CSV file at `relative`
+/// under `fixtures/` (the reference tables: thresholds, details, N_x, …).
+pub fn csv_value(relative: &str, key: &str, column: &str) -> String {
+    let mut reader =
+        csv::Reader::from_path(path(relative)).unwrap_or_else(|e| panic!("{relative}: {e}"));
+    let headers = reader.headers().expect("a header row").clone();
+    let col = headers
+        .iter()
+        .position(|h| h == column)
+        .unwrap_or_else(|| panic!("{relative}: no column {column}"));
+    let row = reader
+        .records()
+        .map(|r| r.expect("a CSV record"))
+        .find(|r| &r[0] == key);
+    row.unwrap_or_else(|| panic!("{relative}: no row {key}"))[col].to_string()
 }
