@@ -54,21 +54,66 @@ impl Integral {
         }
     }
 
-    /// Σ over columns `x0..x1` and rows `y0..y1` (half-open).
-    #[inline]
-    pub fn sum(&self, x0: usize, y0: usize, x1: usize, y1: usize) -> u64 {
-        corner(&self.sum, self.width + 1, x0, y0, x1, y1)
-    }
-
-    /// Σ² over the same window; the table must have been built `with_squares`.
-    #[inline]
-    pub fn squares(&self, x0: usize, y0: usize, x1: usize, y1: usize) -> u64 {
-        let sq = self.squares.as_ref().expect("integral built with squares");
-        corner(sq, self.width + 1, x0, y0, x1, y1)
+    /// Window sums over table rows `rows` (half-open) for output columns `x = 0..out.len()`, each over
+    /// table columns `[x − lead, x − lead + side)` clipped to the table, as `f64`; `widths`
+    /// gets each window's column count. `squares` selects the table of squares (which must
+    /// have been built).
+    pub fn row_sums(
+        &self,
+        squares: bool,
+        rows: std::ops::Range<usize>,
+        lead: usize,
+        side: usize,
+        out: &mut [f64],
+        widths: &mut [f64],
+    ) {
+        let table = if squares {
+            self.squares
+                .as_deref()
+                .expect("integral built with squares")
+        } else {
+            &self.sum
+        };
+        let stride = self.width + 1;
+        let (y0, y1) = (rows.start, rows.end);
+        let (t0, t1) = (
+            &table[y0 * stride..(y0 + 1) * stride],
+            &table[y1 * stride..(y1 + 1) * stride],
+        );
+        let n = out.len();
+        let window = |x: usize| {
+            let lo = x.saturating_sub(lead).min(self.width);
+            let hi = (x + side).saturating_sub(lead).min(self.width);
+            (lo, hi)
+        };
+        // Columns whose window lies inside the table: contiguous corner slices, no clipping.
+        let first = lead.min(n);
+        let end = (self.width + lead + 1).saturating_sub(side).clamp(first, n);
+        for x in (0..first).chain(end..n) {
+            let (lo, hi) = window(x);
+            out[x] = exact_f64(t1[hi] + t0[lo] - t0[hi] - t1[lo]);
+            widths[x] = (hi - lo) as f64;
+        }
+        if end > first {
+            let (lo, hi) = (first - lead, first - lead + side);
+            let len = end - first;
+            let corners = t1[hi..hi + len]
+                .iter()
+                .zip(&t0[lo..lo + len])
+                .zip(&t0[hi..hi + len])
+                .zip(&t1[lo..lo + len]);
+            for (o, (((a, b), c), d)) in out[first..end].iter_mut().zip(corners) {
+                *o = exact_f64(a + b - c - d);
+            }
+            widths[first..end].fill(side as f64);
+        }
     }
 }
 
+/// A window sum as `f64`, through `i64`: the same value (sums stay far below 2^63), but one
+/// `cvtsi2sd` instead of SSE2's multi-instruction unsigned conversion.
 #[inline]
-fn corner(t: &[u64], s: usize, x0: usize, y0: usize, x1: usize, y1: usize) -> u64 {
-    t[y1 * s + x1] + t[y0 * s + x0] - t[y0 * s + x1] - t[y1 * s + x0]
+fn exact_f64(sum: u64) -> f64 {
+    debug_assert!(sum < 1 << 62);
+    sum as i64 as f64
 }

@@ -135,17 +135,14 @@ impl LocalThreshold for BradleyRoth {
         let scale = 1.0 - self.t;
         let half = side / 2;
         let mut values = vec![0.0f64; w * h];
-        let (mut sums, mut counts) = (vec![0.0f64; w], vec![0.0f64; w]);
+        let (mut sums, mut widths) = (vec![0.0f64; w], vec![0.0f64; w]);
         for (y, out) in values.chunks_exact_mut(w).enumerate() {
             let (y0, y1) = (y.saturating_sub(half), (y + half + 1).min(h));
-            for x in 0..w {
-                let (x0, x1) = (x.saturating_sub(half), (x + half + 1).min(w));
-                sums[x] = integral.sum(x0, y0, x1, y1) as f64;
-                counts[x] = ((x1 - x0) * (y1 - y0)) as f64;
-            }
+            integral.row_sums(false, y0..y1, half, side, &mut sums, &mut widths);
+            let rows = (y1 - y0) as f64;
             // Pure f64 over the row, so the divisions vectorise.
-            for ((t, &sum), &n) in out.iter_mut().zip(&sums).zip(&counts) {
-                *t = (sum / n) * scale;
+            for ((t, &sum), &width) in out.iter_mut().zip(&sums).zip(&widths) {
+                *t = (sum / (width * rows)) * scale;
             }
         }
         Ok(ThresholdSurface {
@@ -258,24 +255,19 @@ fn mean_std_surface(
     };
     // Row buffers of exact window sums, then a pure-f64 pass that the compiler vectorises.
     let mut values = vec![0.0f64; w * h];
-    let (mut sums, mut squares, mut counts) = (vec![0.0f64; w], vec![0.0f64; w], vec![0.0f64; w]);
+    let (mut sums, mut squares, mut widths) = (vec![0.0f64; w], vec![0.0f64; w], vec![0.0f64; w]);
     for (y, out) in values.chunks_exact_mut(w).enumerate() {
-        for x in 0..w {
-            let (x0, y0, x1, y1) = match border {
-                Border::Reflect => (x, y, x + side, y + side),
-                Border::Clip => (
-                    x.saturating_sub(half),
-                    y.saturating_sub(half),
-                    (x + half + 1).min(w),
-                    (y + half + 1).min(h),
-                ),
-            };
-            sums[x] = integral.sum(x0, y0, x1, y1) as f64;
-            squares[x] = integral.squares(x0, y0, x1, y1) as f64;
-            counts[x] = ((x1 - x0) * (y1 - y0)) as f64;
-        }
-        for (((t, &sum), &sq), &n) in out.iter_mut().zip(&sums).zip(&squares).zip(&counts) {
-            *t = mean_std(sum, sq, n, &threshold);
+        // Reflect: the padded table holds every window whole (`lead` 0); clip: windows are
+        // centred (`lead` = half) and cut at the image.
+        let (y0, y1, lead) = match border {
+            Border::Reflect => (y, y + side, 0),
+            Border::Clip => (y.saturating_sub(half), (y + half + 1).min(h), half),
+        };
+        integral.row_sums(false, y0..y1, lead, side, &mut sums, &mut widths);
+        integral.row_sums(true, y0..y1, lead, side, &mut squares, &mut widths);
+        let rows = (y1 - y0) as f64;
+        for (((t, &sum), &sq), &width) in out.iter_mut().zip(&sums).zip(&squares).zip(&widths) {
+            *t = mean_std(sum, sq, width * rows, &threshold);
         }
     }
     Ok(ThresholdSurface {
