@@ -4,7 +4,7 @@
 use crate::error::Result;
 use crate::models::{MotionModel, Observation};
 use crate::slam::{Slam, check_observation};
-use crate::update::{Block, innovation_covariance};
+use crate::update::{Block, innovation_covariance_only};
 
 /// What happened to one observation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -113,7 +113,7 @@ impl<M: MotionModel> Slam<M> {
     /// `(NIS, ln det S)` of observation `z` against landmark index `k`.
     fn score(&self, k: usize, z: &Observation) -> Option<(f64, f64, Block)> {
         let (block, _) = self.block(k, z);
-        let (s, _) = innovation_covariance(&self.p, &[block]);
+        let s = innovation_covariance_only(&self.p, &[block]);
         nis(&s, &block.innovation).map(|(n, d)| (n, d, block))
     }
 
@@ -262,7 +262,7 @@ impl<M: MotionModel> Slam<M> {
             .map(|i| match best.get(i).copied().flatten() {
                 Some(c) => {
                     let (k, block) = candidates[i][c];
-                    let (s, _) = innovation_covariance(&self.p, &[block]);
+                    let s = innovation_covariance_only(&self.p, &[block]);
                     let nis = nis(&s, &block.innovation).map_or(f64::INFINITY, |v| v.0);
                     pairs.push((i, k, observations[i]));
                     Outcome::Associated {
@@ -298,7 +298,7 @@ impl Search<'_> {
         if blocks.is_empty() {
             return Some(0.0);
         }
-        let (s, _) = innovation_covariance(self.slam_p, blocks);
+        let s = innovation_covariance_only(self.slam_p, blocks);
         let v: Vec<f64> = blocks.iter().flat_map(|b| b.innovation).collect();
         nis(&s, &v).map(|x| x.0)
     }

@@ -38,23 +38,21 @@ pub(crate) struct NotPositiveDefinite {
     pub block: Option<usize>,
 }
 
-/// `S = H P Hᵀ + R` for `blocks`, symmetrised, and `B = P Hᵀ` (row-major n × m).
-pub(crate) fn innovation_covariance(p: &Covariance, blocks: &[Block]) -> (DMatrix<f64>, Vec<f64>) {
-    let (n, m) = (p.dim(), 2 * blocks.len());
-    let mut b = vec![0.0; n * m];
-    for i in 0..n {
-        let row = p.row(i);
-        let out = &mut b[i * m..(i + 1) * m];
-        for (k, block) in blocks.iter().enumerate() {
-            for r in 0..2 {
-                out[2 * k + r] = block.h[r]
-                    .iter()
-                    .zip(&block.cols)
-                    .map(|(h, &c)| h * row[c])
-                    .sum();
-            }
-        }
-    }
+/// Row `i` of `B = P Hᵀ` at column `col`: the same sum, in the same order, wherever it is
+/// evaluated, so the dense and the on-demand paths give bit-identical `S`.
+#[inline]
+fn b_entry(row: &[f64], blocks: &[Block], col: usize) -> f64 {
+    let block = &blocks[col / 2];
+    block.h[col % 2]
+        .iter()
+        .zip(&block.cols)
+        .map(|(h, &c)| h * row[c])
+        .sum()
+}
+
+/// `S = H B + R`, symmetrised, with `b(c, col)` the entries of `B = P Hᵀ`.
+fn assemble_s(blocks: &[Block], b: impl Fn(usize, usize) -> f64) -> DMatrix<f64> {
+    let m = 2 * blocks.len();
     let mut s = DMatrix::zeros(m, m);
     for (ka, block) in blocks.iter().enumerate() {
         for r in 0..2 {
@@ -63,7 +61,7 @@ pub(crate) fn innovation_covariance(p: &Covariance, blocks: &[Block]) -> (DMatri
                 s[(a, col)] = block.h[r]
                     .iter()
                     .zip(&block.cols)
-                    .map(|(h, &c)| h * b[c * m + col])
+                    .map(|(h, &c)| h * b(c, col))
                     .sum();
             }
         }
@@ -73,8 +71,28 @@ pub(crate) fn innovation_covariance(p: &Covariance, blocks: &[Block]) -> (DMatri
             }
         }
     }
-    let s = (&s + s.transpose()) * 0.5;
+    (&s + s.transpose()) * 0.5
+}
+
+/// `S = H P Hᵀ + R` for `blocks`, symmetrised, and `B = P Hᵀ` (row-major n × m) for the
+/// update, O(n·m).
+pub(crate) fn innovation_covariance(p: &Covariance, blocks: &[Block]) -> (DMatrix<f64>, Vec<f64>) {
+    let (n, m) = (p.dim(), 2 * blocks.len());
+    let mut b = vec![0.0; n * m];
+    for i in 0..n {
+        let row = p.row(i);
+        for (col, out) in b[i * m..(i + 1) * m].iter_mut().enumerate() {
+            *out = b_entry(row, blocks, col);
+        }
+    }
+    let s = assemble_s(blocks, |c, col| b[c * m + col]);
     (s, b)
+}
+
+/// `S` alone, from the rows of P that `H` touches: O(m²), independent of the state size. For
+/// association, which scores many candidate pairings.
+pub(crate) fn innovation_covariance_only(p: &Covariance, blocks: &[Block]) -> DMatrix<f64> {
+    assemble_s(blocks, |c, col| b_entry(p.row(c), blocks, col))
 }
 
 /// The fallible half of an update: `S`, its Cholesky factor and the gain columns, computed

@@ -389,13 +389,7 @@ fn hysteresis(candidates: &Mask, magnitude: &[f64], high: f64) -> Mask {
         }
     }
     let mut edges = Mask::new(w, candidates.height());
-    let out = edges.bytes_mut();
-    for (run, c) in components.iter() {
-        if strong[c] {
-            let start = run.y as usize * w;
-            out[start + run.x0 as usize..start + run.x1 as usize].fill(1);
-        }
-    }
+    crate::morph::paint(&mut edges, &components, |c| strong[c]);
     edges
 }
 

@@ -52,7 +52,7 @@ pub fn fill_holes(mask: MaskView<'_>, background: Connectivity) -> Mask {
 }
 
 /// Sets the pixels of the components for which `keep` is true.
-fn paint(out: &mut Mask, components: &Components, keep: impl Fn(usize) -> bool) {
+pub(crate) fn paint(out: &mut Mask, components: &Components, keep: impl Fn(usize) -> bool) {
     let w = out.width();
     let bytes = out.bytes_mut();
     for (run, c) in components.iter() {

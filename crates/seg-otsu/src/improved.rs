@@ -15,7 +15,7 @@
 
 use crate::error::{Error, Result};
 use crate::histogram::Histogram;
-use crate::level::{GlobalThreshold, Level};
+use crate::level::Level;
 use crate::otsu::{OtsuResult, TieRule, otsu};
 use edge_morph::{
     CannyParams, CannyPrecision, CannyThresholds, Connectivity, FloatImage, Mask, canny,
@@ -234,21 +234,4 @@ pub fn power_law_lut(gamma: f64) -> [u8; 256] {
             .floor()
             .clamp(0.0, 255.0) as u8
     })
-}
-
-/// The improved Otsu as a [`GlobalThreshold`] over images: its level is `T*` on the original
-/// scale. (The trait's histogram entry point cannot run Canny, so it is Otsu's.)
-impl GlobalThreshold for ImprovedOtsuParams {
-    fn name(&self) -> &'static str {
-        "improved-otsu"
-    }
-
-    fn level(&self, histogram: &Histogram) -> Result<Level> {
-        Ok(otsu(histogram, self.ties)?.level)
-    }
-
-    fn level_of(&self, image: &GrayImage) -> Result<Level> {
-        let report = improved_otsu(image, self)?;
-        Ok(Level::from_grey(report.refined_on_original * 255.0))
-    }
 }

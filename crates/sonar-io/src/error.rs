@@ -101,6 +101,24 @@ pub enum Error {
         /// Samples given.
         len: usize,
     },
+    /// Per-row inputs (e.g. one altitude per ping) do not match the rows of a waterfall.
+    #[error("expected one {what} per row: {expected} rows, {got} given")]
+    RowCountMismatch {
+        /// What each row needs.
+        what: &'static str,
+        /// Rows of the waterfall.
+        expected: usize,
+        /// Values given.
+        got: usize,
+    },
+    /// A waterfall would exceed the 2^32 − 1 columns or rows an image can have.
+    #[error("waterfall of {width} x {height} samples exceeds 2^32 - 1 per side")]
+    WaterfallTooLarge {
+        /// Samples per ping (columns).
+        width: u64,
+        /// Pings (rows).
+        height: u64,
+    },
     /// A floating-point sample is NaN or infinite: no 8-bit value means that.
     #[error(
         "sample {index} (row {row}, column {column}) is {value}: only finite samples can be mapped to 8 bits"

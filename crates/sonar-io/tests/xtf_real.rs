@@ -189,7 +189,14 @@ fn ground_range_correction_drops_the_water_column() {
         assert_eq!(ground.image.get(0, y as u32), Some(expected));
     }
     assert!(
-        stbd.to_ground_range(&altitudes[1..]).is_err(),
+        matches!(
+            stbd.to_ground_range(&altitudes[1..]),
+            Err(sonar_io::Error::RowCountMismatch {
+                expected: 461,
+                got: 460,
+                ..
+            })
+        ),
         "one altitude per row"
     );
 }

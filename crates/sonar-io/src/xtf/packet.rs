@@ -54,6 +54,39 @@ impl std::fmt::Display for XtfTime {
     }
 }
 
+/// How a packet stores the fraction of a second that follows its `Seconds` byte.
+#[derive(Clone, Copy)]
+enum SubSecond {
+    /// One byte of hundredths (ping headers).
+    Hundredths,
+    /// A 16-bit count of milliseconds (attitude).
+    Milliseconds,
+    /// A 16-bit count of tenths of a millisecond (raw navigation).
+    TenthsOfMilliseconds,
+}
+
+impl XtfTime {
+    /// Year (u16), month, day, hour, minute, second (u8 each) from byte `at`, then the
+    /// sub-second field; missing bytes read as 0.
+    fn read(f: &Fields<'_>, at: usize, sub: SubSecond) -> Self {
+        let byte = |k| f.u8(at + k).unwrap_or(0);
+        let millisecond = match sub {
+            SubSecond::Hundredths => u16::from(byte(7)) * 10,
+            SubSecond::Milliseconds => f.u16(at + 7).unwrap_or(0),
+            SubSecond::TenthsOfMilliseconds => f.u16(at + 7).unwrap_or(0) / 10,
+        };
+        XtfTime {
+            year: f.u16(at).unwrap_or(0),
+            month: byte(2),
+            day: byte(3),
+            hour: byte(4),
+            minute: byte(5),
+            second: byte(6),
+            millisecond,
+        }
+    }
+}
+
 /// The fields of a side-scan ping header (`XTFPINGHEADER`) that a survey user needs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PingHeader {
@@ -286,15 +319,7 @@ fn decode_ping<'a>(
     let f = Fields(record);
     let g = |v: Option<f32>| v.unwrap_or(0.0);
     let ping = PingHeader {
-        time: XtfTime {
-            year: f.u16(14).ok_or(too_short(PING_HEADER_LEN, record))?,
-            month: f.u8(16).unwrap_or(0),
-            day: f.u8(17).unwrap_or(0),
-            hour: f.u8(18).unwrap_or(0),
-            minute: f.u8(19).unwrap_or(0),
-            second: f.u8(20).unwrap_or(0),
-            millisecond: u16::from(f.u8(21).unwrap_or(0)) * 10,
-        },
+        time: XtfTime::read(&f, 14, SubSecond::Hundredths),
         ping_number: f.u32(28).unwrap_or(0),
         sound_velocity: g(f.f32(32)),
         sensor_speed: g(f.f32(152)),
@@ -367,15 +392,7 @@ fn decode_attitude(record: &[u8]) -> Result<Attitude, PacketProblem> {
     let f = Fields(record);
     let g = |at| f.f32(at).unwrap_or(0.0);
     Ok(Attitude {
-        time: XtfTime {
-            year: f.u16(54).unwrap_or(0),
-            month: f.u8(56).unwrap_or(0),
-            day: f.u8(57).unwrap_or(0),
-            hour: f.u8(58).unwrap_or(0),
-            minute: f.u8(59).unwrap_or(0),
-            second: f.u8(60).unwrap_or(0),
-            millisecond: f.u16(61).unwrap_or(0),
-        },
+        time: XtfTime::read(&f, 54, SubSecond::Milliseconds),
         time_tag: f.u32(46).unwrap_or(0),
         pitch: g(30),
         roll: g(34),
@@ -393,15 +410,7 @@ fn decode_navigation(record: &[u8]) -> Result<RawNavigation, PacketProblem> {
     let f = Fields(record);
     let g = |at| f.f32(at).unwrap_or(0.0);
     Ok(RawNavigation {
-        time: XtfTime {
-            year: f.u16(14).unwrap_or(0),
-            month: f.u8(16).unwrap_or(0),
-            day: f.u8(17).unwrap_or(0),
-            hour: f.u8(18).unwrap_or(0),
-            minute: f.u8(19).unwrap_or(0),
-            second: f.u8(20).unwrap_or(0),
-            millisecond: f.u16(21).unwrap_or(0) / 10,
-        },
+        time: XtfTime::read(&f, 14, SubSecond::TenthsOfMilliseconds),
         y: f.f64(23).unwrap_or(0.0),
         x: f.f64(31).unwrap_or(0.0),
         altitude: f.f64(39).unwrap_or(0.0),

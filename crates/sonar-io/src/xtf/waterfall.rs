@@ -150,15 +150,15 @@ fn assemble(
         data.extend(std::iter::repeat_n(0, width - len));
     }
     let height = slant_range.len();
-    let to_u32 = |v: usize| {
-        u32::try_from(v).map_err(|_| Error::BufferSize {
-            width: u32::MAX,
-            height: u32::MAX,
-            expected: v as u64,
-            len: v,
-        })
+    let too_large = || Error::WaterfallTooLarge {
+        width: width as u64,
+        height: height as u64,
     };
-    let image = WideImage::from_vec(to_u32(width)?, to_u32(height)?, data)?;
+    let image = WideImage::from_vec(
+        u32::try_from(width).map_err(|_| too_large())?,
+        u32::try_from(height).map_err(|_| too_large())?,
+        data,
+    )?;
     Ok(ChannelWaterfall {
         channel_number,
         kind,
@@ -193,11 +193,10 @@ impl ChannelWaterfall {
     pub fn to_ground_range(&self, altitudes: &[f32]) -> Result<GroundRangeWaterfall> {
         let (w, h) = (self.image.width() as usize, self.image.height() as usize);
         if altitudes.len() != h {
-            return Err(Error::BufferSize {
-                width: 1,
-                height: h as u32,
-                expected: h as u64,
-                len: altitudes.len(),
+            return Err(Error::RowCountMismatch {
+                what: "altitude",
+                expected: h,
+                got: altitudes.len(),
             });
         }
         let mut data = vec![0u16; w * h];
