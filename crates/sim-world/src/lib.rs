@@ -1,5 +1,7 @@
-//! Simulated worlds for judging SLAM filters, in the manner of Bailey & Nieto's EKF-SLAM
-//! simulator: a front-steered vehicle follows waypoints, a range–bearing sensor sees point
+//! Simulated worlds with exact ground truth: synthetic sonar scenes for judging segmentation
+//! ([`scene`]: side-scan and forward-looking images of objects on a textured seabed, with a
+//! label image of their parts), and vehicle worlds for judging SLAM filters, in the manner of
+//! Bailey & Nieto's EKF-SLAM simulator: a front-steered vehicle follows waypoints, a range–bearing sensor sees point
 //! landmarks, and [`aekf_slam`] estimates the map. Runs are seeded (ChaCha8) and reproducible on
 //! every machine; [`monte_carlo`] repeats them over seeds in parallel, with results independent
 //! of the thread count.
@@ -16,6 +18,8 @@
 
 pub mod paper;
 pub mod plot;
+mod rng;
+pub mod scene;
 mod vehicle;
 
 pub use vehicle::{

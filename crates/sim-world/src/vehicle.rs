@@ -1,12 +1,11 @@
 //! The vehicle world: configuration, the run loop, metrics and Monte-Carlo runs.
 
+use crate::rng::Noise;
 use aekf_slam::models::{MotionModel, observe};
 use aekf_slam::{
     Associator, FrontSteered, Gates, Observation, ObservationNoise, Options, Outcome, Pose, Slam,
     SpeedSteer, wrap,
 };
-use rand_chacha::ChaCha8Rng;
-use rand_core::{RngCore, SeedableRng};
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -28,6 +27,12 @@ pub enum Error {
     /// The filter refused a step.
     #[error(transparent)]
     Filter(#[from] aekf_slam::Error),
+    /// A sonar scene's description is out of range.
+    #[error("scene config: {0}")]
+    SceneConfig(String),
+    /// A scene could not be mapped to 8 bits or written.
+    #[error(transparent)]
+    Image(#[from] sonar_io::Error),
 }
 
 /// Landmarks and the waypoint loop, in metres. The vehicle starts at (0, 0) heading 0.
@@ -234,19 +239,6 @@ impl RunResult {
     }
 }
 
-/// A splitmix-seeded ChaCha8 stream of standard normals (Box–Muller).
-struct Noise(ChaCha8Rng);
-
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        ((self.0.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-
-    fn normal(&mut self) -> f64 {
-        (-2.0 * self.uniform().ln()).sqrt() * (std::f64::consts::TAU * self.uniform()).cos()
-    }
-}
-
 /// One run of `world` under `config` with `association`, seeded by `seed`.
 pub fn run(
     world: &World,
@@ -257,7 +249,7 @@ pub fn run(
     if world.waypoints.is_empty() {
         return Err(Error::NoWaypoints);
     }
-    let mut noise = Noise(ChaCha8Rng::seed_from_u64(seed));
+    let mut noise = Noise::new(seed);
     let model = FrontSteered {
         wheelbase: config.wheelbase,
         sigma_speed: config.sigma_speed,
