@@ -1,7 +1,10 @@
 //! The project's tasks as a library, so that tests can pin their output with snapshots.
 
 pub mod paper;
+pub mod report;
 pub mod reproduce;
+pub mod slam;
+pub mod table;
 
 /// The workspace's `fixtures/` folder.
 pub fn fixtures_dir() -> std::path::PathBuf {

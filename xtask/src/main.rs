@@ -1,18 +1,22 @@
 //! Project automation, run as `cargo run -p xtask -- <subcommand>` (or `cargo xtask`).
 
-use std::fmt::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use xtask::paper::{METHODS, PAPER};
-use xtask::reproduce::{pictures, real_inputs, reproduce, slam_tables, tables, timings};
+use std::time::Instant;
+use xtask::report::{claims, segmentation_tables, timing_table};
+use xtask::reproduce::{Input, pictures, real_inputs, reproduce, synthetic_inputs, timings};
+use xtask::slam::{detected_sets, paper_sets, run_set, summary_table};
+use xtask::table::markdown;
 
 /// The subcommands, with one line each; `help` prints this table.
 const SUBCOMMANDS: &[(&str, &str)] = &[
     ("help", "list the subcommands (this text)"),
     (
         "reproduce-paper",
-        "regenerate the paper's tables on the bundled data, next to the paper's numbers \
-         [--out DIR (default target/reproduce-paper)] [--repeats N (default 15)]",
+        "regenerate the paper's tables on synthetic scenes and the bundled real data, next to \
+         the paper's numbers, as report.md, CSVs and pictures \
+         [--out DIR (default target/reproduce-paper)] [--repeats N (default 15)] \
+         [--no-docs (do not refresh docs/reproduction.md)]",
     ),
     (
         "bench-peers",
@@ -53,63 +57,197 @@ fn main() -> ExitCode {
     }
 }
 
+/// Where the committed copy of the report and its figures live.
+fn docs_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs")
+}
+
 fn reproduce_paper(args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
+    let started = Instant::now();
     let mut out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/reproduce-paper");
     let mut repeats = 15usize;
+    let mut docs = true;
     let mut it = args.iter();
     while let Some(arg) = it.next() {
         match arg.as_str() {
             "--out" => out = it.next().ok_or("--out needs a directory")?.into(),
             "--repeats" => repeats = it.next().ok_or("--repeats needs a number")?.parse()?,
+            "--no-docs" => docs = false,
             other => return Err(format!("unknown option `{other}`").into()),
         }
     }
     std::fs::create_dir_all(&out)?;
-    let inputs = real_inputs(&xtask::fixtures_dir())?;
+    let step = |n: usize, what: &str| {
+        eprintln!("[{n}/6 {:>5.1} s] {what}", started.elapsed().as_secs_f64());
+    };
+
+    step(
+        1,
+        "generating the synthetic ship, branch and body scenes (seed 1)",
+    );
+    let synthetic = synthetic_inputs(1)?;
+    for (_, scene) in &synthetic {
+        scene.write(&out, &format!("scene_{}", scene.name))?;
+        sonar_io::save_rgb_png(
+            &scene.outlined(),
+            out.join(format!("scene_{}_parts.png", scene.name)),
+        )?;
+    }
+    step(
+        2,
+        "loading the real data (Scotsman XTF, 10 mannequin tiles)",
+    );
+    let real = real_inputs(&xtask::fixtures_dir())?;
+    let inputs: Vec<&Input> = synthetic.iter().map(|(i, _)| i).chain(&real).collect();
+
+    step(
+        3,
+        &format!(
+            "segmenting {} inputs (five TSMs, improved-Otsu rule, Algorithm 2)",
+            inputs.len()
+        ),
+    );
     let reports = inputs
         .iter()
-        .map(reproduce)
+        .map(|i| reproduce(i))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut text = tables(&reports);
-    text.push('\n');
-    text.push_str(&slam_tables()?);
-    // Timings are measured here, printed and written, never snapshotted.
-    writeln!(
-        text,
-        "\n## Computational time (paper: Tables 3, 6, 9; median of {repeats} in-process runs, this machine, single thread)\n"
-    )?;
-    writeln!(
-        text,
-        "| input | size | {} | max entropy / improved |",
-        METHODS.join(" | ")
-    )?;
-    writeln!(text, "|---|---|{}---|", "---|".repeat(5))?;
-    for p in &PAPER {
-        let s: Vec<String> = p.seconds.iter().map(|v| format!("{v:.6} s")).collect();
-        writeln!(
-            text,
-            "| paper (MATLAB, 2016): {} | | {} | {:.2} |",
-            p.name,
-            s.join(" | "),
-            p.seconds[3] / p.seconds[4]
-        )?;
+    let mut tables = segmentation_tables(&reports);
+
+    step(
+        4,
+        "AEKF-SLAM: four landmark sets, seed 1 and 50 Monte-Carlo seeds each",
+    );
+    let (detected, transforms) = detected_sets(&synthetic, &reports[..synthetic.len()])?;
+    let slam = paper_sets()
+        .into_iter()
+        .chain(detected)
+        .map(run_set)
+        .collect::<Result<Vec<_>, _>>()?;
+    for r in &slam {
+        tables.push(r.table());
+        std::fs::write(out.join(format!("{}.svg", r.set.id)), r.svg())?;
     }
+    let mut summary = summary_table(&slam);
+    summary.comment = transforms
+        .iter()
+        .map(|f| {
+            format!(
+                "{}: scale {:.2} (scene metres → paper metres), fit residual {:.2} m",
+                f.scene,
+                f.similarity.scale(),
+                f.residual_m
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
+    summary.comment = format!(
+        "Pixel-to-metre mapping (spec §10, ours): one similarity per scene puts its part centroids on the paper's true coordinates — {}.",
+        summary.comment
+    );
+    tables.push(summary);
+
+    step(
+        5,
+        &format!("timing each method, median of {repeats} runs per input"),
+    );
+    let mut timed = Vec::new();
     for (input, report) in inputs.iter().zip(&reports) {
-        let t = timings(input, repeats)?;
-        let s: Vec<String> = t.iter().map(|v| format!("{:.6} s", v)).collect();
-        writeln!(
-            text,
-            "| {} | {}×{} | {} | {:.2} |",
-            report.name,
-            report.size.0,
-            report.size.1,
-            s.join(" | "),
-            t[3] / t[4]
-        )?;
-        pictures(report, input, &out)?;
+        timed.push((report, timings(input, repeats)?));
     }
+    tables.push(timing_table(&timed, repeats));
+
+    step(6, "writing the report, CSV tables and pictures");
+    let mut figures = Vec::new();
+    for (input, report) in inputs.iter().zip(&reports) {
+        let overlays = pictures(report, input, &out)?;
+        if !report.name.starts_with("mannequin") {
+            figures.extend(
+                overlays
+                    .into_iter()
+                    .map(|(name, image)| (report.name.clone(), name, image)),
+            );
+        }
+    }
+    for t in &tables {
+        t.write_csv(&out)?;
+    }
+    let claims = claims(&reports[..synthetic.len()], &slam, &timed);
+    let report = |figure_dir: &str, ext: &str| {
+        let mut text = String::from(REPORT_HEAD);
+        text.push_str(&claims);
+        text.push('\n');
+        text.push_str(&markdown(&tables));
+        text.push_str("\n## Figures\n\n");
+        for (_, scene) in &synthetic {
+            text.push_str(&format!(
+                "![{} scene with its ground-truth parts outlined]({figure_dir}scene_{}_parts.{ext})\n\n",
+                scene.name, scene.name
+            ));
+        }
+        for (input, name, _) in &figures {
+            let method = if name.contains("improved_otsu") {
+                "improved Otsu"
+            } else {
+                "maximum entropy"
+            };
+            text.push_str(&format!(
+                "![{input}: Algorithm 2 regions and centroids on the {method} binary]({figure_dir}{name}.{ext})\n\n"
+            ));
+        }
+        for r in &slam {
+            text.push_str(&format!(
+                "![loop map of seed 1, {}]({figure_dir}{}.svg)\n\n",
+                r.table().title,
+                r.set.id
+            ));
+        }
+        text
+    };
+    let text = report("", "png");
+    std::fs::write(out.join("report.md"), &text)?;
     print!("{text}");
-    std::fs::write(out.join("tables.md"), &text)?;
-    eprintln!("\nwrote {} (tables.md and PNGs)", out.display());
+    if docs {
+        let dir = docs_dir().join("reproduction");
+        std::fs::create_dir_all(&dir)?;
+        for (_, scene) in &synthetic {
+            scene.outlined().save_with_format(
+                dir.join(format!("scene_{}_parts.jpg", scene.name)),
+                image::ImageFormat::Jpeg,
+            )?;
+        }
+        for (_, name, image) in &figures {
+            image.save_with_format(dir.join(format!("{name}.jpg")), image::ImageFormat::Jpeg)?;
+        }
+        for r in &slam {
+            std::fs::write(dir.join(format!("{}.svg", r.set.id)), r.svg())?;
+        }
+        std::fs::write(
+            docs_dir().join("reproduction.md"),
+            report("reproduction/", "jpg"),
+        )?;
+    }
+    eprintln!(
+        "\ndone in {:.1} s: {} inputs, {} tables; wrote {} (report.md, CSVs, PNGs, SVGs){}",
+        started.elapsed().as_secs_f64(),
+        inputs.len(),
+        tables.len(),
+        out.display(),
+        if docs {
+            " and docs/reproduction.md"
+        } else {
+            ""
+        }
+    );
     Ok(())
 }
+
+/// The report's opening: what it is and how to read it.
+const REPORT_HEAD: &str = "# The paper, reproduced\n\n\
+Yuan et al., \"An Improved Otsu Threshold Segmentation Method for Underwater SLAM-Based \
+Navigation\" (Sensors 2016), regenerated by `cargo run --release -p xtask -- reproduce-paper`. \
+Every table puts the paper's numbers (rows marked *paper*) beside ours. The paper's three images \
+are not public: in their place we run the same steps on three synthetic scenes built to resemble \
+them (`sim_world::scene`, seed 1, with exact part-level ground truth) and on real public sonar \
+data (the Scotsman wreck XTF with its labelled hit; ten SDVDs mannequin side-scan tiles with \
+masks). Where a number cannot be compared, the table's note says so. Everything but the timings \
+is deterministic and pinned by snapshot tests (`cargo test -p xtask`).\n\n";

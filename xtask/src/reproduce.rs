@@ -1,26 +1,27 @@
-//! `reproduce-paper`: the paper's tables regenerated on the bundled real data.
+//! `reproduce-paper`: the paper's segmentation steps on each input, and their tables.
 //!
-//! Inputs: the Scotsman wreck (starboard waterfall read from the XTF with the default 8-bit
-//! mapping; high-resolution preset; ground truth = OpenSidescan's labelled hit point) and the ten
-//! SDVDs mannequin side-scan tiles (low-resolution preset; ground truth = their masks). The
-//! synthetic ship/branch/body scenes and the SLAM tables need the `sim-world` and `aekf-slam`
-//! crates, which are not built yet; the output says so.
+//! Inputs: the synthetic ship, branch and body scenes (`sim_world::scene`, seed 1; ground truth
+//! = their part label images), the Scotsman wreck (starboard waterfall read from the XTF with
+//! the default 8-bit mapping; high-resolution preset; ground truth = OpenSidescan's labelled hit
+//! point) and the ten SDVDs mannequin side-scan tiles (low-resolution preset; ground truth =
+//! their masks).
 //!
 //! Counting rule (spec §8, DECISION): every region left by Algorithm 2 gives one centroid. It is
 //! "real object" when it lies inside a ground-truth mask (for the Scotsman's single hit point:
 //! when the hit lies inside the region's bounding box, OpenSidescan's own rule), at most one per
 //! part; "detected as object" when the region's area is at least `4·x`. Missing parts are FN.
+//! The true positives are the landmarks handed to the SLAM step (`crate::slam`).
 
-use crate::paper::{METHODS, PAPER, PaperImage};
+use crate::paper::{PAPER, PaperImage};
 use edge_morph::{Algorithm2Output, Algorithm2Params, Mask, MaskView, landmark_centroids};
 use image::GrayImage;
 use seg_baselines::{BradleyRoth, Iterative, LocalThreshold, MaxEntropy};
 use seg_otsu::{
     GlobalThreshold, Histogram, ImprovedOtsuParams, ImprovedOtsuReport, Otsu, Preset, improved_otsu,
 };
+use sim_world::scene::{Preset as ScenePreset, Scene};
 use sonar_io::xtf::{SampleOrder, read_waterfalls};
 use sonar_io::{Gray8Mapping, Raster, load_raster};
-use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 /// What an input's objects are known by.
@@ -100,6 +101,38 @@ pub fn real_inputs(fixtures: &Path) -> Result<Vec<Input>, Box<dyn std::error::Er
     Ok(inputs)
 }
 
+/// The synthetic ship, branch and body scenes (`sim_world::scene`) for `seed`, with their
+/// ground-truth parts.
+pub fn synthetic_inputs(seed: u64) -> Result<Vec<(Input, Scene)>, Box<dyn std::error::Error>> {
+    let presets = [Preset::HighResSss, Preset::LowResSss, Preset::Fls];
+    ScenePreset::ALL
+        .iter()
+        .zip(presets)
+        .zip(&PAPER)
+        .map(|((scene_preset, preset), paper)| {
+            let scene = scene_preset.generate(seed)?;
+            let (w, h) = scene.labels.dimensions();
+            let masks = scene
+                .parts
+                .iter()
+                .map(|p| {
+                    Mask::from_fn(w as usize, h as usize, |x, y| {
+                        scene.labels.get_pixel(x as u32, y as u32).0[0] == p.id
+                    })
+                })
+                .collect();
+            let input = Input {
+                name: format!("synthetic {} (seed {seed})", scene_preset.name()),
+                paper,
+                preset,
+                image: scene.image.clone(),
+                truth: Truth::Parts(masks),
+            };
+            Ok((input, scene))
+        })
+        .collect()
+}
+
 /// Real-versus-detected counts (the paper's 2×2 tables).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Counts {
@@ -114,11 +147,13 @@ pub struct Counts {
 }
 
 impl Counts {
-    fn total(&self) -> u32 {
+    /// All four counts.
+    pub fn total(&self) -> u32 {
         self.tp + self.fn_ + self.fp + self.tn
     }
 
-    fn add(&mut self, o: &Counts) {
+    /// Adds `o` cell by cell.
+    pub fn add(&mut self, o: &Counts) {
         self.tp += o.tp;
         self.fn_ += o.fn_;
         self.fp += o.fp;
@@ -131,6 +166,11 @@ impl Counts {
         } else {
             format!("{:.1} %", 100.0 * f64::from(a) / f64::from(b))
         }
+    }
+
+    /// PPV as a fraction; `None` when nothing was detected as object.
+    pub fn ppv_value(&self) -> Option<f64> {
+        (self.tp + self.fp > 0).then(|| f64::from(self.tp) / f64::from(self.tp + self.fp))
     }
 
     /// PPV = TP / (TP + FP).
@@ -152,10 +192,14 @@ pub struct InputReport {
     pub size: (u32, u32),
     /// The five levels in the paper's order (improved Otsu: T* on the original scale).
     pub thresholds: [f64; 5],
+    /// The preset's small-contour size `x` (N_x, Algorithm 2's area opening).
+    pub x: u64,
     /// The improved Otsu's report.
     pub improved: ImprovedOtsuReport,
     /// Algorithm 2 on the improved-Otsu binary, and on the maximum-entropy binary.
     pub algorithm2: [Algorithm2Output; 2],
+    /// Each region classified, for improved Otsu, then maximum entropy.
+    pub classified: [Vec<Classified>; 2],
     /// Counts for improved Otsu, then maximum entropy.
     pub counts: [Counts; 2],
 }
@@ -173,9 +217,17 @@ pub fn reproduce(input: &Input) -> Result<InputReport, Box<dyn std::error::Error
     let on_improved = landmark_centroids(improved.binary.view(), &alg2)?;
     let on_max_entropy = landmark_centroids(max_entropy.binarize(&input.image).view(), &alg2)?;
     let min_area = 4 * params.x;
+    let classified = [
+        classify(&on_improved, &input.truth, min_area),
+        classify(&on_max_entropy, &input.truth, min_area),
+    ];
+    let parts = match &input.truth {
+        Truth::Point(..) => 1,
+        Truth::Parts(masks) => masks.len(),
+    };
     let counts = [
-        count(&on_improved, &input.truth, min_area),
-        count(&on_max_entropy, &input.truth, min_area),
+        Counts::of(&classified[0], parts),
+        Counts::of(&classified[1], parts),
     ];
     Ok(InputReport {
         name: input.name.clone(),
@@ -187,165 +239,75 @@ pub fn reproduce(input: &Input) -> Result<InputReport, Box<dyn std::error::Error
             max_entropy.value(),
             improved.refined_on_original,
         ],
+        x: params.x,
         improved,
         algorithm2: [on_improved, on_max_entropy],
+        classified,
         counts,
     })
 }
 
-/// The counting rule of the module docs.
-fn count(out: &Algorithm2Output, truth: &Truth, min_area: u64) -> Counts {
+/// One Algorithm 2 region under the counting rule of the module docs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Classified {
+    /// Index into `Algorithm2Output::regions`.
+    pub region: usize,
+    /// The ground-truth part it counts for ("real object"), if any.
+    pub part: Option<usize>,
+    /// Whether it passes the landmark rule (area ≥ 4·x): "detected as object".
+    pub detected: bool,
+}
+
+/// The counting rule of the module docs, region by region.
+pub fn classify(out: &Algorithm2Output, truth: &Truth, min_area: u64) -> Vec<Classified> {
     let parts = match truth {
         Truth::Point(..) => 1,
         Truth::Parts(masks) => masks.len(),
     };
     let mut part_taken = vec![false; parts];
-    let mut c = Counts::default();
-    for r in &out.regions {
-        let (cx, cy) = r.centroid();
-        let part = match truth {
-            Truth::Point(x, y) => {
-                let inside = *x >= f64::from(r.min_x)
-                    && *x <= f64::from(r.max_x)
-                    && *y >= f64::from(r.min_y)
-                    && *y <= f64::from(r.max_y);
-                inside.then_some(0)
+    out.regions
+        .iter()
+        .enumerate()
+        .map(|(region, r)| {
+            let (cx, cy) = r.centroid();
+            let on = match truth {
+                Truth::Point(x, y) => {
+                    let inside = *x >= f64::from(r.min_x)
+                        && *x <= f64::from(r.max_x)
+                        && *y >= f64::from(r.min_y)
+                        && *y <= f64::from(r.max_y);
+                    inside.then_some(0)
+                }
+                Truth::Parts(masks) => masks
+                    .iter()
+                    .position(|m| m.get(cx.round() as usize, cy.round() as usize)),
+            };
+            let part = on.filter(|&p| !std::mem::replace(&mut part_taken[p], true));
+            Classified {
+                region,
+                part,
+                detected: r.area >= min_area,
             }
-            Truth::Parts(masks) => masks
-                .iter()
-                .position(|m| m.get(cx.round() as usize, cy.round() as usize)),
-        };
-        let real = match part {
-            Some(p) if !part_taken[p] => {
-                part_taken[p] = true;
-                true
-            }
-            _ => false,
-        };
-        let detected = r.area >= min_area;
-        match (real, detected) {
-            (true, true) => c.tp += 1,
-            (true, false) => c.fn_ += 1,
-            (false, true) => c.fp += 1,
-            (false, false) => c.tn += 1,
-        }
-    }
-    c.fn_ += part_taken.iter().filter(|&&t| !t).count() as u32;
-    c
+        })
+        .collect()
 }
 
-/// The tables as Markdown: thresholds, improved-Otsu diagnostics, real-versus-detected counts.
-pub fn tables(reports: &[InputReport]) -> String {
-    let mut s = String::new();
-    let w = &mut s;
-    writeln!(
-        w,
-        "## Thresholds of the five TSMs (paper: Figures 4, 6, 9)\n"
-    )
-    .unwrap();
-    writeln!(w, "| input | size | {} |", METHODS.join(" | ")).unwrap();
-    writeln!(w, "|---|---|{}", "---|".repeat(5)).unwrap();
-    for p in &PAPER {
-        let t: Vec<String> = p.thresholds.iter().map(|v| format!("{v:.4}")).collect();
-        writeln!(w, "| paper: {} | | {} |", p.name, t.join(" | ")).unwrap();
-    }
-    for r in reports {
-        let t: Vec<String> = r.thresholds.iter().map(|v| format!("{v:.4}")).collect();
-        writeln!(
-            w,
-            "| {} | {}×{} | {} |",
-            r.name,
-            r.size.0,
-            r.size.1,
-            t.join(" | ")
-        )
-        .unwrap();
-    }
-    writeln!(
-        w,
-        "\n## Improved Otsu diagnostics (paper: Figures 5, 7, 10)\n"
-    )
-    .unwrap();
-    writeln!(
-        w,
-        "| input | Canny high | N_x | limit | fired | T | T* (J scale) | T* (original) |"
-    )
-    .unwrap();
-    writeln!(w, "|---|---|---|---|---|---|---|---|").unwrap();
-    for p in &PAPER {
-        writeln!(
-            w,
-            "| paper: {} | {} | N{} = {} | {} | yes | {:.4} | {:.4} | |",
-            p.name, p.canny_high, p.x, p.n_x, p.limit, p.thresholds[0], p.thresholds[4]
-        )
-        .unwrap();
-    }
-    for r in reports {
-        let i = &r.improved;
-        writeln!(
-            w,
-            "| {} | {} | {} | {} | {} | {:.4} | {:.4} | {:.4} |",
-            r.name,
-            i.canny_thresholds.1,
-            i.n_x,
-            i.limit,
-            if i.fired { "yes" } else { "no" },
-            i.otsu.level.value(),
-            i.refined.value(),
-            i.refined_on_original
-        )
-        .unwrap();
-    }
-    writeln!(
-        w,
-        "\n## Real versus detected centroids after Algorithm 2 (paper: Tables 1–2, 4–5, 7–8)\n"
-    )
-    .unwrap();
-    writeln!(
-        w,
-        "| input | method | TP | FN | FP | TN | total | PPV | FPR |"
-    )
-    .unwrap();
-    writeln!(w, "|---|---|---|---|---|---|---|---|---|").unwrap();
-    let row = |w: &mut String, name: &str, method: &str, c: &Counts| {
-        writeln!(
-            w,
-            "| {name} | {method} | {} | {} | {} | {} | {} | {} | {} |",
-            c.tp,
-            c.fn_,
-            c.fp,
-            c.tn,
-            c.total(),
-            c.ppv(),
-            c.fpr()
-        )
-        .unwrap();
-    };
-    for p in &PAPER {
-        for (k, method) in ["improved Otsu", "maximum entropy"].iter().enumerate() {
-            let [tp, fn_, fp, tn] = p.counts[k];
-            row(
-                w,
-                &format!("paper: {}", p.name),
-                method,
-                &Counts { tp, fn_, fp, tn },
-            );
-        }
-    }
-    let mut mannequin = [Counts::default(); 2];
-    for r in reports {
-        for (k, method) in ["improved Otsu", "maximum entropy"].iter().enumerate() {
-            row(w, &r.name, method, &r.counts[k]);
-            if r.name.starts_with("mannequin") {
-                mannequin[k].add(&r.counts[k]);
+impl Counts {
+    /// The 2×2 counts of `classified` regions against `parts` ground-truth parts.
+    pub fn of(classified: &[Classified], parts: usize) -> Self {
+        let mut c = Counts::default();
+        for k in classified {
+            match (k.part.is_some(), k.detected) {
+                (true, true) => c.tp += 1,
+                (true, false) => c.fn_ += 1,
+                (false, true) => c.fp += 1,
+                (false, false) => c.tn += 1,
             }
         }
+        let found = classified.iter().filter(|k| k.part.is_some()).count();
+        c.fn_ += (parts - found) as u32;
+        c
     }
-    for (k, method) in ["improved Otsu", "maximum entropy"].iter().enumerate() {
-        row(w, "all 10 mannequin tiles", method, &mannequin[k]);
-    }
-    writeln!(w, "\nNot yet reproduced: the synthetic ship, branch and body sonar scenes (sim-world); the SLAM tables below use the paper's landmark coordinates directly.").unwrap();
-    s
 }
 
 /// Median seconds of `repeats` runs of each method's whole segmentation of `image`.
@@ -383,17 +345,15 @@ pub fn timings(input: &Input, repeats: usize) -> Result<[f64; 5], Box<dyn std::e
     ])
 }
 
-/// Writes the binaries and Algorithm 2 overlays of `report` as PNGs into `dir`.
+/// Writes the binaries and Algorithm 2 overlays of `report` as PNGs into `dir`, and returns the
+/// two centroid overlays (improved Otsu, maximum entropy) with their file stems.
 pub fn pictures(
     report: &InputReport,
     input: &Input,
     dir: &Path,
-) -> Result<(), Box<dyn std::error::Error>> {
-    let stem: String = report
-        .name
-        .chars()
-        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
-        .collect();
+) -> Result<Vec<(String, image::RgbImage)>, Box<dyn std::error::Error>> {
+    let stem = file_stem(&report.name);
+    let mut overlays = Vec::new();
     for (k, method) in ["improved_otsu", "max_entropy"].iter().enumerate() {
         let out = &report.algorithm2[k];
         sonar_io::save_gray_png(
@@ -401,84 +361,21 @@ pub fn pictures(
             dir.join(format!("{stem}_{method}_algorithm2.png")),
         )?;
         let marks: Vec<sonar_io::Annotation> = out.regions.iter().map(Into::into).collect();
-        sonar_io::save_rgb_png(
-            &sonar_io::draw_overlay(&input.image, &marks),
-            dir.join(format!("{stem}_{method}_centroids.png")),
-        )?;
+        let overlay = sonar_io::draw_overlay(&input.image, &marks);
+        let name = format!("{stem}_{method}_centroids");
+        sonar_io::save_rgb_png(&overlay, dir.join(format!("{name}.png")))?;
+        overlays.push((name, overlay));
     }
     sonar_io::save_gray_png(
         &report.improved.binary.to_gray(),
         dir.join(format!("{stem}_improved_otsu_binary.png")),
     )?;
-    Ok(())
+    Ok(overlays)
 }
 
-/// The paper's SLAM tables (spec §10) from `sim-world`: for each landmark set, one seeded run's
-/// true-versus-estimated table next to the paper's estimates, and the landmark RMS error over 50
-/// seeds. Bailey's configuration, 2 loops, gated nearest neighbour, our waypoint loop
-/// (`sim_world::paper::WAYPOINTS`).
-pub fn slam_tables() -> Result<String, Box<dyn std::error::Error>> {
-    use sim_world::{Association, Config, monte_carlo, paper::PAPER_SETS, run};
-    let mut s = String::new();
-    let w = &mut s;
-    writeln!(
-        w,
-        "## AEKF-SLAM landmarks (paper: Section 4 tables; seed 1, 2 loops, gated nearest neighbour)\n"
-    )?;
-    let config = Config::default();
-    for set in &PAPER_SETS {
-        let world = set.world();
-        let r = run(&world, &config, Association::NearestNeighbour, 1)?;
-        writeln!(w, "### {} landmarks\n", set.method)?;
-        writeln!(
-            w,
-            "| landmark | true | ours (seed 1) | error | paper's estimate | paper's error |"
-        )?;
-        writeln!(w, "|---|---|---|---|---|---|")?;
-        for (k, name) in set.names.iter().enumerate() {
-            let t = set.truth[k];
-            let ours = r
-                .landmarks
-                .iter()
-                .find(|(_, m)| *m == Some(k))
-                .map(|(e, _)| *e);
-            let p = set.paper_estimate[k];
-            let err = |e: [f64; 2]| ((e[0] - t[0]).powi(2) + (e[1] - t[1]).powi(2)).sqrt();
-            let (ours_s, ours_e) = match ours {
-                Some(e) => (
-                    format!("({:.2}, {:.2})", e[0], e[1]),
-                    format!("{:.2} m", err(e)),
-                ),
-                None => ("not mapped".into(), "—".into()),
-            };
-            writeln!(
-                w,
-                "| {name} | ({:.2}, {:.2}) | {ours_s} | {ours_e} | ({:.2}, {:.2}) | {:.2} m |",
-                t[0],
-                t[1],
-                p[0],
-                p[1],
-                err(p)
-            )?;
-        }
-        let seeds: Vec<u64> = (1..=50).collect();
-        let mc = monte_carlo(&world, &config, Association::NearestNeighbour, &seeds)?;
-        let rms: Vec<f64> = mc.runs.iter().map(|r| r.landmark_rms).collect();
-        let mean = rms.iter().sum::<f64>() / rms.len() as f64;
-        let std =
-            (rms.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (rms.len() - 1) as f64).sqrt();
-        let complete = mc
-            .runs
-            .iter()
-            .filter(|r| r.mapped == set.truth.len())
-            .count();
-        writeln!(
-            w,
-            "\nLandmark RMS error: seed 1 {:.2} m; 50 seeds {mean:.2} ± {std:.2} m (mean ± std; {complete} of 50 runs map exactly the {} landmarks); the paper's single run {:.2} m.\n",
-            r.landmark_rms,
-            set.truth.len(),
-            set.paper_rms()
-        )?;
-    }
-    Ok(s)
+/// `name` with every character but ASCII letters and digits replaced by `_`.
+pub fn file_stem(name: &str) -> String {
+    name.chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect()
 }

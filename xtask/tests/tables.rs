@@ -1,7 +1,11 @@
-//! The reproduced tables on the bundled real data, pinned by a snapshot (timings excluded).
-//! A changed snapshot is a changed result: review it, do not accept it blindly.
+//! The reproduced tables, pinned by snapshots (timings excluded): on the bundled real data, on
+//! the synthetic scenes, and the SLAM tables. A changed snapshot is a changed result: review
+//! it, do not accept it blindly.
 
-use xtask::reproduce::{real_inputs, reproduce, tables};
+use xtask::report::segmentation_tables;
+use xtask::reproduce::{InputReport, real_inputs, reproduce, synthetic_inputs};
+use xtask::slam::{detected_sets, paper_sets, run_set, summary_table};
+use xtask::table::markdown;
 
 #[test]
 fn reproduced_tables_on_real_data() {
@@ -11,13 +15,36 @@ fn reproduced_tables_on_real_data() {
     // The Scotsman: the reference values of the improved-Otsu rule.
     assert_eq!(reports[0].improved.otsu.level.grey(), 90.0);
     assert_eq!(reports[0].improved.n_x, 404);
-    insta::assert_snapshot!("reproduced_tables", tables(&reports));
+    insta::assert_snapshot!(
+        "reproduced_tables",
+        markdown(&segmentation_tables(&reports))
+    );
 }
 
 #[test]
-fn reproduced_slam_tables() {
+fn reproduced_tables_on_synthetic_scenes_and_slam() {
+    let synthetic = synthetic_inputs(1).unwrap();
+    let reports: Vec<InputReport> = synthetic
+        .iter()
+        .map(|(i, _)| reproduce(i).unwrap())
+        .collect();
+    // The paper's premise holds on each stand-in: Otsu cuts too low and the rule fires.
+    for r in &reports {
+        assert!(r.improved.fired, "{}", r.name);
+        assert!(r.improved.n_x > r.improved.limit, "{}", r.name);
+    }
     insta::assert_snapshot!(
-        "reproduced_slam_tables",
-        xtask::reproduce::slam_tables().unwrap()
+        "reproduced_synthetic_tables",
+        markdown(&segmentation_tables(&reports))
     );
+    let (detected, transforms) = detected_sets(&synthetic, &reports).unwrap();
+    assert_eq!(transforms.len(), 3);
+    let results: Vec<_> = paper_sets()
+        .into_iter()
+        .chain(detected)
+        .map(|s| run_set(s).unwrap())
+        .collect();
+    let mut tables: Vec<_> = results.iter().map(|r| r.table()).collect();
+    tables.push(summary_table(&results));
+    insta::assert_snapshot!("reproduced_slam_tables", markdown(&tables));
 }
