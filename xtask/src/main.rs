@@ -1,8 +1,14 @@
 //! Project automation, run as `cargo run -p xtask -- <subcommand>` (or `cargo xtask`).
 
+/// Image-sized buffers are allocated and freed per call; glibc returns those above 32 MB to the
+/// kernel each time, and the next call page-faults them in again (half the time at 8 Mpx).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
+use xtask::peers;
 use xtask::report::{claims, segmentation_tables, timing_table};
 use xtask::reproduce::{Input, pictures, real_inputs, reproduce, synthetic_inputs, timings};
 use xtask::slam::{detected_sets, paper_sets, run_set, summary_table};
@@ -20,7 +26,14 @@ const SUBCOMMANDS: &[(&str, &str)] = &[
     ),
     (
         "bench-peers",
-        "time our pipeline against OpenCV and scikit-image (not built yet)",
+        "time our pipeline against OpenCV and scikit-image on the same images, single thread, \
+         and regenerate docs/PERFORMANCE.md's peer section (build with --release) \
+         [--images A.png B.png ...] [--repeats N (default: 7, 5 at 8 Mpx, 3 at 40 Mpx)] \
+         [--no-python] [--no-docs]",
+    ),
+    (
+        "bench-peers-worker",
+        "(internal) our side of bench-peers on one image: IMAGE REPEATS, JSON on stdout",
     ),
 ];
 
@@ -32,27 +45,28 @@ fn usage() -> String {
     text
 }
 
+type Task = fn(&[String]) -> Result<(), Box<dyn std::error::Error>>;
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    match args.first().map(String::as_str) {
+    let (name, task): (&str, Task) = match args.first().map(String::as_str) {
         None | Some("help" | "-h" | "--help") => {
             print!("{}", usage());
-            ExitCode::SUCCESS
+            return ExitCode::SUCCESS;
         }
-        Some("reproduce-paper") => match reproduce_paper(&args[1..]) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("xtask reproduce-paper: {e}");
-                ExitCode::FAILURE
-            }
-        },
-        Some("bench-peers") => {
-            eprintln!("xtask: `bench-peers` is not built yet");
-            ExitCode::FAILURE
-        }
+        Some("reproduce-paper") => ("reproduce-paper", reproduce_paper),
+        Some("bench-peers") => ("bench-peers", bench_peers),
+        Some("bench-peers-worker") => ("bench-peers-worker", bench_peers_worker),
         Some(other) => {
             eprintln!("xtask: unknown subcommand `{other}`\n\n{}", usage());
-            ExitCode::from(2)
+            return ExitCode::from(2);
+        }
+    };
+    match task(&args[1..]) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask {name}: {e}");
+            ExitCode::FAILURE
         }
     }
 }
@@ -251,3 +265,125 @@ them (`sim_world::scene`, seed 1, with exact part-level ground truth) and on rea
 data (the Scotsman wreck XTF with its labelled hit; ten SDVDs mannequin side-scan tiles with \
 masks). Where a number cannot be compared, the table's note says so. Everything but the timings \
 is deterministic and pinned by snapshot tests (`cargo test -p xtask`).\n\n";
+
+fn bench_peers_worker(args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
+    let [image, repeats] = args else {
+        return Err("usage: bench-peers-worker IMAGE REPEATS".into());
+    };
+    let m = peers::measure_ours(image.as_ref(), repeats.parse()?)?;
+    println!("{}", serde_json::to_string(&m)?);
+    Ok(())
+}
+
+fn bench_peers(args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
+    let started = Instant::now();
+    let mut images: Vec<PathBuf> = Vec::new();
+    let (mut repeats, mut python, mut docs) = (None::<usize>, true, true);
+    let mut it = args.iter().peekable();
+    while let Some(arg) = it.next() {
+        match arg.as_str() {
+            "--images" => {
+                while let Some(p) = it.next_if(|a| !a.starts_with("--")) {
+                    images.push(p.into());
+                }
+                if images.is_empty() {
+                    return Err("--images needs at least one image".into());
+                }
+            }
+            "--repeats" => repeats = Some(it.next().ok_or("--repeats needs a number")?.parse()?),
+            "--no-python" => python = false,
+            "--no-docs" => docs = false,
+            other => return Err(format!("unknown option `{other}`").into()),
+        }
+    }
+    if cfg!(debug_assertions) {
+        eprintln!("warning: a debug build; timings are only representative with --release");
+    }
+    let target = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/bench-peers");
+    eprintln!(
+        "[{:>5.1} s] preparing the images",
+        started.elapsed().as_secs_f64()
+    );
+    let images = if images.is_empty() {
+        peers::default_images(&target.join("images"))?
+    } else {
+        peers::given_images(&images)?
+    };
+    let (peers, note) = if python {
+        eprintln!(
+            "[{:>5.1} s] preparing the Python peers",
+            started.elapsed().as_secs_f64()
+        );
+        match peers::PythonPeers::prepare(&target.join("venv")) {
+            Ok(p) => (Some(p), String::new()),
+            Err(why) => {
+                eprintln!("Python peers unavailable ({why}); timing ours only");
+                (None, format!("The peers did not run: {why}."))
+            }
+        }
+    } else {
+        (None, "The peers were not run (`--no-python`).".to_string())
+    };
+    let params = seg_otsu::ImprovedOtsuParams::preset(seg_otsu::Preset::HighResSss);
+    let mut runs = Vec::new();
+    for image in images {
+        let n = repeats.unwrap_or(match image.megapixels() {
+            m if m > 20.0 => 3,
+            m if m > 4.0 => 5,
+            _ => 7,
+        });
+        eprintln!(
+            "[{:>5.1} s] {} ({:.1} Mpx), {n} runs per stage",
+            started.elapsed().as_secs_f64(),
+            image.name,
+            image.megapixels()
+        );
+        let out = std::process::Command::new(std::env::current_exe()?)
+            .arg("bench-peers-worker")
+            .arg(&image.path)
+            .arg(n.to_string())
+            .output()?;
+        if !out.status.success() {
+            return Err(String::from_utf8_lossy(&out.stderr)
+                .trim()
+                .to_string()
+                .into());
+        }
+        let ours: peers::Measurement = serde_json::from_slice(&out.stdout)?;
+        let peer = |library: &str| {
+            let p = peers.as_ref()?;
+            match p.measure(library, &image.path, n, params.x, params.canny_high) {
+                Ok(m) => Some(m),
+                Err(e) => {
+                    eprintln!("  {library}: {e}");
+                    None
+                }
+            }
+        };
+        let (opencv, skimage) = (peer("opencv"), peer("skimage"));
+        runs.push(peers::ImageRun {
+            image,
+            ours,
+            opencv,
+            skimage,
+        });
+    }
+    let repeats = repeats.map_or(
+        "7 (1 Mpx and below), 5 (8 Mpx) or 3 (40 Mpx)".to_string(),
+        |n| n.to_string(),
+    );
+    let command = format!(
+        "cargo run -p xtask --release -- bench-peers {}",
+        args.join(" ")
+    );
+    let section = peers::report(&runs, &repeats, command.trim_end(), &note);
+    print!("{section}");
+    if docs {
+        let path = docs_dir().join("PERFORMANCE.md");
+        let doc = std::fs::read_to_string(&path)?;
+        std::fs::write(&path, peers::splice(&doc, &section))?;
+        eprintln!("\nupdated {}", path.display());
+    }
+    eprintln!("done in {:.1} s", started.elapsed().as_secs_f64());
+    Ok(())
+}

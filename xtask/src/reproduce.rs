@@ -46,8 +46,11 @@ pub struct Input {
     pub truth: Truth,
 }
 
-/// Loads the bundled real inputs from `fixtures`.
-pub fn real_inputs(fixtures: &Path) -> Result<Vec<Input>, Box<dyn std::error::Error>> {
+/// The Scotsman wreck's starboard waterfall in 8 bits (default mapping), and OpenSidescan's
+/// labelled hit `(x, y)` on it.
+pub fn scotsman_starboard(
+    fixtures: &Path,
+) -> Result<(GrayImage, (f64, f64)), Box<dyn std::error::Error>> {
     let waterfalls = read_waterfalls(fixtures.join("xtf/scotsman-iver2.xtf"), SampleOrder::Stored)?;
     let stbd = waterfalls
         .channels
@@ -62,11 +65,17 @@ pub fn real_inputs(fixtures: &Path) -> Result<Vec<Input>, Box<dyn std::error::Er
     let [_, x, y] = fields[..] else {
         return Err("hits file: expected `channel x y`".into());
     };
+    Ok((stbd.image.to_gray8(&Gray8Mapping::default())?, (x, y)))
+}
+
+/// Loads the bundled real inputs from `fixtures`.
+pub fn real_inputs(fixtures: &Path) -> Result<Vec<Input>, Box<dyn std::error::Error>> {
+    let (image, (x, y)) = scotsman_starboard(fixtures)?;
     let mut inputs = vec![Input {
         name: "Scotsman wreck, starboard (XTF)".into(),
         paper: &PAPER[0],
         preset: Preset::HighResSss,
-        image: stbd.image.to_gray8(&Gray8Mapping::default())?,
+        image,
         truth: Truth::Point(x, y),
     }];
     let dir = fixtures.join("reference/inputs");

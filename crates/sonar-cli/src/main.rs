@@ -5,6 +5,11 @@ mod inspect;
 mod segment;
 
 use clap::{Parser, Subcommand};
+
+/// Image-sized buffers are allocated and freed per stage; glibc returns those above 32 MB to
+/// the kernel each time and the next stage page-faults them in again. mimalloc keeps them.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use detect::{DetectOptions, Row, detect_file};
 use rayon::prelude::*;
 use std::io::IsTerminal;

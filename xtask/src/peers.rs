@@ -1,0 +1,577 @@
+//! `bench-peers`: our pipeline against OpenCV and scikit-image, on the same images, in the
+//! same run, one process per (library, image), single thread.
+//!
+//! Each side runs the same three stages (see `xtask/peers/peers.py` for the peers' closest
+//! functions and where they differ): `otsu` (histogram, level, binary), `improved` (the whole
+//! improved-Otsu rule, its Otsu included) and `algorithm2` (area opening, [bridge: ours only],
+//! 3×3 dilation, hole filling, regions with centroids). The pipeline is `improved` +
+//! `algorithm2`. Each process reports every timed run (after one warm-up), its results (so a
+//! reader sees that the jobs agree) and its peak resident memory (`VmHWM`).
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+type BoxError = Box<dyn std::error::Error>;
+
+/// The stages, in order.
+pub const STAGES: [&str; 3] = ["otsu", "improved", "algorithm2"];
+
+/// What one process measured on one image.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Measurement {
+    /// Library versions (`opencv`, `scikit-image`, `numpy`, …); ours: `sonar-landmarks`.
+    pub versions: BTreeMap<String, String>,
+    /// `otsu` (grey level), `n_x`, `t_star` (grey level on the J scale), `regions`.
+    pub results: BTreeMap<String, f64>,
+    /// Seconds of each timed run, per stage.
+    pub seconds: BTreeMap<String, Vec<f64>>,
+    /// Peak resident set size of the process, bytes.
+    pub peak_rss_bytes: Option<u64>,
+    /// Ours only: seconds for the pipeline on two copies of the image at once (rayon), per run.
+    #[serde(default)]
+    pub two_at_once: Vec<f64>,
+}
+
+/// Median and range of `v` (sorted copy).
+pub fn summary(v: &[f64]) -> Option<(f64, f64, f64)> {
+    if v.is_empty() {
+        return None;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    Some((s[s.len() / 2], s[0], s[s.len() - 1]))
+}
+
+impl Measurement {
+    /// Median seconds of `stage`; `pipeline` is the sum of the medians of `improved` and
+    /// `algorithm2`.
+    pub fn median(&self, stage: &str) -> Option<f64> {
+        if stage == "pipeline" {
+            return Some(self.median("improved")? + self.median("algorithm2")?);
+        }
+        summary(self.seconds.get(stage)?).map(|s| s.0)
+    }
+}
+
+/// The peak resident memory of this process (`VmHWM` of `/proc/self/status`), bytes.
+pub fn peak_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// Our side, in this process: the three stages on `image`, `repeats` timed runs each.
+pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxError> {
+    use edge_morph::{Algorithm2Params, landmark_centroids};
+    use seg_otsu::{GlobalThreshold, ImprovedOtsuParams, Otsu, Preset, improved_otsu};
+    let image = sonar_io::load_gray8(image, &sonar_io::Gray8Mapping::default())?;
+    let params = ImprovedOtsuParams::preset(Preset::HighResSss);
+    let alg2 = Algorithm2Params::with_min_area(params.x);
+    let report = improved_otsu(&image, &params)?;
+    let regions = landmark_centroids(report.binary.view(), &alg2)?
+        .regions
+        .len();
+    let timed = |f: &dyn Fn() -> Result<(), BoxError>| -> Result<Vec<f64>, BoxError> {
+        f()?;
+        (0..repeats)
+            .map(|_| {
+                let start = std::time::Instant::now();
+                f()?;
+                Ok(start.elapsed().as_secs_f64())
+            })
+            .collect()
+    };
+    let pipeline = || -> Result<(), String> {
+        let r = improved_otsu(&image, &params).map_err(|e| e.to_string())?;
+        std::hint::black_box(
+            landmark_centroids(r.binary.view(), &alg2).map_err(|e| e.to_string())?,
+        );
+        Ok(())
+    };
+    let mut seconds = BTreeMap::new();
+    seconds.insert(
+        "otsu".into(),
+        timed(&|| {
+            let level = Otsu::default().level_of(&image)?;
+            std::hint::black_box(level.binarize(&image));
+            Ok(())
+        })?,
+    );
+    seconds.insert(
+        "improved".into(),
+        timed(&|| {
+            std::hint::black_box(improved_otsu(&image, &params)?);
+            Ok(())
+        })?,
+    );
+    seconds.insert(
+        "algorithm2".into(),
+        timed(&|| {
+            std::hint::black_box(landmark_centroids(report.binary.view(), &alg2)?);
+            Ok(())
+        })?,
+    );
+    // The single-image peak, before two pipelines run at once.
+    let peak_rss_bytes = peak_rss_bytes();
+    let two_at_once = timed(&|| {
+        let (a, b) = rayon::join(pipeline, pipeline);
+        Ok(a.and(b)?)
+    })?;
+    let results = BTreeMap::from([
+        ("otsu".to_string(), report.otsu.level.grey()),
+        ("n_x".to_string(), report.n_x as f64),
+        ("t_star".to_string(), report.refined.grey()),
+        ("regions".to_string(), regions as f64),
+    ]);
+    Ok(Measurement {
+        versions: BTreeMap::from([(
+            "sonar-landmarks".to_string(),
+            env!("CARGO_PKG_VERSION").to_string(),
+        )]),
+        results,
+        seconds,
+        peak_rss_bytes,
+        two_at_once,
+    })
+}
+
+/// The Python virtual environment with the peers, created (or reused) under `target/`.
+pub struct PythonPeers {
+    python: PathBuf,
+    script: PathBuf,
+}
+
+impl PythonPeers {
+    /// Creates `venv` if needed and installs the peers from PyPI if they do not import.
+    pub fn prepare(venv: &Path) -> Result<Self, String> {
+        let python = venv.join("bin/python");
+        let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("peers/peers.py");
+        let imports = |python: &Path| {
+            Command::new(python)
+                .args(["-c", "import cv2, skimage, scipy, numpy"])
+                .output()
+                .is_ok_and(|o| o.status.success())
+        };
+        if !python.exists() {
+            eprintln!(
+                "  creating a Python virtual environment in {}",
+                venv.display()
+            );
+            let out = Command::new("python3")
+                .args(["-m", "venv"])
+                .arg(venv)
+                .output()
+                .map_err(|e| format!("cannot run python3 ({e})"))?;
+            if !out.status.success() {
+                return Err(format!(
+                    "python3 -m venv failed: {}",
+                    String::from_utf8_lossy(&out.stderr).trim()
+                ));
+            }
+        }
+        if !imports(&python) {
+            eprintln!("  installing opencv-python-headless, scikit-image, numpy from PyPI");
+            let out = Command::new(&python)
+                .args([
+                    "-m",
+                    "pip",
+                    "install",
+                    "--quiet",
+                    "opencv-python-headless",
+                    "scikit-image",
+                    "numpy",
+                ])
+                .output()
+                .map_err(|e| format!("cannot run pip ({e})"))?;
+            if !out.status.success() || !imports(&python) {
+                return Err(format!(
+                    "pip could not install the peers: {}",
+                    String::from_utf8_lossy(&out.stderr).trim()
+                ));
+            }
+        }
+        Ok(Self { python, script })
+    }
+
+    /// Runs `library` (`opencv` or `skimage`) on `image` in a single-threaded process.
+    pub fn measure(
+        &self,
+        library: &str,
+        image: &Path,
+        repeats: usize,
+        x: u64,
+        canny_high: f64,
+    ) -> Result<Measurement, BoxError> {
+        let out = Command::new(&self.python)
+            .arg(&self.script)
+            .arg(library)
+            .arg(image)
+            .arg(repeats.to_string())
+            .arg(x.to_string())
+            .arg(canny_high.to_string())
+            .envs(single_thread_env())
+            .output()?;
+        if !out.status.success() {
+            return Err(format!(
+                "{library} on {}: {}",
+                image.display(),
+                String::from_utf8_lossy(&out.stderr).trim()
+            )
+            .into());
+        }
+        Ok(serde_json::from_slice(&out.stdout)?)
+    }
+}
+
+/// Environment that pins the peers' numeric libraries to one thread.
+pub fn single_thread_env() -> [(&'static str, &'static str); 3] {
+    [
+        ("OMP_NUM_THREADS", "1"),
+        ("OPENBLAS_NUM_THREADS", "1"),
+        ("MKL_NUM_THREADS", "1"),
+    ]
+}
+
+/// One benchmark image, written as an 8-bit PNG for all three sides to read.
+pub struct BenchImage {
+    /// Short name.
+    pub name: String,
+    /// The PNG.
+    pub path: PathBuf,
+    /// `(width, height)`.
+    pub size: (u32, u32),
+}
+
+impl BenchImage {
+    /// Millions of pixels.
+    pub fn megapixels(&self) -> f64 {
+        f64::from(self.size.0) * f64::from(self.size.1) / 1e6
+    }
+}
+
+/// A side-scan mosaic of `width × height` tiled from the synthetic ship scene (seeds 1–8;
+/// every other pass over the seeds mirrored, so no two tiles are alike).
+fn ship_mosaic(width: u32, height: u32) -> Result<image::GrayImage, BoxError> {
+    let tiles: Vec<image::GrayImage> = (1..=8)
+        .map(|seed| {
+            sim_world::scene::Preset::Ship
+                .generate(seed)
+                .map(|s| s.image)
+        })
+        .collect::<Result<_, _>>()?;
+    let (tw, th) = tiles[0].dimensions();
+    let mut mosaic = image::GrayImage::new(width, height);
+    let mut k = 0usize;
+    for top in (0..height).step_by(th as usize) {
+        for left in (0..width).step_by(tw as usize) {
+            let tile = &tiles[k % tiles.len()];
+            let tile = if (k / tiles.len()) % 2 == 1 {
+                image::imageops::flip_horizontal(tile)
+            } else {
+                tile.clone()
+            };
+            image::imageops::replace(&mut mosaic, &tile, i64::from(left), i64::from(top));
+            k += 1;
+        }
+    }
+    Ok(mosaic)
+}
+
+/// The default images (the Scotsman waterfall, the 1 Mpx synthetic ship scene, 8 and 40 Mpx
+/// mosaics of ship scenes), written into `dir`.
+pub fn default_images(dir: &Path) -> Result<Vec<BenchImage>, BoxError> {
+    std::fs::create_dir_all(dir)?;
+    let (scotsman, _) = crate::reproduce::scotsman_starboard(&crate::fixtures_dir())?;
+    let images = [
+        ("Scotsman waterfall (XTF)", "scotsman", scotsman),
+        (
+            "synthetic ship, 1 Mpx",
+            "ship_1mpx",
+            sim_world::scene::Preset::Ship.generate(1)?.image,
+        ),
+        (
+            "ship mosaic, 8 Mpx",
+            "mosaic_8mpx",
+            ship_mosaic(4096, 2048)?,
+        ),
+        (
+            "ship mosaic, 40 Mpx",
+            "mosaic_40mpx",
+            ship_mosaic(8192, 5120)?,
+        ),
+    ];
+    images
+        .into_iter()
+        .map(|(name, stem, image)| {
+            let path = dir.join(format!("{stem}.png"));
+            sonar_io::save_gray_png(&image, &path)?;
+            Ok(BenchImage {
+                name: name.into(),
+                path,
+                size: image.dimensions(),
+            })
+        })
+        .collect()
+}
+
+/// Images given on the command line.
+pub fn given_images(paths: &[PathBuf]) -> Result<Vec<BenchImage>, BoxError> {
+    paths
+        .iter()
+        .map(|p| {
+            let image = sonar_io::load_gray8(p, &sonar_io::Gray8Mapping::default())?;
+            Ok(BenchImage {
+                name: p.file_name().map_or_else(
+                    || p.display().to_string(),
+                    |n| n.to_string_lossy().into_owned(),
+                ),
+                path: p.clone(),
+                size: image.dimensions(),
+            })
+        })
+        .collect()
+}
+
+/// Everything measured on one image: ours, and each peer that ran.
+pub struct ImageRun {
+    /// The image.
+    pub image: BenchImage,
+    /// Ours.
+    pub ours: Measurement,
+    /// OpenCV, if it ran.
+    pub opencv: Option<Measurement>,
+    /// scikit-image, if it ran.
+    pub skimage: Option<Measurement>,
+}
+
+fn ms(s: f64) -> String {
+    if s < 0.01 {
+        format!("{:.2} ms", s * 1e3)
+    } else {
+        format!("{:.1} ms", s * 1e3)
+    }
+}
+
+fn cell(m: Option<&Measurement>, stage: &str) -> String {
+    let Some(m) = m else { return "—".into() };
+    if stage == "pipeline" {
+        return m.median("pipeline").map_or("—".into(), ms);
+    }
+    match m.seconds.get(stage).and_then(|v| summary(v)) {
+        Some((median, lo, hi)) => format!("{} [{}–{}]", ms(median), ms(lo), ms(hi)),
+        None => "—".into(),
+    }
+}
+
+fn ratio(ours: &Measurement, peer: Option<&Measurement>, stage: &str) -> String {
+    match (ours.median(stage), peer.and_then(|p| p.median(stage))) {
+        (Some(a), Some(b)) if b > 0.0 => format!("{:.2}", a / b),
+        _ => "—".into(),
+    }
+}
+
+/// A short description of this machine: CPU model, logical cores, memory.
+pub fn machine() -> String {
+    let cpuinfo = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    let model = cpuinfo
+        .lines()
+        .find(|l| l.starts_with("model name"))
+        .and_then(|l| l.split_once(':'))
+        .map_or("unknown CPU".to_string(), |(_, m)| m.trim().to_string());
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    let memory = std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|m| {
+            let line = m.lines().find(|l| l.starts_with("MemTotal:"))?.to_string();
+            let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+            Some(format!("{:.0} GiB", kib / (1024.0 * 1024.0)))
+        })
+        .unwrap_or_else(|| "unknown memory".into());
+    format!("{model}, {cores} logical cores, {memory}")
+}
+
+/// The report: time per stage with ratios, agreement of results, scaling and memory, and the
+/// issue's goals checked.
+pub fn report(runs: &[ImageRun], repeats: &str, command: &str, peers_note: &str) -> String {
+    let mut s = String::new();
+    let versions: BTreeMap<String, String> = runs
+        .iter()
+        .flat_map(|r| [r.opencv.as_ref(), r.skimage.as_ref()])
+        .flatten()
+        .flat_map(|m| m.versions.clone())
+        .collect();
+    let versions = if versions.is_empty() {
+        "peers not run".to_string()
+    } else {
+        versions
+            .iter()
+            .map(|(k, v)| format!("{k} {v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let rustc = Command::new("rustc")
+        .arg("--version")
+        .output()
+        .ok()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_default();
+    s.push_str(&format!(
+        "Command: `{command}`. Machine: {}. Ours: {rustc}, release profile, one thread per \
+         process; peers: {versions}, one thread (`cv2.setNumThreads(1)`, `OMP_NUM_THREADS=1`). \
+         One process per library and image; {repeats} timed runs per stage after one warm-up; \
+         medians with the range in brackets. Stage definitions and each peer's closest \
+         functions: `xtask/peers/peers.py`. {peers_note}\n\n",
+        machine()
+    ));
+    s.push_str(
+        "| image | Mpx | stage | ours | OpenCV | scikit-image | ours / OpenCV | ours / scikit-image |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in runs {
+        for stage in STAGES.iter().chain(&["pipeline"]) {
+            s.push_str(&format!(
+                "| {} | {:.1} | {stage} | {} | {} | {} | {} | {} |\n",
+                r.image.name,
+                r.image.megapixels(),
+                cell(Some(&r.ours), stage),
+                cell(r.opencv.as_ref(), stage),
+                cell(r.skimage.as_ref(), stage),
+                ratio(&r.ours, r.opencv.as_ref(), stage),
+                ratio(&r.ours, r.skimage.as_ref(), stage),
+            ));
+        }
+    }
+    s.push_str(
+        "\nA ratio below 1 means ours is faster. `pipeline` = `improved` + `algorithm2`.\n\n",
+    );
+    s.push_str("The jobs agree (results on each image; grey levels, T* on the J = I^1.415 scale):\n\n| image | side | Otsu level | N_x | T* | regions |\n|---|---|---|---|---|---|\n");
+    for r in runs {
+        for (side, m) in [
+            ("ours", Some(&r.ours)),
+            ("OpenCV", r.opencv.as_ref()),
+            ("scikit-image", r.skimage.as_ref()),
+        ] {
+            let Some(m) = m else { continue };
+            let get = |k: &str| m.results.get(k).map_or("—".into(), |v| format!("{v}"));
+            s.push_str(&format!(
+                "| {} | {side} | {} | {} | {} | {} |\n",
+                r.image.name,
+                get("otsu"),
+                get("n_x"),
+                get("t_star"),
+                get("regions")
+            ));
+        }
+    }
+    s.push_str("\nScaling (pipeline time and peak resident memory of each process, per Mpx):\n\n| image | Mpx | ours ms/Mpx | OpenCV ms/Mpx | scikit-image ms/Mpx | ours peak MiB | ours MiB/Mpx | OpenCV peak MiB | scikit-image peak MiB | ours, two images at once (2 threads) / one |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    let per_mpx = |m: Option<&Measurement>, mpx: f64| {
+        m.and_then(|m| m.median("pipeline"))
+            .map_or("—".into(), |t| format!("{:.1}", t * 1e3 / mpx))
+    };
+    let mib = |m: Option<&Measurement>| {
+        m.and_then(|m| m.peak_rss_bytes)
+            .map_or("—".into(), |b| format!("{:.0}", b as f64 / 1048576.0))
+    };
+    for r in runs {
+        let mpx = r.image.megapixels();
+        let two = summary(&r.ours.two_at_once)
+            .zip(r.ours.median("pipeline"))
+            .map_or("—".into(), |((t, _, _), one)| format!("{:.2}", t / one));
+        s.push_str(&format!(
+            "| {} | {mpx:.1} | {} | {} | {} | {} | {} | {} | {} | {two} |\n",
+            r.image.name,
+            per_mpx(Some(&r.ours), mpx),
+            per_mpx(r.opencv.as_ref(), mpx),
+            per_mpx(r.skimage.as_ref(), mpx),
+            mib(Some(&r.ours)),
+            r.ours.peak_rss_bytes.map_or("—".into(), |b| format!(
+                "{:.1}",
+                b as f64 / 1048576.0 / mpx
+            )),
+            mib(r.opencv.as_ref()),
+            mib(r.skimage.as_ref()),
+        ));
+    }
+    s.push_str(
+        "\nThe last column is the time for the pipeline on two copies of the image at once \
+         (`rayon::join`) over the time for one: 1.0 would be perfect use of both cores. Our \
+         stages themselves are single-threaded; parallelism is over images, as in \
+         `sonar-landmarks detect`.\n\n",
+    );
+    s.push_str("Goals (single thread, whole pipeline, images of at least 1 Mpx): at least 2× faster than OpenCV and 20× faster than scikit-image.\n\n");
+    for r in runs.iter().filter(|r| r.image.megapixels() >= 1.0) {
+        let speedup = |peer: Option<&Measurement>| {
+            peer.and_then(|p| p.median("pipeline"))
+                .zip(r.ours.median("pipeline"))
+                .map(|(p, o)| p / o)
+        };
+        let verdict = |x: Option<f64>, goal: f64| match x {
+            Some(x) if x >= goal => format!("{x:.2}× faster: met"),
+            Some(x) if x >= 1.0 => format!("{x:.2}× faster: missed"),
+            Some(x) => format!("{:.2}× slower: missed", 1.0 / x),
+            None => "not measured".into(),
+        };
+        s.push_str(&format!(
+            "- {}: vs OpenCV {}; vs scikit-image {}.\n",
+            r.image.name,
+            verdict(speedup(r.opencv.as_ref()), 2.0),
+            verdict(speedup(r.skimage.as_ref()), 20.0)
+        ));
+    }
+    s
+}
+
+/// Replaces the text between the bench-peers markers of `doc` (appending the section when
+/// the markers are missing).
+pub fn splice(doc: &str, section: &str) -> String {
+    const BEGIN: &str = "<!-- bench-peers:begin -->";
+    const END: &str = "<!-- bench-peers:end -->";
+    let body = format!("{BEGIN}\n{section}{END}");
+    match (doc.find(BEGIN), doc.find(END)) {
+        (Some(b), Some(e)) if b < e => format!("{}{body}{}", &doc[..b], &doc[e + END.len()..]),
+        _ => format!(
+            "{}\n\n## Against OpenCV and scikit-image (`cargo run -p xtask --release -- bench-peers`)\n\n{body}\n",
+            doc.trim_end()
+        ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_section_between_the_markers_is_replaced_and_the_rest_kept() {
+        let doc =
+            "# P\n\nintro\n<!-- bench-peers:begin -->\nold\n<!-- bench-peers:end -->\nnotes\n";
+        let new = splice(doc, "new table\n");
+        assert_eq!(
+            new,
+            "# P\n\nintro\n<!-- bench-peers:begin -->\nnew table\n<!-- bench-peers:end -->\nnotes\n"
+        );
+        assert_eq!(splice(&new, "new table\n"), new, "idempotent");
+        let appended = splice("# P\n", "t\n");
+        assert!(appended.starts_with("# P\n\n## Against OpenCV"));
+        assert!(appended.contains("<!-- bench-peers:begin -->\nt\n<!-- bench-peers:end -->"));
+    }
+
+    #[test]
+    fn medians_ranges_and_the_pipeline_sum() {
+        assert_eq!(summary(&[3.0, 1.0, 2.0]), Some((2.0, 1.0, 3.0)));
+        assert_eq!(summary(&[]), None);
+        let m = Measurement {
+            versions: BTreeMap::new(),
+            results: BTreeMap::new(),
+            seconds: BTreeMap::from([
+                ("improved".to_string(), vec![0.3, 0.1, 0.2]),
+                ("algorithm2".to_string(), vec![0.05]),
+            ]),
+            peak_rss_bytes: None,
+            two_at_once: Vec::new(),
+        };
+        assert_eq!(m.median("pipeline"), Some(0.25));
+        assert_eq!(m.median("otsu"), None);
+    }
+}
