@@ -1,7 +1,7 @@
 //! Data association: known ids, Bailey's gated nearest neighbour, and joint compatibility
 //! branch and bound (Neira & Tardós 2001).
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::models::{MotionModel, Observation};
 use crate::slam::{Slam, check_observation};
 use crate::update::{Block, innovation_covariance_only};
@@ -64,17 +64,62 @@ pub enum Associator {
         confidence: f64,
         /// Bound on the search.
         max_nodes: usize,
+        /// Caution before mapping (1: none, as in the literature). An unpaired observation
+        /// starts a landmark only when its NIS against every mapped landmark exceeds
+        /// `gates.new_landmark` with the pose block of `P` multiplied by this factor. EKF-SLAM
+        /// grows optimistic over long stretches of dead reckoning; at the loop closure the true
+        /// landmark then fails its gates and the observation would start a duplicate. Doubting
+        /// the pose for this one test makes such observations rejected instead (and some
+        /// landmarks near mapped ones are never mapped); pairing and the update are unchanged.
+        new_landmark_doubt: f64,
     },
 }
 
 impl Associator {
-    /// JCBB at 95 % with Bailey's gates and 100 000 nodes.
+    /// JCBB at 95 % with Bailey's gates, 100 000 nodes and no caution before mapping.
     pub fn jcbb() -> Self {
         Associator::JointCompatibility {
             gates: Gates::default(),
             confidence: 0.95,
             max_nodes: 100_000,
+            new_landmark_doubt: 1.0,
         }
+    }
+
+    /// Checks the parameters [`Slam::observe`] would otherwise misread.
+    fn validate(&self) -> Result<()> {
+        let invalid = |name, value, requirement| {
+            Err(Error::InvalidAssociator {
+                name,
+                value,
+                requirement,
+            })
+        };
+        let gates = match *self {
+            Associator::NearestNeighbour(gates) => gates,
+            Associator::JointCompatibility {
+                gates,
+                confidence,
+                new_landmark_doubt,
+                ..
+            } => {
+                if !(confidence > 0.0 && confidence < 1.0) {
+                    return invalid("confidence", confidence, "must lie in (0, 1)");
+                }
+                if !(new_landmark_doubt.is_finite() && new_landmark_doubt >= 1.0) {
+                    return invalid(
+                        "new_landmark_doubt",
+                        new_landmark_doubt,
+                        "must be finite and ≥ 1",
+                    );
+                }
+                gates
+            }
+        };
+        if gates.accept.is_nan() || gates.new_landmark.is_nan() {
+            return invalid("gate", f64::NAN, "must not be NaN");
+        }
+        Ok(())
     }
 }
 
@@ -138,13 +183,21 @@ impl<M: MotionModel> Slam<M> {
         for (i, z) in observations.iter().enumerate() {
             check_observation(i, z)?;
         }
+        associator.validate()?;
         let (pairs, mut outcomes) = match *associator {
             Associator::NearestNeighbour(gates) => self.nearest_neighbour(observations, &gates),
             Associator::JointCompatibility {
                 gates,
                 confidence,
                 max_nodes,
-            } => self.jcbb(observations, &gates, confidence, max_nodes),
+                new_landmark_doubt,
+            } => self.jcbb(
+                observations,
+                &gates,
+                confidence,
+                max_nodes,
+                new_landmark_doubt,
+            ),
         };
         self.update_associated(&pairs)?;
         for (i, z) in observations.iter().enumerate() {
@@ -220,12 +273,31 @@ impl<M: MotionModel> Slam<M> {
         (pairs, outcomes)
     }
 
+    /// The NIS of `block` with the pose block of `P` multiplied by `doubt`:
+    /// `S + (doubt − 1)·H_v P_vv H_vᵀ`.
+    fn doubted_nis(&self, block: &Block, doubt: f64) -> Option<f64> {
+        let mut s = innovation_covariance_only(&self.p, &[*block]);
+        for r in 0..2 {
+            for c in 0..2 {
+                let mut extra = 0.0;
+                for a in 0..3 {
+                    for b in 0..3 {
+                        extra += block.h[r][a] * self.p.get(a, b) * block.h[c][b];
+                    }
+                }
+                s[(r, c)] += (doubt - 1.0) * extra;
+            }
+        }
+        nis(&s, &block.innovation).map(|v| v.0)
+    }
+
     fn jcbb(
         &self,
         observations: &[Observation],
         gates: &Gates,
         confidence: f64,
         max_nodes: usize,
+        new_landmark_doubt: f64,
     ) -> (Vec<(usize, usize, Observation)>, Vec<Outcome>) {
         let individual_gate = chi2_quantile_even(2, confidence);
         // Individually compatible candidates per observation, and each one's smallest NIS.
@@ -236,10 +308,15 @@ impl<M: MotionModel> Slam<M> {
             let mut outer = f64::INFINITY;
             for k in 0..self.ids.len() {
                 if let Some((nis, _, block)) = self.score(k, z) {
-                    outer = outer.min(nis);
                     if nis < individual_gate {
                         c.push((k, block));
                     }
+                    let doubted = if new_landmark_doubt > 1.0 {
+                        self.doubted_nis(&block, new_landmark_doubt)
+                    } else {
+                        Some(nis)
+                    };
+                    outer = outer.min(doubted.unwrap_or(f64::INFINITY));
                 }
             }
             candidates.push(c);

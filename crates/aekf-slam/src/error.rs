@@ -36,6 +36,16 @@ pub enum Error {
         /// Its value.
         value: f64,
     },
+    /// An association parameter is out of range.
+    #[error("associator: {name} = {value} {requirement}")]
+    InvalidAssociator {
+        /// The parameter.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        requirement: &'static str,
+    },
 }
 
 /// `Result` with this crate's [`Error`].

@@ -447,3 +447,82 @@ fn sequential_relinearising_is_close_to_batch() {
         "{xb:?}\n{xs:?}"
     );
 }
+
+/// After dead reckoning, an observation of the mapped landmark that is too far off for the
+/// filter's own covariance starts a duplicate under plain JCBB, and is rejected when the
+/// new-landmark test doubts the pose.
+#[test]
+fn a_cautious_new_landmark_test_rejects_what_plain_jcbb_would_map_twice() {
+    let mut slam = filter(UpdateMode::Batch);
+    slam.observe_known(&[(
+        0,
+        Observation {
+            range: 10.0,
+            bearing: 0.5,
+        },
+    )])
+    .unwrap();
+    let control = SpeedSteer {
+        speed: 3.0,
+        steer: 0.0,
+    };
+    for _ in 0..400 {
+        slam.predict(&control, 0.025).unwrap();
+    }
+    let (x, _) = slam.state();
+    let (predicted, _, _) = observe(&slam.pose(), [x[3], x[4]]);
+    let off = Observation {
+        range: predicted.range,
+        bearing: predicted.bearing + 0.15,
+    };
+    let plain = Associator::jcbb();
+    let cautious = Associator::JointCompatibility {
+        gates: Gates::default(),
+        confidence: 0.95,
+        max_nodes: 1000,
+        new_landmark_doubt: 10.0,
+    };
+    let mut a = slam.clone();
+    let out = a.observe(&[off], &plain).unwrap();
+    assert!(
+        matches!(out[0], Outcome::NewLandmark { id: 1 }),
+        "plain: {out:?}"
+    );
+    let mut b = slam.clone();
+    match b.observe(&[off], &cautious).unwrap()[0] {
+        Outcome::Rejected { nis } => assert!(nis > 5.99 && nis <= 25.0, "doubted nis {nis}"),
+        other => panic!("cautious: expected a rejection, got {other:?}"),
+    }
+    assert_eq!(b.len(), 1);
+    for bad in [0.5, f64::NAN, f64::INFINITY] {
+        let a = Associator::JointCompatibility {
+            new_landmark_doubt: bad,
+            gates: Gates::default(),
+            confidence: 0.95,
+            max_nodes: 10,
+        };
+        assert!(
+            matches!(
+                slam.clone().observe(&[off], &a),
+                Err(Error::InvalidAssociator {
+                    name: "new_landmark_doubt",
+                    ..
+                })
+            ),
+            "doubt {bad}"
+        );
+    }
+    let a = Associator::JointCompatibility {
+        new_landmark_doubt: 1.0,
+        gates: Gates::default(),
+        confidence: 1.5,
+        max_nodes: 10,
+    };
+    assert!(matches!(
+        slam.clone().observe(&[off], &a),
+        Err(Error::InvalidAssociator {
+            name: "confidence",
+            ..
+        })
+    ));
+}

@@ -107,6 +107,15 @@ pub struct Config {
     pub loops: usize,
     /// Safety bound on control steps.
     pub max_steps: usize,
+    /// The filter assumes every noise σ (control and observation) times this factor; 1.0
+    /// (Bailey) tells it the truth. Above 1 it absorbs the linearisation error that makes
+    /// EKF-SLAM optimistic over long runs, at the price of a looser map (docs/SLAM.md).
+    #[serde(default = "one")]
+    pub assumed_noise_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 impl Default for Config {
@@ -126,6 +135,7 @@ impl Default for Config {
             arrival: 1.0,
             loops: 2,
             max_steps: 1_000_000,
+            assumed_noise_scale: 1.0,
         }
     }
 }
@@ -139,6 +149,11 @@ pub enum Association {
     NearestNeighbour,
     /// Joint compatibility branch and bound.
     Jcbb,
+    /// JCBB that starts a landmark only when the observation is incompatible with every mapped
+    /// landmark even with the pose covariance multiplied by 4 (`new_landmark_doubt`): no
+    /// duplicates at loop closure on the webmap, at the price of a few landmarks never mapped
+    /// (docs/SLAM.md).
+    CautiousJcbb,
 }
 
 /// One observation step of a run.
@@ -239,6 +254,11 @@ impl RunResult {
     }
 }
 
+/// The pose-covariance factor of [`Association::CautiousJcbb`]'s new-landmark test: the
+/// smallest of 1, 4, 10, 25 that removed every duplicate on the webmap over 20 seeds with
+/// the assumed noise doubled (docs/SLAM.md).
+const CAUTIOUS_NEW_LANDMARK_DOUBT: f64 = 4.0;
+
 /// One run of `world` under `config` with `association`, seeded by `seed`.
 pub fn run(
     world: &World,
@@ -250,15 +270,16 @@ pub fn run(
         return Err(Error::NoWaypoints);
     }
     let mut noise = Noise::new(seed);
+    let assumed = config.assumed_noise_scale;
     let model = FrontSteered {
         wheelbase: config.wheelbase,
-        sigma_speed: config.sigma_speed,
-        sigma_steer: config.sigma_steer,
+        sigma_speed: assumed * config.sigma_speed,
+        sigma_steer: assumed * config.sigma_steer,
     };
     let options = Options {
         noise: ObservationNoise {
-            range: config.sigma_range,
-            bearing: config.sigma_bearing,
+            range: assumed * config.sigma_range,
+            bearing: assumed * config.sigma_bearing,
         },
         ..Options::default()
     };
@@ -270,6 +291,12 @@ pub fn run(
     let mut slam = Slam::new(model, start, options)?;
     let associator = match association {
         Association::Jcbb => Some(Associator::jcbb()),
+        Association::CautiousJcbb => Some(Associator::JointCompatibility {
+            gates: Gates::default(),
+            confidence: 0.95,
+            max_nodes: 100_000,
+            new_landmark_doubt: CAUTIOUS_NEW_LANDMARK_DOUBT,
+        }),
         Association::NearestNeighbour => Some(Associator::NearestNeighbour(Gates::default())),
         Association::Known => None,
     };

@@ -58,24 +58,40 @@ fn seeded_two_loop_runs() {
 
 #[test]
 fn association_robustness_over_20_seeds() {
-    let (w, c) = (webmap(), Config::default());
+    let w = webmap();
     let seeds: Vec<u64> = (1..=20).collect();
     let median = |mut v: Vec<f64>| {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
     let mut s = String::from(
-        "| association | runs with duplicates | final pose error median (max) | landmark RMS median (max) |\n|---|---|---|---|\n",
+        "| association | assumed noise | runs with duplicates | runs missing landmarks | final pose error median (max) | landmark RMS median (max) |\n|---|---|---|---|---|---|\n",
     );
-    for association in [Association::NearestNeighbour, Association::Jcbb] {
+    for (association, scale) in [
+        (Association::NearestNeighbour, 1.0),
+        (Association::Jcbb, 1.0),
+        (Association::Jcbb, 2.0),
+        (Association::CautiousJcbb, 2.0),
+    ] {
+        let c = Config {
+            assumed_noise_scale: scale,
+            ..Config::default()
+        };
         let mc = monte_carlo(&w, &c, association, &seeds).unwrap();
         let dup = mc.runs.iter().filter(|r| r.mapped > r.seen).count();
+        let missing = mc.runs.iter().filter(|r| r.mapped < r.seen).count();
+        if association == Association::CautiousJcbb {
+            assert_eq!(
+                dup, 0,
+                "cautious JCBB with the noise doubled maps no duplicates"
+            );
+        }
         let fe: Vec<f64> = mc.runs.iter().map(|r| r.final_pose_error).collect();
         let lr: Vec<f64> = mc.runs.iter().map(|r| r.landmark_rms).collect();
         let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
         writeln!(
             s,
-            "| {association:?} | {dup} of 20 | {:.2} m ({:.2} m) | {:.2} m ({:.2} m) |",
+            "| {association:?} | ×{scale} | {dup} of 20 | {missing} of 20 | {:.2} m ({:.2} m) | {:.2} m ({:.2} m) |",
             median(fe.clone()),
             max(&fe),
             median(lr.clone()),
