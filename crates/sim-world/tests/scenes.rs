@@ -338,3 +338,56 @@ fn preset_summaries() {
     }
     insta::assert_snapshot!(s);
 }
+
+use proptest::prelude::*;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Any small configuration, sensible or absurd, gives a scene or a clear error: never a
+    /// panic, and a scene always has the display's size and consistent parts.
+    #[test]
+    fn any_small_configuration_gives_a_scene_or_an_error(
+        fan in proptest::bool::ANY,
+        lines in 1u32..24,
+        bins in 1u32..40,
+        resolution in prop_oneof![Just(0.0), Just(f64::NAN), 0.01f64..2.0],
+        altitude in prop_oneof![Just(-1.0), 0.1f64..30.0],
+        half_angle in 1.0f64..89.0,
+        spots in 0.0f64..5e4,
+        max_pixels in 0u32..50,
+        k_shape in prop_oneof![Just(0.0), 0.1f64..10.0],
+        object in proptest::option::of((-5.0f64..40.0, -5.0f64..40.0, 0.01f64..10.0, 0.01f64..5.0)),
+        seed in 0u64..1000,
+    ) {
+        let mut config = Preset::Branch.config();
+        config.sonar = if fan {
+            Sonar::Fan { beams: lines, bins, range_resolution_m: resolution, half_angle_deg: half_angle, altitude_m: altitude, pixel_m: resolution.max(0.05) }
+        } else {
+            Sonar::SideScan { pings: lines, bins, slant_resolution_m: resolution, ping_spacing_m: 0.1, altitude_m: altitude }
+        };
+        config.spots = Spots { per_megapixel: spots, max_pixels, brightness: [1.0, 3.0] };
+        config.speckle = Speckle::K { shape: k_shape };
+        config.objects = object
+            .map(|(x, y, size, height)| sim_world::scene::Object {
+                name: "thing".into(),
+                is_part: true,
+                reflectivity: 3.0,
+                shapes: vec![sim_world::scene::Shape::Mound { centre: [x, y], half_lengths: [size, size / 2.0], heading_deg: 30.0, height, squareness: 2.0 }],
+            })
+            .into_iter()
+            .collect();
+        match config.generate(seed) {
+            Ok(scene) => {
+                let (w, h) = config.sonar.display_size();
+                prop_assert_eq!(scene.image.dimensions(), (w, h));
+                prop_assert_eq!(scene.labels.dimensions(), (w, h));
+                prop_assert_eq!(scene.parts.len(), config.objects.len());
+                prop_assert!(scene.wide.samples().iter().all(|a| a.is_finite() && *a >= 0.0));
+            }
+            Err(Error::SceneConfig(why)) => prop_assert!(!why.is_empty()),
+            Err(Error::Image(_)) => {} // nothing to map to 8 bits (e.g. no signal at all)
+            Err(other) => prop_assert!(false, "unexpected error {other:?}"),
+        }
+    }
+}

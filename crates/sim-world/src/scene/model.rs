@@ -321,7 +321,12 @@ fn add_spots(
             noise.below(rows as u64) as usize,
             noise.below(bins as u64) as usize,
         ));
-        while blob.len() < size {
+        // Grow by random 4-neighbours of member bins; bounded, because a line image smaller
+        // than the spot cannot hold it.
+        for _ in 0..8 * size {
+            if blob.len() == size {
+                break;
+            }
             let (r, c) = blob[noise.below(blob.len() as u64) as usize];
             let (r, c) = match noise.below(4) {
                 0 => (r.saturating_sub(1), c),
@@ -331,8 +336,6 @@ fn add_spots(
             };
             if !blob.contains(&(r, c)) {
                 blob.push((r, c));
-            } else if blob.len() >= 4 * size {
-                break;
             }
         }
         for &(r, c) in &blob {
