@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 use xtask::peers;
-use xtask::report::{claims, segmentation_tables, timing_table};
+use xtask::report::{claims, seed_sweep_table, segmentation_tables, timing_table};
 use xtask::reproduce::{Input, pictures, real_inputs, reproduce, synthetic_inputs, timings};
 use xtask::slam::{detected_sets, paper_sets, run_set, summary_table};
 use xtask::table::markdown;
@@ -71,6 +71,9 @@ fn main() -> ExitCode {
     }
 }
 
+/// Seeds of the synthetic scenes in the PPV comparison over seeds.
+const SWEEP_SEEDS: u64 = 10;
+
 /// Where the committed copy of the report and its figures live.
 fn docs_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs")
@@ -126,6 +129,20 @@ fn reproduce_paper(args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
         .map(|i| reproduce(i))
         .collect::<Result<Vec<_>, _>>()?;
     let mut tables = segmentation_tables(&reports);
+    eprintln!("        and the synthetic scenes over seeds 1–{SWEEP_SEEDS}");
+    let more_seeds = (2..=SWEEP_SEEDS)
+        .map(|seed| -> Result<Vec<_>, Box<dyn std::error::Error>> {
+            synthetic_inputs(seed)?
+                .iter()
+                .map(|(i, _)| reproduce(i))
+                .collect()
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let per_seed: Vec<&[_]> = std::iter::once(&reports[..synthetic.len()])
+        .chain(more_seeds.iter().map(Vec::as_slice))
+        .collect();
+    let sweep = seed_sweep_table(&per_seed);
+    tables.push(sweep.clone());
 
     step(
         4,
@@ -185,7 +202,7 @@ fn reproduce_paper(args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
     for t in &tables {
         t.write_csv(&out)?;
     }
-    let claims = claims(&reports[..synthetic.len()], &slam, &timed);
+    let claims = claims(&reports[..synthetic.len()], &sweep, &slam, &timed);
     let report = |figure_dir: &str, ext: &str| {
         let mut text = String::from(REPORT_HEAD);
         text.push_str(&claims);

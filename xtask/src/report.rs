@@ -157,6 +157,54 @@ pub fn segmentation_tables(reports: &[InputReport]) -> Vec<Table> {
     vec![thresholds, diagnostics, counts]
 }
 
+/// Improved Otsu against maximum entropy on each synthetic scene over several seeds: on how
+/// many seeds its PPV is higher, and the summed counts' PPV and FPR for both.
+pub fn seed_sweep_table(per_seed: &[&[InputReport]]) -> Table {
+    let mut t = Table::new(
+        "ppv_over_seeds",
+        &format!(
+            "Improved Otsu against maximum entropy over {} seeds of each synthetic scene",
+            per_seed.len()
+        ),
+        &[
+            "scene",
+            "seeds with higher PPV (improved)",
+            "improved Otsu: TP, FP, PPV, FPR (summed)",
+            "maximum entropy: TP, FP, PPV, FPR (summed)",
+        ],
+    );
+    let scenes = per_seed.first().map_or(0, |r| r.len());
+    for k in 0..scenes {
+        let mut sums = [Counts::default(); 2];
+        let mut higher = 0;
+        for reports in per_seed {
+            let r = &reports[k];
+            sums[0].add(&r.counts[0]);
+            sums[1].add(&r.counts[1]);
+            higher += usize::from(r.counts[0].ppv_value() > r.counts[1].ppv_value());
+        }
+        let name = per_seed[0][k]
+            .name
+            .split(" (seed")
+            .next()
+            .unwrap_or_default()
+            .to_string();
+        let cell = |c: &Counts| format!("{}, {}, {}, {}", c.tp, c.fp, c.ppv(), c.fpr());
+        t.row(vec![
+            name,
+            format!("{higher} of {}", per_seed.len()),
+            cell(&sums[0]),
+            cell(&sums[1]),
+        ]);
+    }
+    t.comment =
+        "Seed 1 alone is one draw of speckle, spots and texture; the same scenes with other \
+                 seeds show how stable the comparison is. Counts are summed over the seeds before \
+                 PPV and FPR are taken."
+            .into();
+    t
+}
+
 /// The timing table: the paper's MATLAB seconds and our medians, with the max-entropy /
 /// improved-Otsu ratio the paper's speed claim is about.
 pub fn timing_table(rows: &[(&InputReport, [f64; 5])], repeats: usize) -> Table {
@@ -195,6 +243,7 @@ pub fn timing_table(rows: &[(&InputReport, [f64; 5])], repeats: usize) -> Table 
 /// The paper's claims, and what our runs say about them.
 pub fn claims(
     synthetic: &[InputReport],
+    sweep: &Table,
     slam: &[SlamResult],
     speed: &[(&InputReport, [f64; 5])],
 ) -> String {
@@ -212,13 +261,23 @@ pub fn claims(
          scenes (improved vs maximum entropy): {}. {}\n",
         per_scene.join("; "),
         if supported == synthetic.len() {
-            "Supported on every scene.".to_string()
+            "Supported on every scene at seed 1.".to_string()
         } else {
             format!(
-                "Supported on {supported} of {} scenes only.",
+                "Supported on {supported} of {} scenes at seed 1.",
                 synthetic.len()
             )
         }
+    ));
+    let over_seeds: Vec<String> = sweep
+        .rows
+        .iter()
+        .map(|r| format!("{} {}", r[0], r[1]))
+        .collect();
+    s.push_str(&format!(
+        "   Over more seeds (table \"{}\"), improved Otsu has the higher PPV on: {}.\n",
+        sweep.title,
+        over_seeds.join("; ")
     ));
     let detected: Vec<&SlamResult> = slam
         .iter()

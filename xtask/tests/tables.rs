@@ -2,7 +2,7 @@
 //! the synthetic scenes, and the SLAM tables. A changed snapshot is a changed result: review
 //! it, do not accept it blindly.
 
-use xtask::report::segmentation_tables;
+use xtask::report::{seed_sweep_table, segmentation_tables};
 use xtask::reproduce::{InputReport, real_inputs, reproduce, synthetic_inputs};
 use xtask::slam::{detected_sets, paper_sets, run_set, summary_table};
 use xtask::table::markdown;
@@ -36,6 +36,23 @@ fn reproduced_tables_on_synthetic_scenes_and_slam() {
     insta::assert_snapshot!(
         "reproduced_synthetic_tables",
         markdown(&segmentation_tables(&reports))
+    );
+    // The report's comparison over seeds 1–10 (reproduce-paper's SWEEP_SEEDS).
+    let more: Vec<Vec<InputReport>> = (2..=10)
+        .map(|seed| {
+            synthetic_inputs(seed)
+                .unwrap()
+                .iter()
+                .map(|(i, _)| reproduce(i).unwrap())
+                .collect()
+        })
+        .collect();
+    let per_seed: Vec<&[InputReport]> = std::iter::once(&reports[..])
+        .chain(more.iter().map(Vec::as_slice))
+        .collect();
+    insta::assert_snapshot!(
+        "reproduced_ppv_over_seeds",
+        seed_sweep_table(&per_seed).markdown()
     );
     let (detected, transforms) = detected_sets(&synthetic, &reports).unwrap();
     assert_eq!(transforms.len(), 3);
