@@ -34,6 +34,7 @@ const EXAMPLES: &str = "Examples:
   sonar-landmarks detect tiles/ --method max-entropy --preset low-res-sss --json
   sonar-landmarks inspect survey.xtf
   sonar-landmarks waterfall survey.xtf --out waterfall.png
+  sonar-landmarks simulate ship --seed 3 --out scenes/
 
 Exit status: 0 when every input was processed, 1 when any failed (each failure is named on
 standard error and the others are still processed), 2 for usage errors.";
@@ -72,6 +73,40 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         frame: usize,
     },
+    /// Write a synthetic sonar scene with exact ground truth: the 8-bit image, the part label
+    /// image, the shadow mask, the parts as CSV and an overlay with the parts outlined.
+    Simulate {
+        /// The scene: a preset of `sim_world::scene`.
+        #[arg(value_enum)]
+        preset: ScenePreset,
+        /// Seed; the same seed gives the same scene on every machine.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output directory (created if needed).
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// The synthetic scenes `simulate` can write.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ScenePreset {
+    /// High-resolution side-scan of a wreck in two sections (1000 × 1000).
+    Ship,
+    /// Low-resolution, noisier side-scan of a branch (500 × 500).
+    Branch,
+    /// Forward-looking sonar fan with a five-part mannequin (566 × 400).
+    Body,
+}
+
+impl From<ScenePreset> for sim_world::scene::Preset {
+    fn from(p: ScenePreset) -> Self {
+        match p {
+            ScenePreset::Ship => Self::Ship,
+            ScenePreset::Branch => Self::Branch,
+            ScenePreset::Body => Self::Body,
+        }
+    }
 }
 
 /// What kind of data a path holds, by extension.
@@ -160,6 +195,20 @@ fn run(command: Command) -> Result<ExitCode, String> {
                 out.display(),
                 image.width(),
                 image.height()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Simulate { preset, seed, out } => {
+            let preset = sim_world::scene::Preset::from(preset);
+            let scene = preset.generate(seed).map_err(|e| e.to_string())?;
+            let stem = format!("{}_seed{seed}", preset.name());
+            scene.write(&out, &stem).map_err(|e| e.to_string())?;
+            let overlay = out.join(format!("{stem}_parts_outlined.png"));
+            sonar_io::save_rgb_png(&scene.outlined(), &overlay).map_err(|e| e.to_string())?;
+            eprintln!(
+                "sonar-landmarks: wrote {stem}.png, {stem}_labels.png, {stem}_shadow.png, {stem}_parts.csv and {stem}_parts_outlined.png to {} ({} parts)",
+                out.display(),
+                scene.parts.len()
             );
             Ok(ExitCode::SUCCESS)
         }

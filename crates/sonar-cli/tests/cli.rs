@@ -279,12 +279,64 @@ fn waterfall_writes_pictures() {
     assert!(!o.status.success() && stderr(&o).contains("frame 9 requested, the recording has 6"));
 }
 
+/// `simulate` writes a scene whose detections can be checked against its own ground truth: the
+/// round trip a user runs to try the tool without data of their own.
+#[test]
+fn simulate_writes_a_scene_that_detect_reads() {
+    let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-simulate");
+    let _ = std::fs::remove_dir_all(&out);
+    let o = run(&[
+        "simulate",
+        "body",
+        "--seed",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "body_seed2.png",
+        "body_seed2_labels.png",
+        "body_seed2_shadow.png",
+        "body_seed2_parts.csv",
+        "body_seed2_parts_outlined.png",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let parts = std::fs::read_to_string(out.join("body_seed2_parts.csv")).unwrap();
+    assert_eq!(parts.lines().count(), 6, "header + five parts:\n{parts}");
+    let image = out.join("body_seed2.png");
+    let o = run(&[
+        "detect",
+        image.to_str().unwrap(),
+        "--preset",
+        "fls",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!json_rows(&o).is_empty());
+    let o = run(&["simulate", "wreck", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "unknown preset is a usage error");
+    assert!(
+        stderr(&o).contains("ship"),
+        "lists the presets: {}",
+        stderr(&o)
+    );
+}
+
 #[test]
 fn help_reads_like_a_manual() {
     let o = run(&["--help"]);
     assert!(o.status.success());
     let text = stdout(&o);
-    for needle in ["detect", "inspect", "waterfall", "Examples:", "Exit status"] {
+    for needle in [
+        "detect",
+        "inspect",
+        "waterfall",
+        "simulate",
+        "Examples:",
+        "Exit status",
+    ] {
         assert!(text.contains(needle), "{needle}");
     }
     let text = stdout(&run(&["detect", "--help"]));
