@@ -28,7 +28,8 @@ const SUBCOMMANDS: &[(&str, &str)] = &[
         "bench-peers",
         "time our pipeline against OpenCV and scikit-image on the same images, single thread, \
          and regenerate docs/PERFORMANCE.md's peer section (build with --release) \
-         [--images A.png B.png ...] [--repeats N (default: 7, 5 at 8 Mpx, 3 at 40 Mpx)] \
+         [--images A.png B.png ... (run with the high-resolution side-scan preset)] \
+         [--repeats N (default: 7, 5 at 8 Mpx, 3 at 40 Mpx)] \
          [--no-python] [--no-docs]",
     ),
     (

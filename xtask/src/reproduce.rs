@@ -32,6 +32,16 @@ pub enum Truth {
     Parts(Vec<Mask>),
 }
 
+impl Truth {
+    /// How many ground-truth parts there are.
+    pub fn parts(&self) -> usize {
+        match self {
+            Truth::Point(..) => 1,
+            Truth::Parts(masks) => masks.len(),
+        }
+    }
+}
+
 /// One image to reproduce the paper's steps on.
 pub struct Input {
     /// Name in the tables.
@@ -230,13 +240,9 @@ pub fn reproduce(input: &Input) -> Result<InputReport, Box<dyn std::error::Error
         classify(&on_improved, &input.truth, min_area),
         classify(&on_max_entropy, &input.truth, min_area),
     ];
-    let parts = match &input.truth {
-        Truth::Point(..) => 1,
-        Truth::Parts(masks) => masks.len(),
-    };
     let counts = [
-        Counts::of(&classified[0], parts),
-        Counts::of(&classified[1], parts),
+        Counts::of(&classified[0], input.truth.parts()),
+        Counts::of(&classified[1], input.truth.parts()),
     ];
     Ok(InputReport {
         name: input.name.clone(),
@@ -269,11 +275,7 @@ pub struct Classified {
 
 /// The counting rule of the module docs, region by region.
 pub fn classify(out: &Algorithm2Output, truth: &Truth, min_area: u64) -> Vec<Classified> {
-    let parts = match truth {
-        Truth::Point(..) => 1,
-        Truth::Parts(masks) => masks.len(),
-    };
-    let mut part_taken = vec![false; parts];
+    let mut part_taken = vec![false; truth.parts()];
     out.regions
         .iter()
         .enumerate()

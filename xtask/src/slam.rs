@@ -18,7 +18,7 @@ use crate::reproduce::{Input, InputReport};
 use crate::table::Table;
 use sim_world::paper::{PAPER_SETS, WAYPOINTS};
 use sim_world::scene::Scene;
-use sim_world::{Association, Config, MonteCarlo, RunResult, World, monte_carlo, run};
+use sim_world::{Association, Config, MonteCarlo, RunResult, World, monte_carlo};
 
 /// Seeds of the Monte-Carlo summary.
 const SEEDS: u64 = 50;
@@ -254,9 +254,8 @@ pub fn run_set(set: LandmarkSet) -> Result<SlamResult, BoxError> {
         waypoints: WAYPOINTS.to_vec(),
     };
     let config = Config::default();
-    let one = run(&world, &config, Association::NearestNeighbour, 1)?;
     let seeds: Vec<u64> = (1..=SEEDS).collect();
-    let mc: MonteCarlo = monte_carlo(&world, &config, Association::NearestNeighbour, &seeds)?;
+    let mut mc: MonteCarlo = monte_carlo(&world, &config, Association::NearestNeighbour, &seeds)?;
     let rms: Vec<f64> = mc.runs.iter().map(|r| r.landmark_rms).collect();
     let mean = rms.iter().sum::<f64>() / rms.len() as f64;
     let std = (rms.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (rms.len() - 1) as f64).sqrt();
@@ -265,6 +264,8 @@ pub fn run_set(set: LandmarkSet) -> Result<SlamResult, BoxError> {
         .iter()
         .filter(|r| r.mapped == set.truth.len())
         .count();
+    // Runs come in seed order: the first is the seed-1 run of the tables.
+    let one = mc.runs.swap_remove(0);
     Ok(SlamResult {
         set,
         run: one,

@@ -273,10 +273,9 @@ impl<M: MotionModel> Slam<M> {
         (pairs, outcomes)
     }
 
-    /// The NIS of `block` with the pose block of `P` multiplied by `doubt`:
-    /// `S + (doubt − 1)·H_v P_vv H_vᵀ`.
-    fn doubted_nis(&self, block: &Block, doubt: f64) -> Option<f64> {
-        let mut s = innovation_covariance_only(&self.p, &[*block]);
+    /// Adds `(doubt − 1)·H_v P_vv H_vᵀ` to the innovation covariance `s` of `block`: the pose
+    /// block of `P` multiplied by `doubt`.
+    fn doubt_pose(&self, s: &mut nalgebra::DMatrix<f64>, block: &Block, doubt: f64) {
         for r in 0..2 {
             for c in 0..2 {
                 let mut extra = 0.0;
@@ -288,7 +287,6 @@ impl<M: MotionModel> Slam<M> {
                 s[(r, c)] += (doubt - 1.0) * extra;
             }
         }
-        nis(&s, &block.innovation).map(|v| v.0)
     }
 
     fn jcbb(
@@ -307,17 +305,21 @@ impl<M: MotionModel> Slam<M> {
             let mut c = Vec::new();
             let mut outer = f64::INFINITY;
             for k in 0..self.ids.len() {
-                if let Some((nis, _, block)) = self.score(k, z) {
-                    if nis < individual_gate {
-                        c.push((k, block));
-                    }
-                    let doubted = if new_landmark_doubt > 1.0 {
-                        self.doubted_nis(&block, new_landmark_doubt)
-                    } else {
-                        Some(nis)
-                    };
-                    outer = outer.min(doubted.unwrap_or(f64::INFINITY));
+                let (block, _) = self.block(k, z);
+                let mut s = innovation_covariance_only(&self.p, &[block]);
+                let Some((own, _)) = nis(&s, &block.innovation) else {
+                    continue;
+                };
+                if own < individual_gate {
+                    c.push((k, block));
                 }
+                let for_new_landmark = if new_landmark_doubt > 1.0 {
+                    self.doubt_pose(&mut s, &block, new_landmark_doubt);
+                    nis(&s, &block.innovation).map_or(f64::INFINITY, |v| v.0)
+                } else {
+                    own
+                };
+                outer = outer.min(for_new_landmark);
             }
             candidates.push(c);
             nearest.push(outer);

@@ -24,6 +24,17 @@ impl Rng {
     }
 }
 
+/// The landmark id each observation was associated with, `None` for the others.
+fn associated_ids(outcomes: &[Outcome]) -> Vec<Option<u64>> {
+    outcomes
+        .iter()
+        .map(|o| match o {
+            Outcome::Associated { id, .. } => Some(*id),
+            _ => None,
+        })
+        .collect()
+}
+
 fn filter(mode: UpdateMode) -> Slam<FrontSteered> {
     Slam::new(
         FrontSteered::default(),
@@ -255,32 +266,14 @@ fn jcbb_keeps_a_scan_consistent_where_nearest_neighbour_does_not() {
         .clone()
         .observe(&scan, &Associator::NearestNeighbour(Gates::default()))
         .unwrap();
-    let ids: Vec<Option<u64>> = nn
-        .iter()
-        .map(|o| {
-            if let Outcome::Associated { id, .. } = o {
-                Some(*id)
-            } else {
-                None
-            }
-        })
-        .collect();
+    let ids = associated_ids(&nn);
     assert_eq!(
         ids,
         vec![Some(1), Some(1)],
         "nearest neighbour: both readings to landmark 1: {nn:?}"
     );
     let jc = slam.clone().observe(&scan, &Associator::jcbb()).unwrap();
-    let ids: Vec<Option<u64>> = jc
-        .iter()
-        .map(|o| {
-            if let Outcome::Associated { id, .. } = o {
-                Some(*id)
-            } else {
-                None
-            }
-        })
-        .collect();
+    let ids = associated_ids(&jc);
     assert_eq!(ids, vec![Some(1), Some(2)], "JCBB: {jc:?}");
 }
 

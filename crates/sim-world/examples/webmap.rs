@@ -1,4 +1,5 @@
-//! Bailey's webmap: association robustness over 20 seeds and consistency over 50 runs.
+//! Bailey's webmap: association robustness over seeds 1–20 and held-out seeds 21–60, the
+//! first-lap drift, and consistency over 50 runs (the figures of docs/SLAM.md).
 //!
 //! `cargo run --release -p sim-world --example webmap -- fixtures/bailey-webmap [OUT_DIR]`
 //! (pictures and a CSV log go to OUT_DIR, default `target/sim-world`)
@@ -45,26 +46,63 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         out.join("webmap_jcbb_seed2.svg"),
         trajectory_svg(&world, &jcbb),
     )?;
-    let seeds: Vec<u64> = (1..=20).collect();
-    println!(
-        "\n| association | runs with duplicates | final pose error median (max) | landmark RMS median (max) |\n|---|---|---|---|"
-    );
-    for association in [Association::NearestNeighbour, Association::Jcbb] {
-        let t = Instant::now();
-        let mc = monte_carlo(&world, &config, association, &seeds)?;
-        let dup = mc.runs.iter().filter(|r| r.mapped > r.seen).count();
-        let fe: Vec<f64> = mc.runs.iter().map(|r| r.final_pose_error).collect();
-        let lr: Vec<f64> = mc.runs.iter().map(|r| r.landmark_rms).collect();
-        let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    // docs/SLAM.md's association tables: seeds 1–20 (the test's snapshot) and held out 21–60.
+    let configs = [
+        (Association::NearestNeighbour, 1.0),
+        (Association::Jcbb, 1.0),
+        (Association::Jcbb, 2.0),
+        (Association::CautiousJcbb, 2.0),
+        (Association::Known, 1.0),
+    ];
+    for seeds in [(1..=20).collect::<Vec<u64>>(), (21..=60).collect()] {
+        let n = seeds.len();
         println!(
-            "| {association:?} | {dup} of 20 | {:.2} m ({:.2} m) | {:.2} m ({:.2} m) | ({:.1} s)",
-            median(fe.clone()),
-            max(&fe),
-            median(lr.clone()),
-            max(&lr),
-            t.elapsed().as_secs_f64()
+            "\nseeds {}–{}\n| association | assumed noise | duplicates | missing landmarks | final pose error median (max) | landmark RMS median (max) | lost (final error > 5 m) |\n|---|---|---|---|---|---|---|",
+            seeds[0],
+            seeds[n - 1]
         );
+        for (association, scale) in configs {
+            let t = Instant::now();
+            let c = Config {
+                assumed_noise_scale: scale,
+                ..config
+            };
+            let mc = monte_carlo(&world, &c, association, &seeds)?;
+            let fe: Vec<f64> = mc.runs.iter().map(|r| r.final_pose_error).collect();
+            let lr: Vec<f64> = mc.runs.iter().map(|r| r.landmark_rms).collect();
+            let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+            let lost = fe.iter().filter(|&&e| e > 5.0).count();
+            println!(
+                "| {association:?} | ×{scale} | {} of {n} | {} of {n} | {:.2} m ({:.2} m) | {:.2} m ({:.2} m) | {lost} | ({:.1} s)",
+                mc.runs_with_duplicates(),
+                mc.runs_missing_landmarks(),
+                median(fe.clone()),
+                max(&fe),
+                median(lr.clone()),
+                max(&lr),
+                t.elapsed().as_secs_f64()
+            );
+        }
     }
+    // The drift before any loop closure, with the association known.
+    let first_lap = Config { loops: 1, ..config };
+    let seeds: Vec<u64> = (1..=20).collect();
+    let mc = monte_carlo(&world, &first_lap, Association::Known, &seeds)?;
+    let peak: Vec<f64> = mc
+        .runs
+        .iter()
+        .map(|r| {
+            r.log
+                .iter()
+                .map(|s| (s.truth[0] - s.estimate[0]).hypot(s.truth[1] - s.estimate[1]))
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let max = peak.iter().copied().fold(0.0, f64::max);
+    println!(
+        "\nknown association, one loop, seeds 1–20: peak position error median {:.2} m, max {max:.2} m",
+        median(peak)
+    );
     let one_loop = Config { loops: 1, ..config };
     let seeds: Vec<u64> = (1..=50).collect();
     let mc = monte_carlo(&world, &one_loop, Association::Known, &seeds)?;

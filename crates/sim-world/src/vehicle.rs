@@ -13,9 +13,9 @@ use std::path::Path;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A CSV file could not be read.
+    /// A file could not be read or written (a world's CSV, a scene's PNGs and parts table).
     #[error("{path}: {detail}")]
-    Csv {
+    File {
         /// The file.
         path: String,
         /// What was wrong.
@@ -49,7 +49,7 @@ impl World {
     pub fn from_csv_dir(dir: &Path) -> Result<Self, Error> {
         let read = |name: &str| -> Result<Vec<[f64; 2]>, Error> {
             let path = dir.join(name);
-            let err = |detail: String| Error::Csv {
+            let err = |detail: String| Error::File {
                 path: path.display().to_string(),
                 detail,
             };
@@ -558,6 +558,16 @@ pub struct MonteCarlo {
 }
 
 impl MonteCarlo {
+    /// Runs that mapped duplicates: more landmarks than the true ones they ever saw.
+    pub fn runs_with_duplicates(&self) -> usize {
+        self.runs.iter().filter(|r| r.mapped > r.seen).count()
+    }
+
+    /// Runs that mapped fewer landmarks than the true ones they saw.
+    pub fn runs_missing_landmarks(&self) -> usize {
+        self.runs.iter().filter(|r| r.mapped < r.seen).count()
+    }
+
     /// Mean over runs of the pose NEES at observation step `k` (runs that reached it), and the
     /// number of runs averaged.
     pub fn mean_nees(&self, k: usize) -> Option<(f64, usize)> {

@@ -78,8 +78,7 @@ fn association_robustness_over_20_seeds() {
             ..Config::default()
         };
         let mc = monte_carlo(&w, &c, association, &seeds).unwrap();
-        let dup = mc.runs.iter().filter(|r| r.mapped > r.seen).count();
-        let missing = mc.runs.iter().filter(|r| r.mapped < r.seen).count();
+        let (dup, missing) = (mc.runs_with_duplicates(), mc.runs_missing_landmarks());
         if association == Association::CautiousJcbb {
             assert_eq!(
                 dup, 0,

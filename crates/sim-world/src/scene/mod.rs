@@ -185,29 +185,32 @@ impl Sonar {
                 let g = ground((col + 0.5) * slant_resolution_m)?;
                 Some([g, (row + 0.5) * ping_spacing_m])
             }
-            Sonar::Fan { half_angle_deg, .. } => {
-                let [x, y] = self.fan_display_metres(col, row);
-                let r = x.hypot(y);
-                let theta = x.atan2(y);
-                if r >= self.max_range() || theta.abs() > half_angle_deg.to_radians() {
-                    return None;
-                }
+            Sonar::Fan { .. } => {
+                let (r, theta) = self.fan_frame()?.polar(col, row)?;
                 let g = ground(r)?;
                 Some([g * theta.sin(), g * theta.cos()])
             }
         }
     }
 
-    /// Display metres of a fan pixel: slant range in the plane of the display.
-    fn fan_display_metres(&self, col: f64, row: f64) -> [f64; 2] {
-        let (w, h) = self.display_size();
-        let Sonar::Fan { pixel_m, .. } = *self else {
-            unreachable!("fan geometry asked of a side-scan sonar")
+    /// The pixel grid of a fan display, derived once; `None` for side-scan.
+    fn fan_frame(&self) -> Option<FanFrame> {
+        let Sonar::Fan {
+            half_angle_deg,
+            pixel_m,
+            ..
+        } = *self
+        else {
+            return None;
         };
-        [
-            (col + 0.5 - f64::from(w) / 2.0) * pixel_m,
-            (f64::from(h) - row - 0.5) * pixel_m,
-        ]
+        let (width, height) = self.display_size();
+        Some(FanFrame {
+            pixel_m,
+            half_width: f64::from(width) / 2.0,
+            height: f64::from(height),
+            half_angle: half_angle_deg.to_radians(),
+            max_range: self.max_range(),
+        })
     }
 
     fn validate(&self) -> Result<(), String> {
@@ -266,6 +269,25 @@ impl Sonar {
             ));
         }
         Ok(())
+    }
+}
+
+/// A fan display's geometry: the apex at the bottom centre, slant range upwards.
+struct FanFrame {
+    pixel_m: f64,
+    half_width: f64,
+    height: f64,
+    half_angle: f64,
+    max_range: f64,
+}
+
+impl FanFrame {
+    /// Slant range and bearing `(r, θ)` of display pixel `(col, row)`; `None` outside the fan.
+    fn polar(&self, col: f64, row: f64) -> Option<(f64, f64)> {
+        let x = (col + 0.5 - self.half_width) * self.pixel_m;
+        let y = (self.height - row - 0.5) * self.pixel_m;
+        let (r, theta) = (x.hypot(y), x.atan2(y));
+        (r < self.max_range && theta.abs() <= self.half_angle).then_some((r, theta))
     }
 }
 
@@ -473,12 +495,15 @@ impl SceneConfig {
         let lines = model::render(self, seed);
         let (width, height) = self.sonar.display_size();
         let (amplitude, mean, labels, shadow) = match self.sonar {
-            Sonar::SideScan { .. } => (
-                to_f32(&lines.amplitude),
-                to_f32(&lines.mean),
-                lines.label.clone(),
-                lines.shadow.iter().map(|&s| 255 * u8::from(s)).collect(),
-            ),
+            Sonar::SideScan { .. } => {
+                let shadow = lines.shadow.iter().map(|&s| 255 * u8::from(s)).collect();
+                (
+                    to_f32(&lines.amplitude),
+                    to_f32(&lines.mean),
+                    lines.label,
+                    shadow,
+                )
+            }
             Sonar::Fan { .. } => self.resample_fan(&lines, width, height),
         };
         let wide = WideImage::from_vec(width, height, amplitude)?;
@@ -506,28 +531,25 @@ impl SceneConfig {
         width: u32,
         height: u32,
     ) -> (Vec<f32>, Vec<f32>, Vec<u8>, Vec<u8>) {
-        let Sonar::Fan {
-            half_angle_deg,
-            range_resolution_m,
-            ..
-        } = self.sonar
+        let (
+            Some(frame),
+            Sonar::Fan {
+                range_resolution_m, ..
+            },
+        ) = (self.sonar.fan_frame(), &self.sonar)
         else {
             unreachable!("fan resampling asked of a side-scan sonar")
         };
-        let half = half_angle_deg.to_radians();
+        let half = frame.half_angle;
         let n = width as usize * height as usize;
         let (mut amp, mut mean) = (vec![0.0f32; n], vec![0.0f32; n]);
         let (mut label, mut shadow) = (vec![0u8; n], vec![0u8; n]);
         for row in 0..height {
             for col in 0..width {
-                let [x, y] = self
-                    .sonar
-                    .fan_display_metres(f64::from(col), f64::from(row));
-                let theta = x.atan2(y);
-                let bin = (x.hypot(y) / range_resolution_m) as usize;
-                if theta.abs() > half || bin >= lines.bins {
+                let Some((r, theta)) = frame.polar(f64::from(col), f64::from(row)) else {
                     continue;
-                }
+                };
+                let bin = ((r / range_resolution_m) as usize).min(lines.bins - 1);
                 let beam = (((theta + half) / (2.0 * half)) * lines.rows as f64) as usize;
                 let from = beam.min(lines.rows - 1) * lines.bins + bin;
                 let to = row as usize * width as usize + col as usize;
@@ -586,7 +608,7 @@ impl Scene {
     /// `{stem}_shadow.png` and `{stem}_parts.csv` (id, name, area, centroid, box, and the
     /// centroid on the ground in metres), creating `dir` if needed.
     pub fn write(&self, dir: &Path, stem: &str) -> Result<(), Error> {
-        let io = |path: &Path, e: &dyn std::fmt::Display| Error::Csv {
+        let io = |path: &Path, e: &dyn std::fmt::Display| Error::File {
             path: path.display().to_string(),
             detail: e.to_string(),
         };
