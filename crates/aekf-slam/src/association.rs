@@ -23,7 +23,8 @@ pub enum Outcome {
     },
     /// Neither close enough to a landmark nor far enough from all of them: dropped.
     Rejected {
-        /// The smallest NIS over the landmarks.
+        /// The smallest new-landmark NIS over the landmarks (with
+        /// [`Gates::new_landmark_as_point`], the smaller of the two forms').
         nis: f64,
     },
 }
@@ -36,13 +37,23 @@ pub struct Gates {
     pub accept: f64,
     /// New-landmark gate (Bailey: 25.0).
     pub new_landmark: f64,
+    /// Also test a would-be landmark as a point in the vehicle frame
+    /// ([`crate::models::observe_point`]; Bailey: off): it starts a landmark only when its NIS
+    /// exceeds `new_landmark` against every mapped landmark in both linearisations. Range and
+    /// bearing are exact in the heading and curved in the positions; the point is exact in the
+    /// positions and curved in the heading. Where one linearisation fails (metres of pose
+    /// uncertainty at a loop closure, a landmark passed at a few metres) the other can still
+    /// recognise the mapped landmark, and the observation is rejected instead of mapped twice.
+    pub new_landmark_as_point: bool,
 }
 
 impl Default for Gates {
+    /// Bailey's gates: 4 and 25, range–bearing only.
     fn default() -> Self {
         Self {
             accept: 4.0,
             new_landmark: 25.0,
+            new_landmark_as_point: false,
         }
     }
 }
@@ -64,25 +75,16 @@ pub enum Associator {
         confidence: f64,
         /// Bound on the search.
         max_nodes: usize,
-        /// Caution before mapping (1: none, as in the literature). An unpaired observation
-        /// starts a landmark only when its NIS against every mapped landmark exceeds
-        /// `gates.new_landmark` with the pose block of `P` multiplied by this factor. EKF-SLAM
-        /// grows optimistic over long stretches of dead reckoning; at the loop closure the true
-        /// landmark then fails its gates and the observation would start a duplicate. Doubting
-        /// the pose for this one test makes such observations rejected instead (and some
-        /// landmarks near mapped ones are never mapped); pairing and the update are unchanged.
-        new_landmark_doubt: f64,
     },
 }
 
 impl Associator {
-    /// JCBB at 95 % with Bailey's gates, 100 000 nodes and no caution before mapping.
+    /// JCBB at 95 % with Bailey's gates and 100 000 nodes.
     pub fn jcbb() -> Self {
         Associator::JointCompatibility {
             gates: Gates::default(),
             confidence: 0.95,
             max_nodes: 100_000,
-            new_landmark_doubt: 1.0,
         }
     }
 
@@ -98,20 +100,10 @@ impl Associator {
         let gates = match *self {
             Associator::NearestNeighbour(gates) => gates,
             Associator::JointCompatibility {
-                gates,
-                confidence,
-                new_landmark_doubt,
-                ..
+                gates, confidence, ..
             } => {
                 if !(confidence > 0.0 && confidence < 1.0) {
                     return invalid("confidence", confidence, "must lie in (0, 1)");
-                }
-                if !(new_landmark_doubt.is_finite() && new_landmark_doubt >= 1.0) {
-                    return invalid(
-                        "new_landmark_doubt",
-                        new_landmark_doubt,
-                        "must be finite and ≥ 1",
-                    );
                 }
                 gates
             }
@@ -162,6 +154,18 @@ impl<M: MotionModel> Slam<M> {
         nis(&s, &block.innovation).map(|(n, d)| (n, d, block))
     }
 
+    /// The NIS that decides whether `z` may start a landmark, against landmark `k` whose
+    /// range–bearing NIS is `nis`: with [`Gates::new_landmark_as_point`], the smaller of that
+    /// and the NIS of `z` as a point in the vehicle frame.
+    fn new_landmark_nis(&self, k: usize, z: &Observation, nis_polar: f64, gates: &Gates) -> f64 {
+        if !gates.new_landmark_as_point {
+            return nis_polar;
+        }
+        let block = self.point_block(k, z);
+        let s = innovation_covariance_only(&self.p, &[block]);
+        nis(&s, &block.innovation).map_or(nis_polar, |(n, _)| n.min(nis_polar))
+    }
+
     /// Associates, updates with the associated observations (in the configured mode), then adds
     /// new landmarks from the updated pose. On error the filter is unchanged.
     ///
@@ -190,14 +194,7 @@ impl<M: MotionModel> Slam<M> {
                 gates,
                 confidence,
                 max_nodes,
-                new_landmark_doubt,
-            } => self.jcbb(
-                observations,
-                &gates,
-                confidence,
-                max_nodes,
-                new_landmark_doubt,
-            ),
+            } => self.jcbb(observations, &gates, confidence, max_nodes),
         };
         self.update_associated(&pairs)?;
         for (i, z) in observations.iter().enumerate() {
@@ -255,7 +252,7 @@ impl<M: MotionModel> Slam<M> {
                         best = nis + log_det;
                         best_k = Some((k, nis));
                     }
-                    outer = outer.min(nis);
+                    outer = outer.min(self.new_landmark_nis(k, z, nis, gates));
                 }
                 match best_k {
                     Some((k, nis)) => {
@@ -273,29 +270,12 @@ impl<M: MotionModel> Slam<M> {
         (pairs, outcomes)
     }
 
-    /// Adds `(doubt − 1)·H_v P_vv H_vᵀ` to the innovation covariance `s` of `block`: the pose
-    /// block of `P` multiplied by `doubt`.
-    fn doubt_pose(&self, s: &mut nalgebra::DMatrix<f64>, block: &Block, doubt: f64) {
-        for r in 0..2 {
-            for c in 0..2 {
-                let mut extra = 0.0;
-                for a in 0..3 {
-                    for b in 0..3 {
-                        extra += block.h[r][a] * self.p.get(a, b) * block.h[c][b];
-                    }
-                }
-                s[(r, c)] += (doubt - 1.0) * extra;
-            }
-        }
-    }
-
     fn jcbb(
         &self,
         observations: &[Observation],
         gates: &Gates,
         confidence: f64,
         max_nodes: usize,
-        new_landmark_doubt: f64,
     ) -> (Vec<(usize, usize, Observation)>, Vec<Outcome>) {
         let individual_gate = chi2_quantile_even(2, confidence);
         // Individually compatible candidates per observation, and each one's smallest NIS.
@@ -305,21 +285,13 @@ impl<M: MotionModel> Slam<M> {
             let mut c = Vec::new();
             let mut outer = f64::INFINITY;
             for k in 0..self.ids.len() {
-                let (block, _) = self.block(k, z);
-                let mut s = innovation_covariance_only(&self.p, &[block]);
-                let Some((own, _)) = nis(&s, &block.innovation) else {
+                let Some((own, _, block)) = self.score(k, z) else {
                     continue;
                 };
                 if own < individual_gate {
                     c.push((k, block));
                 }
-                let for_new_landmark = if new_landmark_doubt > 1.0 {
-                    self.doubt_pose(&mut s, &block, new_landmark_doubt);
-                    nis(&s, &block.innovation).map_or(f64::INFINITY, |v| v.0)
-                } else {
-                    own
-                };
-                outer = outer.min(for_new_landmark);
+                outer = outer.min(self.new_landmark_nis(k, z, own, gates));
             }
             candidates.push(c);
             nearest.push(outer);

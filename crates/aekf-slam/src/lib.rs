@@ -14,6 +14,11 @@
 //!
 //! Every bearing difference is wrapped. Errors leave the filter unchanged.
 //!
+//! The defaults are Bailey's textbook EKF. Three options keep it consistent over long runs
+//! (docs/SLAM.md measures each): first-estimates Jacobians ([`Jacobians::FirstEstimates`]),
+//! second-order observation terms ([`Options::second_order`]) and a new-landmark test in the
+//! vehicle-frame point form too ([`Gates::new_landmark_as_point`]).
+//!
 //! ```
 //! use aekf_slam::{FrontSteered, Observation, Options, Pose, Slam, SpeedSteer};
 //! let mut slam = Slam::new(FrontSteered::default(), Pose { x: 0.0, y: 0.0, phi: 0.0 }, Options::default())?;
@@ -41,7 +46,7 @@ pub use error::{Error, Result};
 pub use models::{
     FrontSteered, MotionModel, Observation, Pose, SpeedSteer, SpeedTurn, Unicycle, wrap,
 };
-pub use slam::{ObservationNoise, Options, Slam, UpdateMode};
+pub use slam::{Jacobians, ObservationNoise, Options, Slam, UpdateMode};
 
 /// Re-exported so callers use the same nalgebra as the filter.
 pub use nalgebra;

@@ -22,6 +22,10 @@ pub struct Pose {
 
 /// A motion model: the new pose, its Jacobians with respect to pose and control, and the
 /// control noise. Plugged into the filter by [`crate::Slam::new`].
+///
+/// [`crate::Jacobians::FirstEstimates`] assumes the position advances by a displacement that
+/// depends on the heading and the control but not on the position (`∂(x', y')/∂(x, y) = I`,
+/// `∂(x', y')/∂φ = J·(x' − x, y' − y)`), as in both models here.
 pub trait MotionModel {
     /// The control input.
     type Control: Copy;
@@ -178,6 +182,28 @@ pub fn observe(pose: &Pose, landmark: [f64; 2]) -> (Observation, [[f64; 3]; 2], 
     let hp = [[-dx / d, -dy / d, 0.0], [dy / d2, -dx / d2, -1.0]];
     let hm = [[dx / d, dy / d], [-dy / d2, dx / d2]];
     (z, hp, hm)
+}
+
+/// The landmark in the vehicle frame, `q = R(φ)ᵀ (m − p)`, and its Jacobians
+/// `(q, ∂q/∂pose (2×3), ∂q/∂m (2×2))`. Linear in the positions, nonlinear only in the heading:
+/// the counterpart of [`observe`], which is linear in the heading and nonlinear in the positions.
+pub fn observe_point(pose: &Pose, landmark: [f64; 2]) -> ([f64; 2], [[f64; 3]; 2], [[f64; 2]; 2]) {
+    let (dx, dy) = (landmark[0] - pose.x, landmark[1] - pose.y);
+    let (s, c) = pose.phi.sin_cos();
+    let q = [c * dx + s * dy, -s * dx + c * dy];
+    let hp = [[-c, -s, q[1]], [s, -c, -q[0]]];
+    let hm = [[c, s], [-s, c]];
+    (q, hp, hm)
+}
+
+impl Observation {
+    /// The point `r (cos θ, sin θ)` in the vehicle frame and `∂point/∂(r, θ)`, which carries the
+    /// range–bearing noise into that frame.
+    pub fn point(&self) -> ([f64; 2], [[f64; 2]; 2]) {
+        let (s, c) = self.bearing.sin_cos();
+        let r = self.range;
+        ([r * c, r * s], [[c, -r * s], [s, r * c]])
+    }
 }
 
 /// The landmark seen at `z` from `pose`, and the Jacobians `(m, ∂m/∂pose (2×3), ∂m/∂z (2×2))`.

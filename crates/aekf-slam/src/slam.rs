@@ -2,7 +2,9 @@
 
 use crate::covariance::Covariance;
 use crate::error::{Error, Result};
-use crate::models::{MotionModel, Observation, Pose, inverse_observe, observe, wrap};
+use crate::models::{
+    MotionModel, Observation, Pose, inverse_observe, observe, observe_point, wrap,
+};
 use crate::update::{Block, apply, prepare, update};
 
 /// Range and bearing noise, `R = diag(σ_r², σ_θ²)`.
@@ -52,6 +54,31 @@ pub struct Options {
     pub mode: UpdateMode,
     /// Joseph-form covariance update (valid for any gain; slower).
     pub joseph: bool,
+    /// Where the Jacobians are evaluated (Bailey: the current estimate).
+    pub jacobians: Jacobians,
+    /// Adds the second-order terms of the range–bearing model to each innovation and its
+    /// covariance (Gelb's second-order filter; Bailey: off). The range is curved in the
+    /// vehicle–landmark offset with radius `r`: with metres of pose uncertainty (at a loop
+    /// closure) or a landmark a few metres away, the first-order model claims a range accuracy
+    /// the geometry does not have, and the update grows overconfident.
+    pub second_order: bool,
+}
+
+/// Where the filter evaluates its Jacobians.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Jacobians {
+    /// At the current estimate: the textbook EKF and Bailey's simulator.
+    #[default]
+    Current,
+    /// First-estimates Jacobians (Huang, Mourikis & Roumeliotis, ICRA 2008): each landmark's
+    /// observation Jacobian at the landmark's first estimate, and every Jacobian's pose at the
+    /// predicted pose (before that step's update), so that the motion Jacobian after an update
+    /// spans the displacement from the predicted pose. The textbook EKF evaluates Jacobians of
+    /// one quantity at different estimates; the linearised system then "observes" the global
+    /// heading, which no range–bearing sensor can, and the filter grows optimistic over long
+    /// runs. These points keep the heading unobservable. Innovations still use the current
+    /// estimate. Requires the displacement structure documented at [`MotionModel`].
+    FirstEstimates,
 }
 
 /// An augmented-state EKF-SLAM filter over point landmarks with stable ids.
@@ -62,6 +89,10 @@ pub struct Slam<M: MotionModel> {
     pub(crate) x: Vec<f64>,
     pub(crate) p: Covariance,
     pub(crate) ids: Vec<u64>,
+    /// Each landmark's position when it entered the state ([`Jacobians::FirstEstimates`]).
+    first_estimates: Vec<[f64; 2]>,
+    /// How far updates moved the position since the last prediction.
+    update_shift: [f64; 2],
     next_id: u64,
 }
 
@@ -84,6 +115,8 @@ impl<M: MotionModel> Slam<M> {
             x,
             p: Covariance::zeros(3),
             ids: Vec::new(),
+            first_estimates: Vec::new(),
+            update_shift: [0.0; 2],
             next_id: 0,
         })
     }
@@ -153,14 +186,22 @@ impl<M: MotionModel> Slam<M> {
     }
 
     /// Prediction: moves the pose and updates the pose block and the pose–map cross-covariances
-    /// only (O(n)): `P_vv ← G_v P_vv G_vᵀ + G_u Q G_uᵀ`, `P_vm ← G_v P_vm`.
+    /// only (O(n)): `P_vv ← G_v P_vv G_vᵀ + G_u Q G_uᵀ`, `P_vm ← G_v P_vm`. With
+    /// [`Jacobians::FirstEstimates`], `G_v` spans the displacement from the pose predicted
+    /// before the last update.
     pub fn predict(&mut self, control: &M::Control, dt: f64) -> Result<()> {
         let mut components = M::components(control);
         components.push(dt);
         if components.iter().any(|v| !v.is_finite()) {
             return Err(Error::NonFiniteControl(components));
         }
-        let (pose, gv, gu) = self.motion.step(&self.pose(), control, dt);
+        let (pose, mut gv, gu) = self.motion.step(&self.pose(), control, dt);
+        if self.options.jacobians == Jacobians::FirstEstimates {
+            // ∂(x', y')/∂φ = J·(p̂(k+1|k) − p̂(k|k−1)) = J·(displacement + update shift).
+            gv[0][2] -= self.update_shift[1];
+            gv[1][2] += self.update_shift[0];
+        }
+        self.update_shift = [0.0; 2];
         let q = self.motion.noise(control);
         let c = M::CONTROL_DIM;
         let n = self.p.dim();
@@ -256,13 +297,72 @@ impl<M: MotionModel> Slam<M> {
         self.p.set(n, n + 1, off);
         self.p.set(n + 1, n, off);
         self.x.extend(m);
+        self.first_estimates.push(m);
         self.ids.push(id);
         self.next_id = self.next_id.max(id + 1);
     }
 
     /// The linearised observation of landmark `k` (state index) against `z`.
     pub(crate) fn block(&self, k: usize, z: &Observation) -> (Block, Observation) {
-        block_at(&self.x, k, z, &self.options.noise)
+        self.block_at(&self.x, &self.p, k, z, &self.pose())
+    }
+
+    /// The observation block of landmark `k` against `z` at state `x` with covariance `p`:
+    /// innovation (bearing wrapped) at `x`; Jacobian at `x`, or with first-estimates Jacobians
+    /// at `jacobian_pose` and the landmark's first estimate; second-order terms if enabled.
+    fn block_at(
+        &self,
+        x: &[f64],
+        p: &Covariance,
+        k: usize,
+        z: &Observation,
+        jacobian_pose: &Pose,
+    ) -> (Block, Observation) {
+        let c = 3 + 2 * k;
+        let (pose, m) = (pose_of(x), [x[c], x[c + 1]]);
+        let (predicted, mut hp, mut hm) = observe(&pose, m);
+        if self.options.jacobians == Jacobians::FirstEstimates {
+            (_, hp, hm) = observe(jacobian_pose, self.first_estimates[k]);
+        }
+        let innovation = [
+            z.range - predicted.range,
+            wrap(z.bearing - predicted.bearing),
+        ];
+        let mut block = landmark_block(c, hp, hm, innovation, self.options.noise.matrix());
+        if self.options.second_order {
+            let offset = [m[0] - pose.x, m[1] - pose.y];
+            let (bias, extra) = second_order_terms(offset, relative_covariance(p, c));
+            for ((v, b), (noise, e)) in block
+                .innovation
+                .iter_mut()
+                .zip(bias)
+                .zip(block.noise.iter_mut().zip(extra))
+            {
+                *v -= b;
+                noise[0] += e[0];
+                noise[1] += e[1];
+            }
+            block.innovation[1] = wrap(block.innovation[1]);
+        }
+        (block, predicted)
+    }
+
+    /// The observation of landmark `k` as a point in the vehicle frame
+    /// ([`crate::models::observe_point`]): innovation `z.point() − q`, noise carried into that
+    /// frame, Jacobian at the same points as [`Self::block`].
+    pub(crate) fn point_block(&self, k: usize, z: &Observation) -> Block {
+        let c = 3 + 2 * k;
+        let pose = self.pose();
+        let (q, mut hp, mut hm) = observe_point(&pose, [self.x[c], self.x[c + 1]]);
+        if self.options.jacobians == Jacobians::FirstEstimates {
+            (_, hp, hm) = observe_point(&pose, self.first_estimates[k]);
+        }
+        let (measured, g) = z.point();
+        let r = self.options.noise.matrix();
+        let noise = std::array::from_fn(|i| {
+            std::array::from_fn(|j| (0..2).map(|a| g[i][a] * r[a][a] * g[j][a]).sum())
+        });
+        landmark_block(c, hp, hm, [measured[0] - q[0], measured[1] - q[1]], noise)
     }
 
     /// Updates with observations already associated to landmark indices, in the configured
@@ -286,8 +386,10 @@ impl<M: MotionModel> Slam<M> {
                 // Only the factorisation can fail, and it runs before anything changes.
                 let prepared =
                     prepare(&self.p, &linearised).map_err(|e| fail(e, &|b| pairs[b].0))?;
+                let before = [self.x[0], self.x[1]];
                 apply(&mut self.x, &mut self.p, &prepared, joseph);
                 self.x[2] = wrap(self.x[2]);
+                self.note_shift(before);
                 return Ok(());
             }
             UpdateMode::Sequential => true,
@@ -297,7 +399,7 @@ impl<M: MotionModel> Slam<M> {
         let (x0, mut x, mut p) = (self.x.clone(), self.x.clone(), self.p.clone());
         for ((obs, k, z), fixed) in pairs.iter().zip(&linearised) {
             let block = if relinearise {
-                block_at(&x, *k, z, &self.options.noise).0
+                self.block_at(&x, &p, *k, z, &pose_of(&x0)).0
             } else {
                 // The fixed linear model's innovation at the current state.
                 let delta: Vec<f64> = x.iter().zip(&x0).map(|(a, b)| a - b).collect();
@@ -311,44 +413,77 @@ impl<M: MotionModel> Slam<M> {
             x[2] = wrap(x[2]);
         }
         x[2] = wrap(x[2]);
+        let before = [self.x[0], self.x[1]];
         self.x = x;
         self.p = p;
+        self.note_shift(before);
         Ok(())
+    }
+
+    fn note_shift(&mut self, before: [f64; 2]) {
+        self.update_shift[0] += self.x[0] - before[0];
+        self.update_shift[1] += self.x[1] - before[1];
     }
 }
 
-/// The observation block of landmark `k` (state index) against `z`, linearised at state `x`:
-/// Jacobian columns pose and landmark, innovation with the bearing wrapped.
-fn block_at(
-    x: &[f64],
-    k: usize,
-    z: &Observation,
-    noise: &ObservationNoise,
-) -> (Block, Observation) {
-    let c = 3 + 2 * k;
-    let pose = Pose {
+fn pose_of(x: &[f64]) -> Pose {
+    Pose {
         x: x[0],
         y: x[1],
         phi: x[2],
+    }
+}
+
+/// A block over the pose columns and landmark columns `c, c + 1`.
+fn landmark_block(
+    c: usize,
+    hp: [[f64; 3]; 2],
+    hm: [[f64; 2]; 2],
+    innovation: [f64; 2],
+    noise: [[f64; 2]; 2],
+) -> Block {
+    Block {
+        cols: [0, 1, 2, c, c + 1],
+        h: std::array::from_fn(|r| [hp[r][0], hp[r][1], hp[r][2], hm[r][0], hm[r][1]]),
+        innovation,
+        noise,
+    }
+}
+
+/// The covariance of the vehicle–landmark offset `m − p` (landmark columns `c, c + 1`):
+/// `P_mm + P_pp − P_mp − P_pm`.
+fn relative_covariance(p: &Covariance, c: usize) -> [[f64; 2]; 2] {
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            p.get(c + i, c + j) + p.get(i, j) - p.get(i, c + j) - p.get(c + i, j)
+        })
+    })
+}
+
+/// Gelb's second-order terms of the range–bearing model in the offset `d = m − p` with
+/// covariance `C` (the model is linear in the heading): the mean `½ tr(∇²h_a C)` and the
+/// covariance `½ tr(∇²h_a C ∇²h_b C)` for `h = (range, bearing)`.
+pub(crate) fn second_order_terms(d: [f64; 2], c: [[f64; 2]; 2]) -> ([f64; 2], [[f64; 2]; 2]) {
+    let (dx, dy) = (d[0], d[1]);
+    let r2 = dx * dx + dy * dy;
+    let (r3, r4) = (r2 * r2.sqrt(), r2 * r2);
+    let hessians = [
+        [[dy * dy / r3, -dx * dy / r3], [-dx * dy / r3, dx * dx / r3]],
+        [
+            [2.0 * dx * dy / r4, (dy * dy - dx * dx) / r4],
+            [(dy * dy - dx * dx) / r4, -2.0 * dx * dy / r4],
+        ],
+    ];
+    type M2 = [[f64; 2]; 2];
+    let mul = |a: &M2, b: &M2| -> M2 {
+        std::array::from_fn(|i| std::array::from_fn(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j]))
     };
-    let (predicted, hp, hm) = observe(&pose, [x[c], x[c + 1]]);
-    let h = [
-        [hp[0][0], hp[0][1], hp[0][2], hm[0][0], hm[0][1]],
-        [hp[1][0], hp[1][1], hp[1][2], hm[1][0], hm[1][1]],
-    ];
-    let innovation = [
-        z.range - predicted.range,
-        wrap(z.bearing - predicted.bearing),
-    ];
-    (
-        Block {
-            cols: [0, 1, 2, c, c + 1],
-            h,
-            innovation,
-            noise: noise.matrix(),
-        },
-        predicted,
-    )
+    let trace = |a: &M2| a[0][0] + a[1][1];
+    let hc = [mul(&hessians[0], &c), mul(&hessians[1], &c)];
+    let bias = std::array::from_fn(|a| 0.5 * trace(&hc[a]));
+    let covariance =
+        std::array::from_fn(|a| std::array::from_fn(|b| 0.5 * trace(&mul(&hc[a], &hc[b]))));
+    (bias, covariance)
 }
 
 pub(crate) fn check_observation(index: usize, z: &Observation) -> Result<()> {
@@ -360,5 +495,83 @@ pub(crate) fn check_observation(index: usize, z: &Observation) -> Result<()> {
             range: z.range,
             bearing: z.bearing,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::second_order_terms;
+    use crate::models::wrap;
+
+    /// Mean and covariance of `(range, bearing)` of `d ~ N(mean, c)`, by a 281 × 281 grid over
+    /// ±7σ of the whitened offset (exact to far below the differences tested).
+    fn exact_moments(mean: [f64; 2], c: [[f64; 2]; 2]) -> ([f64; 2], [[f64; 2]; 2]) {
+        let l00 = c[0][0].sqrt();
+        let l10 = c[1][0] / l00;
+        let l11 = (c[1][1] - l10 * l10).sqrt();
+        let bearing0 = mean[1].atan2(mean[0]);
+        let step = 0.05;
+        let (mut w_sum, mut m, mut s) = (0.0, [0.0; 2], [[0.0; 2]; 2]);
+        let mut samples = Vec::new();
+        for i in -140..=140 {
+            for j in -140..=140 {
+                let (u, v) = (i as f64 * step, j as f64 * step);
+                let w = (-0.5 * (u * u + v * v)).exp();
+                let d = [mean[0] + l00 * u, mean[1] + l10 * u + l11 * v];
+                let h = [d[0].hypot(d[1]), wrap(d[1].atan2(d[0]) - bearing0)];
+                w_sum += w;
+                m[0] += w * h[0];
+                m[1] += w * h[1];
+                samples.push((w, h));
+            }
+        }
+        m = [m[0] / w_sum, m[1] / w_sum];
+        for (w, h) in samples {
+            let e = [h[0] - m[0], h[1] - m[1]];
+            for a in 0..2 {
+                for b in 0..2 {
+                    s[a][b] += w * e[a] * e[b] / w_sum;
+                }
+            }
+        }
+        ([m[0], m[1] + bearing0], s)
+    }
+
+    /// Against the exact moments of a landmark 5 m away with about a metre of offset
+    /// uncertainty: the second-order mean is several times closer than the first-order one, the
+    /// bearing variance closer, and the range variance over- rather than under-stated (the
+    /// truncated filter drops third-order terms that reduce it), which errs on the safe side.
+    #[test]
+    fn second_order_terms_against_the_exact_moments() {
+        let (d, c) = ([4.0, 3.0], [[0.8, 0.3], [0.3, 0.5]]);
+        let (exact_mean, exact_cov) = exact_moments(d, c);
+        let (r, bearing) = (5.0, 3f64.atan2(4.0));
+        let h = [[d[0] / r, d[1] / r], [-d[1] / (r * r), d[0] / (r * r)]];
+        let first_cov = |a: usize, b: usize| -> f64 {
+            (0..2)
+                .flat_map(|i| (0..2).map(move |j| (i, j)))
+                .map(|(i, j)| h[a][i] * c[i][j] * h[b][j])
+                .sum()
+        };
+        let (bias, extra) = second_order_terms(d, c);
+        let first_mean = [r, bearing];
+        for a in 0..2 {
+            let first = (exact_mean[a] - first_mean[a]).abs();
+            let second = (exact_mean[a] - first_mean[a] - bias[a]).abs();
+            assert!(second < 0.25 * first, "mean {a}: {second} vs {first}");
+        }
+        let bearing_first = (exact_cov[1][1] - first_cov(1, 1)).abs();
+        let bearing_second = (exact_cov[1][1] - first_cov(1, 1) - extra[1][1]).abs();
+        assert!(bearing_second < 0.8 * bearing_first);
+        assert!(first_cov(0, 0) + extra[0][0] > exact_cov[0][0]);
+        let det = extra[0][0] * extra[1][1] - extra[0][1] * extra[1][0];
+        assert!(extra[0][0] > 0.0 && det >= 0.0, "positive semi-definite");
+        // In the small-uncertainty limit the range bias is exactly ½ tr(∇²r C), and the extra
+        // covariance vanishes with the square of C.
+        let tiny = [[0.008, 0.003], [0.003, 0.005]];
+        let (exact_mean, _) = exact_moments(d, tiny);
+        let (bias, tiny_extra) = second_order_terms(d, tiny);
+        assert!(((exact_mean[0] - r) / bias[0] - 1.0).abs() < 0.01);
+        assert!((tiny_extra[0][0] / extra[0][0] - 1e-4).abs() < 1e-12);
     }
 }

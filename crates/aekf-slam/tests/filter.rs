@@ -2,8 +2,8 @@
 //! and errors.
 
 use aekf_slam::{
-    Associator, Error, FrontSteered, Gates, Observation, ObservationNoise, Options, Outcome, Pose,
-    Slam, SpeedSteer, UpdateMode, models::observe,
+    Associator, Error, FrontSteered, Gates, Jacobians, MotionModel, Observation, ObservationNoise,
+    Options, Outcome, Pose, Slam, SpeedSteer, UpdateMode, models::observe,
 };
 use proptest::prelude::*;
 
@@ -84,8 +84,11 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
     #[test]
-    fn sequential_at_the_batch_linearisation_equals_batch(seed in any::<u64>(), k in 1usize..6) {
+    fn sequential_at_the_batch_linearisation_equals_batch(seed in any::<u64>(), k in 1usize..6, consistent in any::<bool>()) {
         let (mut batch, mut rng) = mapped(seed, 6, UpdateMode::Batch);
+        if consistent {
+            batch.set_options(Options { jacobians: Jacobians::FirstEstimates, second_order: true, ..batch.options() });
+        }
         let mut fixed = with_mode(batch.clone(), UpdateMode::SequentialFixedLinearisation);
         let obs = noisy_observations(&batch, k, &mut rng);
         batch.observe_known(&obs).unwrap();
@@ -441,81 +444,172 @@ fn sequential_relinearising_is_close_to_batch() {
     );
 }
 
-/// After dead reckoning, an observation of the mapped landmark that is too far off for the
-/// filter's own covariance starts a duplicate under plain JCBB, and is rejected when the
-/// new-landmark test doubts the pose.
-#[test]
-fn a_cautious_new_landmark_test_rejects_what_plain_jcbb_would_map_twice() {
-    let mut slam = filter(UpdateMode::Batch);
-    slam.observe_known(&[(
-        0,
-        Observation {
-            range: 10.0,
-            bearing: 0.5,
-        },
-    )])
-    .unwrap();
-    let control = SpeedSteer {
-        speed: 3.0,
-        steer: 0.0,
+/// A filter that mapped one landmark 20 m away, then dead-reckoned `steps` control steps at
+/// steering `steer`, and the observation `(Δr, Δθ)` off the landmark's predicted one.
+fn after_dead_reckoning(
+    steps: usize,
+    steer: f64,
+    offset: (f64, f64),
+) -> (Slam<FrontSteered>, Observation) {
+    let start = Pose {
+        x: 0.0,
+        y: 0.0,
+        phi: 0.0,
     };
-    for _ in 0..400 {
-        slam.predict(&control, 0.025).unwrap();
+    let mut slam = Slam::new(FrontSteered::default(), start, Options::default()).unwrap();
+    let first = Observation {
+        range: 20.227,
+        bearing: -0.826,
+    };
+    slam.observe_known(&[(0, first)]).unwrap();
+    for _ in 0..steps {
+        slam.predict(&SpeedSteer { speed: 3.0, steer }, 0.025)
+            .unwrap();
     }
     let (x, _) = slam.state();
     let (predicted, _, _) = observe(&slam.pose(), [x[3], x[4]]);
-    let off = Observation {
-        range: predicted.range,
-        bearing: predicted.bearing + 0.15,
+    let z = Observation {
+        range: (predicted.range + offset.0).max(0.5),
+        bearing: predicted.bearing + offset.1,
     };
-    let plain = Associator::jcbb();
-    let cautious = Associator::JointCompatibility {
-        gates: Gates::default(),
-        confidence: 0.95,
-        max_nodes: 1000,
-        new_landmark_doubt: 10.0,
-    };
-    let mut a = slam.clone();
-    let out = a.observe(&[off], &plain).unwrap();
+    (slam, z)
+}
+
+fn nearest(as_point: bool) -> Associator {
+    Associator::NearestNeighbour(Gates {
+        new_landmark_as_point: as_point,
+        ..Gates::default()
+    })
+}
+
+/// Seven seconds of dead reckoning bring the vehicle within 4 m of the landmark with metres of
+/// position uncertainty: the range–bearing NIS of an observation 0.3 m and 14° off exceeds 25
+/// and would map the landmark twice; as a point in the vehicle frame it is within the gate,
+/// and the observation is rejected instead.
+#[test]
+fn the_point_form_recognises_a_landmark_passed_close_by() {
+    let (slam, z) = after_dead_reckoning(280, -0.287, (-0.295, -0.245));
+    assert!(z.range < 4.5, "a close pass: {z:?}");
+    let polar = slam.clone().observe(&[z], &nearest(false)).unwrap();
     assert!(
-        matches!(out[0], Outcome::NewLandmark { id: 1 }),
-        "plain: {out:?}"
+        matches!(polar[0], Outcome::NewLandmark { id: 1 }),
+        "{polar:?}"
     );
     let mut b = slam.clone();
-    match b.observe(&[off], &cautious).unwrap()[0] {
-        Outcome::Rejected { nis } => assert!(nis > 5.99 && nis <= 25.0, "doubted nis {nis}"),
-        other => panic!("cautious: expected a rejection, got {other:?}"),
+    match b.observe(&[z], &nearest(true)).unwrap()[0] {
+        Outcome::Rejected { nis } => assert!(nis > 4.0 && nis <= 25.0, "point nis {nis}"),
+        other => panic!("expected a rejection, got {other:?}"),
     }
     assert_eq!(b.len(), 1);
-    for bad in [0.5, f64::NAN, f64::INFINITY] {
-        let a = Associator::JointCompatibility {
-            new_landmark_doubt: bad,
-            gates: Gates::default(),
-            confidence: 0.95,
-            max_nodes: 10,
-        };
-        assert!(
-            matches!(
-                slam.clone().observe(&[off], &a),
-                Err(Error::InvalidAssociator {
-                    name: "new_landmark_doubt",
-                    ..
-                })
-            ),
-            "doubt {bad}"
-        );
-    }
+    let jcbb = Associator::JointCompatibility {
+        gates: Gates {
+            new_landmark_as_point: true,
+            ..Gates::default()
+        },
+        confidence: 0.95,
+        max_nodes: 1000,
+    };
+    assert!(matches!(
+        slam.clone().observe(&[z], &jcbb).unwrap()[0],
+        Outcome::Rejected { .. }
+    ));
     let a = Associator::JointCompatibility {
-        new_landmark_doubt: 1.0,
         gates: Gates::default(),
         confidence: 1.5,
         max_nodes: 10,
     };
     assert!(matches!(
-        slam.clone().observe(&[off], &a),
+        slam.clone().observe(&[z], &a),
         Err(Error::InvalidAssociator {
             name: "confidence",
             ..
         })
     ));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The point-form test only ever turns a new landmark into a rejection: associations and
+    /// rejections are the same with and without it.
+    #[test]
+    fn the_point_form_only_withholds_new_landmarks(
+        steps in 0usize..400,
+        steer in -0.3..0.3f64,
+        dr in -3.0..3.0f64,
+        db in -1.0..1.0f64,
+    ) {
+        let (slam, z) = after_dead_reckoning(steps, steer, (dr, db));
+        let polar = slam.clone().observe(&[z], &nearest(false)).unwrap()[0];
+        let point = slam.clone().observe(&[z], &nearest(true)).unwrap()[0];
+        match (polar, point) {
+            (Outcome::NewLandmark { .. }, _) | (Outcome::Rejected { .. }, Outcome::Rejected { .. }) => {}
+            (a, b) => prop_assert_eq!(a, b),
+        }
+    }
+}
+
+/// The global heading is unobservable: once landmarks are mapped from a pose whose heading
+/// variance is `v₀`, no observation of them can bring the heading variance below `v₀`
+/// (Huang & Dissanayake 2007). The textbook EKF, whose Jacobians are taken at estimates that
+/// move between updates, "learns" heading it cannot know even from a vehicle standing still;
+/// first-estimates Jacobians keep the bound.
+#[test]
+fn first_estimates_jacobians_gain_no_heading_information() {
+    let lowest = |jacobians| {
+        let model = FrontSteered::default();
+        let start = Pose {
+            x: 0.0,
+            y: 0.0,
+            phi: 0.0,
+        };
+        let options = Options {
+            jacobians,
+            ..Options::default()
+        };
+        let mut slam = Slam::new(model, start, options).unwrap();
+        let mut rng = Rng(7);
+        let mut truth = start;
+        // Drive for ten seconds, so that the pose is uncertain, then stand still.
+        let drive = SpeedSteer {
+            speed: 3.0,
+            steer: 0.1,
+        };
+        for _ in 0..400 {
+            truth = model.step(&truth, &drive, 0.025).0;
+            let noisy = SpeedSteer {
+                speed: drive.speed + 0.3 * rng.normal(),
+                steer: drive.steer + 3f64.to_radians() * rng.normal(),
+            };
+            slam.predict(&noisy, 0.025).unwrap();
+        }
+        let v0 = slam.pose_covariance()[2][2];
+        let landmarks = [[6.0, 3.0], [4.0, -5.0]].map(|[a, b]| [truth.x + a, truth.y + b]);
+        let mut lowest = f64::INFINITY;
+        for _ in 0..300 {
+            let z: Vec<(u64, Observation)> = landmarks
+                .iter()
+                .enumerate()
+                .map(|(id, &m)| {
+                    let o = observe(&truth, m).0;
+                    let z = Observation {
+                        range: o.range + 0.1 * rng.normal(),
+                        bearing: o.bearing + 1f64.to_radians() * rng.normal(),
+                    };
+                    (id as u64, z)
+                })
+                .collect();
+            slam.observe_known(&z).unwrap();
+            lowest = lowest.min(slam.pose_covariance()[2][2] / v0);
+        }
+        lowest
+    };
+    let textbook = lowest(Jacobians::Current);
+    let first_estimates = lowest(Jacobians::FirstEstimates);
+    // Measured: textbook 0.995 v₀ after 300 updates, first estimates v₀ to rounding.
+    assert!(textbook < 0.999, "textbook: {textbook} of v₀");
+    assert!(
+        first_estimates > 1.0 - 1e-9,
+        "first estimates: {first_estimates} of v₀"
+    );
 }

@@ -3,7 +3,7 @@
 
 use aekf_slam::models::{
     FrontSteered, MotionModel, Observation, Pose, SpeedSteer, SpeedTurn, Unicycle, inverse_observe,
-    observe, wrap,
+    observe, observe_point, wrap,
 };
 use proptest::prelude::*;
 
@@ -125,6 +125,45 @@ proptest! {
             let (za, zb) = (z(&pose, a), z(&pose, b));
             prop_assert!(((za[0] - zb[0]) / (2.0 * H) - hm[0][k]).abs() < TOL);
             prop_assert!((wrap(za[1] - zb[1]) / (2.0 * H) - hm[1][k]).abs() < TOL);
+        }
+    }
+
+    #[test]
+    fn point_observation_jacobians(pose in poses(), range in 0.5..50.0f64, bearing in -NEAR_PI..NEAR_PI) {
+        let z = Observation { range, bearing };
+        let (m, ..) = inverse_observe(&pose, &z);
+        let (q, hp, hm) = observe_point(&pose, m);
+        // The point is the observation itself, seen from the pose it was taken at.
+        let (point, g) = z.point();
+        prop_assert!((q[0] - point[0]).abs() < 1e-9 * range.max(1.0) && (q[1] - point[1]).abs() < 1e-9 * range.max(1.0));
+        for k in 0..3 {
+            let (mut a, mut b) = (pose_vec(&pose), pose_vec(&pose));
+            a[k] += H;
+            b[k] -= H;
+            let qa = observe_point(&Pose { x: a[0], y: a[1], phi: a[2] }, m).0;
+            let qb = observe_point(&Pose { x: b[0], y: b[1], phi: b[2] }, m).0;
+            for r in 0..2 {
+                prop_assert!(((qa[r] - qb[r]) / (2.0 * H) - hp[r][k]).abs() < 1e-5 * range.max(1.0));
+            }
+        }
+        for k in 0..2 {
+            let (mut a, mut b) = (m, m);
+            a[k] += H;
+            b[k] -= H;
+            let (qa, qb) = (observe_point(&pose, a).0, observe_point(&pose, b).0);
+            for r in 0..2 {
+                prop_assert!(((qa[r] - qb[r]) / (2.0 * H) - hm[r][k]).abs() < TOL);
+            }
+        }
+        let perturbed = [
+            (Observation { range: range + H, bearing }, Observation { range: range - H, bearing }),
+            (Observation { range, bearing: bearing + H }, Observation { range, bearing: bearing - H }),
+        ];
+        for (k, (a, b)) in perturbed.iter().enumerate() {
+            let (pa, pb) = (a.point().0, b.point().0);
+            for r in 0..2 {
+                prop_assert!(((pa[r] - pb[r]) / (2.0 * H) - g[r][k]).abs() < 1e-5 * range.max(1.0));
+            }
         }
     }
 

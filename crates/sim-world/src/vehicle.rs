@@ -3,8 +3,8 @@
 use crate::rng::Noise;
 use aekf_slam::models::{MotionModel, observe};
 use aekf_slam::{
-    Associator, FrontSteered, Gates, Observation, ObservationNoise, Options, Outcome, Pose, Slam,
-    SpeedSteer, wrap,
+    Associator, FrontSteered, Gates, Jacobians, Observation, ObservationNoise, Options, Outcome,
+    Pose, Slam, SpeedSteer, wrap,
 };
 use rayon::prelude::*;
 use std::path::Path;
@@ -108,10 +108,43 @@ pub struct Config {
     /// Safety bound on control steps.
     pub max_steps: usize,
     /// The filter assumes every noise σ (control and observation) times this factor; 1.0
-    /// (Bailey) tells it the truth. Above 1 it absorbs the linearisation error that makes
-    /// EKF-SLAM optimistic over long runs, at the price of a looser map (docs/SLAM.md).
+    /// (Bailey) tells it the truth. Above 1 it absorbs linearisation error, at the price of a
+    /// looser map (docs/SLAM.md).
     #[serde(default = "one")]
     pub assumed_noise_scale: f64,
+    /// The filter's Jacobians at first estimates ([`Jacobians::FirstEstimates`]); Bailey: off.
+    #[serde(default)]
+    pub first_estimate_jacobians: bool,
+    /// The second-order observation terms ([`Options::second_order`]); Bailey: off.
+    #[serde(default)]
+    pub second_order: bool,
+    /// The new-landmark test also in the vehicle-frame point form
+    /// ([`Gates::new_landmark_as_point`]); Bailey: off.
+    #[serde(default)]
+    pub new_landmark_as_point: bool,
+}
+
+impl Config {
+    /// Bailey's world, vehicle, sensor and noise, with the three filter choices of
+    /// docs/SLAM.md that keep EKF-SLAM consistent over the webmap's two loops: first-estimates
+    /// Jacobians, second-order observation terms, and the new-landmark test in both forms.
+    ///
+    /// ```
+    /// use sim_world::{Association, Config, World, run};
+    /// let world = World { landmarks: vec![[10.0, 5.0], [20.0, -5.0]], waypoints: vec![[30.0, 0.0], [0.0, 0.0]] };
+    /// let config = Config { loops: 2, ..Config::consistent() };
+    /// let result = run(&world, &config, Association::Jcbb, 7)?;
+    /// assert_eq!((result.mapped, result.seen), (2, 2));
+    /// # Ok::<(), sim_world::Error>(())
+    /// ```
+    pub fn consistent() -> Self {
+        Self {
+            first_estimate_jacobians: true,
+            second_order: true,
+            new_landmark_as_point: true,
+            ..Self::default()
+        }
+    }
 }
 
 fn one() -> f64 {
@@ -136,6 +169,9 @@ impl Default for Config {
             loops: 2,
             max_steps: 1_000_000,
             assumed_noise_scale: 1.0,
+            first_estimate_jacobians: false,
+            second_order: false,
+            new_landmark_as_point: false,
         }
     }
 }
@@ -149,11 +185,6 @@ pub enum Association {
     NearestNeighbour,
     /// Joint compatibility branch and bound.
     Jcbb,
-    /// JCBB that starts a landmark only when the observation is incompatible with every mapped
-    /// landmark even with the pose covariance multiplied by 4 (`new_landmark_doubt`): no
-    /// duplicates at loop closure on the webmap, at the price of a few landmarks never mapped
-    /// (docs/SLAM.md).
-    CautiousJcbb,
 }
 
 /// One observation step of a run.
@@ -254,11 +285,6 @@ impl RunResult {
     }
 }
 
-/// The pose-covariance factor of [`Association::CautiousJcbb`]'s new-landmark test: the
-/// smallest of 1, 4, 10, 25 that removed every duplicate on the webmap over 20 seeds with
-/// the assumed noise doubled (docs/SLAM.md).
-const CAUTIOUS_NEW_LANDMARK_DOUBT: f64 = 4.0;
-
 /// One run of `world` under `config` with `association`, seeded by `seed`.
 pub fn run(
     world: &World,
@@ -281,7 +307,17 @@ pub fn run(
             range: assumed * config.sigma_range,
             bearing: assumed * config.sigma_bearing,
         },
+        jacobians: if config.first_estimate_jacobians {
+            Jacobians::FirstEstimates
+        } else {
+            Jacobians::Current
+        },
+        second_order: config.second_order,
         ..Options::default()
+    };
+    let gates = Gates {
+        new_landmark_as_point: config.new_landmark_as_point,
+        ..Gates::default()
     };
     let start = Pose {
         x: 0.0,
@@ -290,14 +326,12 @@ pub fn run(
     };
     let mut slam = Slam::new(model, start, options)?;
     let associator = match association {
-        Association::Jcbb => Some(Associator::jcbb()),
-        Association::CautiousJcbb => Some(Associator::JointCompatibility {
-            gates: Gates::default(),
+        Association::Jcbb => Some(Associator::JointCompatibility {
+            gates,
             confidence: 0.95,
             max_nodes: 100_000,
-            new_landmark_doubt: CAUTIOUS_NEW_LANDMARK_DOUBT,
         }),
-        Association::NearestNeighbour => Some(Associator::NearestNeighbour(Gates::default())),
+        Association::NearestNeighbour => Some(Associator::NearestNeighbour(gates)),
         Association::Known => None,
     };
     let (mut truth, mut steer, mut waypoint, mut loops_left) =

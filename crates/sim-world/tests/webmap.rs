@@ -43,15 +43,20 @@ fn same_seed_same_run_and_thread_count_does_not_matter() {
 
 #[test]
 fn seeded_two_loop_runs() {
-    let (w, c) = (webmap(), Config::default());
+    let w = webmap();
     let mut s = String::new();
-    for association in [
-        Association::Known,
-        Association::NearestNeighbour,
-        Association::Jcbb,
+    for (filter, c) in [
+        ("textbook", Config::default()),
+        ("consistent", Config::consistent()),
     ] {
-        let r = run(&w, &c, association, 1).unwrap();
-        writeln!(s, "{association:?}: {} observation steps, {} landmarks mapped of {} seen, final pose error {:.3} m, landmark RMS {:.3} m", r.log.len(), r.mapped, r.seen, r.final_pose_error, r.landmark_rms).unwrap();
+        for association in [
+            Association::Known,
+            Association::NearestNeighbour,
+            Association::Jcbb,
+        ] {
+            let r = run(&w, &c, association, 1).unwrap();
+            writeln!(s, "{filter} {association:?}: {} observation steps, {} landmarks mapped of {} seen, final pose error {:.3} m, landmark RMS {:.3} m", r.log.len(), r.mapped, r.seen, r.final_pose_error, r.landmark_rms).unwrap();
+        }
     }
     insta::assert_snapshot!("webmap_seed_1", s);
 }
@@ -65,54 +70,50 @@ fn association_robustness_over_20_seeds() {
         v[v.len() / 2]
     };
     let mut s = String::from(
-        "| association | assumed noise | runs with duplicates | runs missing landmarks | final pose error median (max) | landmark RMS median (max) |\n|---|---|---|---|---|---|\n",
+        "| filter | association | assumed noise | runs with duplicates | runs missing landmarks | final pose error median (max) | landmark RMS median (max) |\n|---|---|---|---|---|---|---|\n",
     );
-    for (association, scale) in [
-        (Association::NearestNeighbour, 1.0),
-        (Association::Jcbb, 1.0),
-        (Association::Jcbb, 2.0),
-        (Association::CautiousJcbb, 2.0),
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    for (filter, base) in [
+        ("textbook", Config::default()),
+        ("consistent", Config::consistent()),
     ] {
-        let c = Config {
-            assumed_noise_scale: scale,
-            ..Config::default()
-        };
-        let mc = monte_carlo(&w, &c, association, &seeds).unwrap();
-        let (dup, missing) = (mc.runs_with_duplicates(), mc.runs_missing_landmarks());
-        if association == Association::CautiousJcbb {
-            assert_eq!(
-                dup, 0,
-                "cautious JCBB with the noise doubled maps no duplicates"
-            );
+        for (association, scale) in [
+            (Association::NearestNeighbour, 1.0),
+            (Association::Jcbb, 1.0),
+            (Association::Jcbb, 2.0),
+        ] {
+            let c = Config {
+                assumed_noise_scale: scale,
+                ..base
+            };
+            let mc = monte_carlo(&w, &c, association, &seeds).unwrap();
+            let (dup, missing) = (mc.runs_with_duplicates(), mc.runs_missing_landmarks());
+            let fe: Vec<f64> = mc.runs.iter().map(|r| r.final_pose_error).collect();
+            let lr: Vec<f64> = mc.runs.iter().map(|r| r.landmark_rms).collect();
+            if filter == "consistent" && association == Association::Jcbb {
+                // The demand: JCBB closes the loop without duplicates in every run.
+                assert_eq!((dup, missing), (0, 0), "×{scale}");
+                assert!(max(&fe) < 5.0, "×{scale}: no run is lost");
+            }
+            writeln!(
+                s,
+                "| {filter} | {association:?} | ×{scale} | {dup} of 20 | {missing} of 20 | {:.2} m ({:.2} m) | {:.2} m ({:.2} m) |",
+                median(fe.clone()),
+                max(&fe),
+                median(lr.clone()),
+                max(&lr)
+            )
+            .unwrap();
         }
-        let fe: Vec<f64> = mc.runs.iter().map(|r| r.final_pose_error).collect();
-        let lr: Vec<f64> = mc.runs.iter().map(|r| r.landmark_rms).collect();
-        let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
-        writeln!(
-            s,
-            "| {association:?} | ×{scale} | {dup} of 20 | {missing} of 20 | {:.2} m ({:.2} m) | {:.2} m ({:.2} m) |",
-            median(fe.clone()),
-            max(&fe),
-            median(lr.clone()),
-            max(&lr)
-        )
-        .unwrap();
     }
     insta::assert_snapshot!("webmap_association_20_seeds", s);
 }
 
-/// Over 50 known-association runs of one loop, the pose ANEES stays in the 95 % band for the
-/// first 500 observation steps and the NIS average is in its band; later the filter becomes
-/// optimistic (docs/SLAM.md shows the whole curve).
-#[test]
-fn consistent_over_the_documented_horizon() {
-    let (w, c) = (
-        webmap(),
-        Config {
-            loops: 1,
-            ..Config::default()
-        },
-    );
+/// Over 50 known-association runs of one loop of `filter`, the pose ANEES lies in the 95 %
+/// band every 25 observation steps up to `horizon` (the end of the shortest run when `None`),
+/// and the mean NIS in its band.
+fn assert_consistent(filter: Config, horizon: Option<usize>) {
+    let (w, c) = (webmap(), Config { loops: 1, ..filter });
     let seeds: Vec<u64> = (1..=50).collect();
     let mc = monte_carlo(&w, &c, Association::Known, &seeds).unwrap();
     let (lo, hi) = chi2_band(3, 50);
@@ -120,7 +121,9 @@ fn consistent_over_the_documented_horizon() {
         (lo - 2.360).abs() < 0.01 && (hi - 3.716).abs() < 0.01,
         "band [{lo}, {hi}]"
     );
-    for k in (25..=500).step_by(25) {
+    let shortest = mc.runs.iter().map(|r| r.log.len()).min().unwrap();
+    assert!(shortest > 1000, "a lap has {shortest} observation steps");
+    for k in (25..=horizon.unwrap_or(shortest)).step_by(25) {
         let (m, n) = mc.mean_nees(k).unwrap();
         assert_eq!(n, 50);
         assert!(
@@ -135,6 +138,20 @@ fn consistent_over_the_documented_horizon() {
         (nlo..=nhi).contains(&nis) && count > 10_000,
         "NIS {nis} over {count}"
     );
+}
+
+/// The textbook filter is consistent for the first 500 observation steps; later it becomes
+/// optimistic (docs/SLAM.md shows the whole curve).
+#[test]
+fn consistent_over_the_documented_horizon() {
+    assert_consistent(Config::default(), Some(500));
+}
+
+/// With first-estimates Jacobians and the second-order terms, the pose ANEES stays in the
+/// band over the whole lap.
+#[test]
+fn the_consistent_filter_stays_in_the_band_over_the_whole_lap() {
+    assert_consistent(Config::consistent(), None);
 }
 
 #[test]
