@@ -292,21 +292,21 @@ pub fn claims(
                 .collect();
             (errors.iter().sum::<f64>() / errors.len().max(1) as f64).sqrt()
         };
-        let lower = improved.rms.0 < max_entropy.rms.0;
+        let lower = improved.textbook.mean < max_entropy.textbook.mean;
         s.push_str(&format!(
             "2. *Its landmarks give a lower SLAM error.* Landmark RMS error over 50 seeds: improved \
-             Otsu {:.2} ± {:.2} m ({} landmarks) vs maximum entropy {:.2} ± {:.2} m ({} landmarks) \
-             — {}. The filter's error depends on where landmarks are, not on how they were found; \
+             Otsu {} ({} landmarks) vs maximum entropy {} ({} landmarks) — {} (with the \
+             consistent filter of docs/SLAM.md: {} vs {}). The filter's error depends on where landmarks are, not on how they were found; \
              what segmentation changes is which parts become landmarks and how far each detected \
              centroid lies from its part: seed 1's map error against the part centroids is {:.2} m \
              (improved) vs {:.2} m (maximum entropy), in the scaled metres of spec §10.\n",
-            improved.rms.0,
-            improved.rms.1,
+            improved.textbook,
             improved.set.truth.len(),
-            max_entropy.rms.0,
-            max_entropy.rms.1,
+            max_entropy.textbook,
             max_entropy.set.truth.len(),
             if lower { "supported" } else { "not supported" },
+            improved.consistent,
+            max_entropy.consistent,
             map_rms(improved),
             map_rms(max_entropy),
         ));

@@ -154,10 +154,42 @@ pub struct SlamResult {
     pub run: RunResult,
     /// The world it ran in (for the picture).
     pub world: World,
-    /// Mean and sample standard deviation of the landmark RMS error over the seeds.
-    pub rms: (f64, f64),
+    /// Over the seeds, with Bailey's textbook filter (seed 1 is `run`).
+    pub textbook: Spread,
+    /// Over the same seeds, with `Config::consistent()`.
+    pub consistent: Spread,
+}
+
+/// The landmark RMS error over Monte-Carlo seeds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spread {
+    /// Mean, m.
+    pub mean: f64,
+    /// Sample standard deviation, m.
+    pub std: f64,
     /// Runs that mapped exactly the set's landmarks.
     pub complete: usize,
+}
+
+impl Spread {
+    fn of(mc: &MonteCarlo, landmarks: usize) -> Self {
+        let rms: Vec<f64> = mc.runs.iter().map(|r| r.landmark_rms).collect();
+        let mean = rms.iter().sum::<f64>() / rms.len() as f64;
+        let std =
+            (rms.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (rms.len() - 1) as f64).sqrt();
+        let complete = mc.runs.iter().filter(|r| r.mapped == landmarks).count();
+        Self {
+            mean,
+            std,
+            complete,
+        }
+    }
+}
+
+impl std::fmt::Display for Spread {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:.2} ± {:.2} m", self.mean, self.std)
+    }
 }
 
 /// The paper's two landmark sets, as it gives them.
@@ -247,31 +279,29 @@ pub fn detected_sets(
     Ok((sets, transforms))
 }
 
-/// Runs `set` once with seed 1 and over 50 seeds.
+/// Runs `set` over 50 seeds (gated nearest neighbour) with the textbook and the consistent
+/// filter; seed 1 of the textbook runs is the one of the tables.
 pub fn run_set(set: LandmarkSet) -> Result<SlamResult, BoxError> {
     let world = World {
         landmarks: set.truth.clone(),
         waypoints: WAYPOINTS.to_vec(),
     };
-    let config = Config::default();
     let seeds: Vec<u64> = (1..=SEEDS).collect();
-    let mut mc: MonteCarlo = monte_carlo(&world, &config, Association::NearestNeighbour, &seeds)?;
-    let rms: Vec<f64> = mc.runs.iter().map(|r| r.landmark_rms).collect();
-    let mean = rms.iter().sum::<f64>() / rms.len() as f64;
-    let std = (rms.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (rms.len() - 1) as f64).sqrt();
-    let complete = mc
-        .runs
-        .iter()
-        .filter(|r| r.mapped == set.truth.len())
-        .count();
+    let runs = |config: Config| -> Result<(MonteCarlo, Spread), BoxError> {
+        let mc = monte_carlo(&world, &config, Association::NearestNeighbour, &seeds)?;
+        let spread = Spread::of(&mc, set.truth.len());
+        Ok((mc, spread))
+    };
+    let (mut mc, textbook) = runs(Config::default())?;
+    let (_, consistent) = runs(Config::consistent())?;
     // Runs come in seed order: the first is the seed-1 run of the tables.
     let one = mc.runs.swap_remove(0);
     Ok(SlamResult {
         set,
         run: one,
         world,
-        rms: (mean, std),
-        complete,
+        textbook,
+        consistent,
     })
 }
 
@@ -356,12 +386,13 @@ impl SlamResult {
             t.row(row);
         }
         t.comment = format!(
-            "Landmark RMS error: seed 1 {:.2} m; {SEEDS} seeds {:.2} ± {:.2} m (mean ± std; {} of {SEEDS} runs map exactly the {} landmarks).",
+            "Landmark RMS error: seed 1 {:.2} m; {SEEDS} seeds {} (mean ± std; {} of {SEEDS} runs map exactly the {} landmarks); with the consistent filter (docs/SLAM.md) {}, {} of {SEEDS} exact.",
             self.run.landmark_rms,
-            self.rms.0,
-            self.rms.1,
-            self.complete,
-            set.truth.len()
+            self.textbook,
+            self.textbook.complete,
+            set.truth.len(),
+            self.consistent,
+            self.consistent.complete,
         );
         if let Some(paper) = &set.paper_estimate {
             let rms = (paper
@@ -395,6 +426,8 @@ pub fn summary_table(results: &[SlamResult]) -> Table {
             "seed 1 RMS",
             "50 seeds mean ± std",
             "complete maps",
+            "consistent filter, 50 seeds",
+            "complete maps (consistent)",
             "paper's RMS",
         ],
     );
@@ -415,8 +448,10 @@ pub fn summary_table(results: &[SlamResult]) -> Table {
             format!("{} ({kind})", r.set.method),
             r.set.truth.len().to_string(),
             format!("{:.2} m", r.run.landmark_rms),
-            format!("{:.2} ± {:.2} m", r.rms.0, r.rms.1),
-            format!("{} of {SEEDS}", r.complete),
+            r.textbook.to_string(),
+            format!("{} of {SEEDS}", r.textbook.complete),
+            r.consistent.to_string(),
+            format!("{} of {SEEDS}", r.consistent.complete),
             paper_rms(&r.set.method),
         ]);
     }
