@@ -1,11 +1,16 @@
 //! Filter step costs for 50, 200 and 1000 landmarks: predict, a one-observation update, a
-//! ten-observation batch, augmentation, and a baseline that reads a buffer the size of P once.
+//! ten-observation batch, augmentation, ten observations associated by JCBB and applied (the
+//! textbook filter and the consistent one of docs/SLAM.md), and a baseline that reads a buffer
+//! the size of P once.
 //! Run: `cargo bench -p aekf-slam`.
 
 // criterion_group! and criterion_main! generate undocumented items.
 #![allow(missing_docs)]
 
-use aekf_slam::{FrontSteered, Observation, Options, Pose, Slam, SpeedSteer, models::observe};
+use aekf_slam::{
+    Associator, FrontSteered, Gates, Jacobians, Observation, Options, Pose, Slam, SpeedSteer,
+    models::observe,
+};
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
@@ -84,6 +89,40 @@ fn filter(c: &mut Criterion) {
             let obs = observations(&slam, k);
             group.bench_function(BenchmarkId::new(format!("update_{k}_obs"), n), |b| {
                 b.iter(|| slam.observe_known(black_box(&obs)).unwrap())
+            });
+        }
+        let consistent = {
+            let mut s = base.clone();
+            s.set_options(Options {
+                jacobians: Jacobians::FirstEstimates,
+                second_order: true,
+                ..s.options()
+            });
+            s
+        };
+        let zs: Vec<Observation> = observations(&base, 10).into_iter().map(|o| o.1).collect();
+        for (name, filter, gates) in [
+            ("observe_jcbb_10_obs", &base, Gates::default()),
+            (
+                "observe_jcbb_10_obs_consistent",
+                &consistent,
+                Gates {
+                    new_landmark_as_point: true,
+                    ..Gates::default()
+                },
+            ),
+        ] {
+            let jcbb = Associator::JointCompatibility {
+                gates,
+                confidence: 0.95,
+                max_nodes: 100_000,
+            };
+            group.bench_function(BenchmarkId::new(name, n), |b| {
+                b.iter_batched(
+                    || filter.clone(),
+                    |mut s| s.observe(black_box(&zs), &jcbb).unwrap(),
+                    BatchSize::LargeInput,
+                )
             });
         }
         let z = Observation {
