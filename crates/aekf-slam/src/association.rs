@@ -4,7 +4,7 @@
 use crate::error::{Error, Result};
 use crate::models::{MotionModel, Observation};
 use crate::slam::{Slam, check_observation};
-use crate::update::{Block, innovation_covariance_only};
+use crate::update::{Block, block_innovation_covariance, innovation_covariance_only};
 
 /// What happened to one observation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -137,6 +137,20 @@ pub fn chi2_quantile_even(dof: usize, p: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// NIS and `ln det S` of one observation block against `P`: the 2 × 2 Cholesky factor in
+/// closed form, the same operations as [`nis`] on the same `S`.
+fn block_nis(p: &crate::covariance::Covariance, block: &Block) -> Option<(f64, f64)> {
+    let s = block_innovation_covariance(p, block);
+    // nalgebra fails the factorisation on a diagonal that is zero, negative or NaN.
+    let positive_sqrt = |d: f64| (d > 0.0).then(|| d.sqrt());
+    let l00 = positive_sqrt(s[0][0])?;
+    let l10 = s[1][0] / l00;
+    let l11 = positive_sqrt(-l10 * l10 + s[1][1])?;
+    let y0 = block.innovation[0] / l00;
+    let y1 = (-y0 * l10 + block.innovation[1]) / l11;
+    Some((y0 * y0 + y1 * y1, 2.0 * (l00.ln() + l11.ln())))
+}
+
 /// NIS and `ln det S` of one block.
 fn nis(s: &nalgebra::DMatrix<f64>, v: &[f64]) -> Option<(f64, f64)> {
     let chol = s.clone().cholesky()?;
@@ -150,8 +164,7 @@ impl<M: MotionModel> Slam<M> {
     /// `(NIS, ln det S)` of observation `z` against landmark index `k`.
     fn score(&self, k: usize, z: &Observation) -> Option<(f64, f64, Block)> {
         let (block, _) = self.block(k, z);
-        let s = innovation_covariance_only(&self.p, &[block]);
-        nis(&s, &block.innovation).map(|(n, d)| (n, d, block))
+        block_nis(&self.p, &block).map(|(n, d)| (n, d, block))
     }
 
     /// The NIS that decides whether `z` may start a landmark, against landmark `k` whose
@@ -162,8 +175,7 @@ impl<M: MotionModel> Slam<M> {
             return nis_polar;
         }
         let block = self.point_block(k, z);
-        let s = innovation_covariance_only(&self.p, &[block]);
-        nis(&s, &block.innovation).map_or(nis_polar, |(n, _)| n.min(nis_polar))
+        block_nis(&self.p, &block).map_or(nis_polar, |(n, _)| n.min(nis_polar))
     }
 
     /// Associates, updates with the associated observations (in the configured mode), then adds
@@ -313,8 +325,7 @@ impl<M: MotionModel> Slam<M> {
             .map(|i| match best.get(i).copied().flatten() {
                 Some(c) => {
                     let (k, block) = candidates[i][c];
-                    let s = innovation_covariance_only(&self.p, &[block]);
-                    let nis = nis(&s, &block.innovation).map_or(f64::INFINITY, |v| v.0);
+                    let nis = block_nis(&self.p, &block).map_or(f64::INFINITY, |v| v.0);
                     pairs.push((i, k, observations[i]));
                     Outcome::Associated {
                         id: self.ids[k],
@@ -391,6 +402,44 @@ impl Search<'_> {
         // Leave observation i unpaired, if that can still beat the best.
         if Self::pairings(current) + (n - i - 1) >= Self::pairings(&self.best) {
             self.branch(i + 1, current, blocks);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{block_nis, nis};
+    use crate::covariance::Covariance;
+    use crate::update::{Block, innovation_covariance_only};
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The closed-form 2 × 2 score is the general one, bit for bit, including where `S` is
+        /// not positive definite (negative noise).
+        #[test]
+        fn block_nis_is_the_general_nis(
+            a in prop::collection::vec(-2.0..2.0f64, 49),
+            h in prop::collection::vec(-3.0..3.0f64, 10),
+            v in (-5.0..5.0f64, -3.0..3.0f64),
+            noise in (-1.0..1.0f64, -0.1..0.1f64),
+            landmark in 0usize..2,
+        ) {
+            // P = A Aᵀ over a 7-dimensional state (pose and two landmarks).
+            let mut p = Covariance::zeros(7);
+            for i in 0..7 {
+                for j in 0..7 {
+                    p.set(i, j, (0..7).map(|k| a[i * 7 + k] * a[j * 7 + k]).sum());
+                }
+            }
+            let c = 3 + 2 * landmark;
+            let block = Block {
+                cols: [0, 1, 2, c, c + 1],
+                h: [std::array::from_fn(|k| h[k]), std::array::from_fn(|k| h[5 + k])],
+                innovation: [v.0, v.1],
+                noise: [[noise.0, 0.0], [0.0, noise.1]],
+            };
+            let general = nis(&innovation_covariance_only(&p, &[block]), &block.innovation);
+            prop_assert_eq!(block_nis(&p, &block), general);
         }
     }
 }

@@ -95,6 +95,27 @@ pub(crate) fn innovation_covariance_only(p: &Covariance, blocks: &[Block]) -> DM
     assemble_s(blocks, |c, col| b_entry(p.row(c), blocks, col))
 }
 
+/// `S` of one block as a 2 × 2 array, for the many single-pairing scores of association: the
+/// same sums in the same order as [`innovation_covariance_only`], without heap allocation.
+pub(crate) fn block_innovation_covariance(p: &Covariance, block: &Block) -> [[f64; 2]; 2] {
+    let blocks = std::slice::from_ref(block);
+    let s: [[f64; 2]; 2] = std::array::from_fn(|r| {
+        std::array::from_fn(|col| {
+            let hpht: f64 = block.h[r]
+                .iter()
+                .zip(&block.cols)
+                .map(|(h, &c)| h * b_entry(p.row(c), blocks, col))
+                .sum();
+            hpht + block.noise[r][col]
+        })
+    });
+    let off = (s[0][1] + s[1][0]) * 0.5;
+    [
+        [(s[0][0] + s[0][0]) * 0.5, off],
+        [(s[1][0] + s[0][1]) * 0.5, (s[1][1] + s[1][1]) * 0.5],
+    ]
+}
+
 /// The fallible half of an update: `S`, its Cholesky factor and the gain columns, computed
 /// without touching the state.
 pub(crate) struct Prepared {
