@@ -137,18 +137,16 @@ pub fn chi2_quantile_even(dof: usize, p: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
-/// NIS and `ln det S` of one observation block against `P`: the 2 × 2 Cholesky factor in
-/// closed form, the same operations as [`nis`] on the same `S`.
+/// NIS and `ln det S` of one observation block against `P`, in stack-allocated 2 × 2
+/// matrices: the same factorisation as [`nis`] on the same `S`.
 fn block_nis(p: &crate::covariance::Covariance, block: &Block) -> Option<(f64, f64)> {
     let s = block_innovation_covariance(p, block);
-    // nalgebra fails the factorisation on a diagonal that is zero, negative or NaN.
-    let positive_sqrt = |d: f64| (d > 0.0).then(|| d.sqrt());
-    let l00 = positive_sqrt(s[0][0])?;
-    let l10 = s[1][0] / l00;
-    let l11 = positive_sqrt(-l10 * l10 + s[1][1])?;
-    let y0 = block.innovation[0] / l00;
-    let y1 = (-y0 * l10 + block.innovation[1]) / l11;
-    Some((y0 * y0 + y1 * y1, 2.0 * (l00.ln() + l11.ln())))
+    let chol = nalgebra::Matrix2::new(s[0][0], s[0][1], s[1][0], s[1][1]).cholesky()?;
+    let y = chol
+        .l()
+        .solve_lower_triangular(&nalgebra::Vector2::from(block.innovation))?;
+    let log_det = 2.0 * chol.l().diagonal().iter().map(|d| d.ln()).sum::<f64>();
+    Some((y.norm_squared(), log_det))
 }
 
 /// NIS and `ln det S` of one block.

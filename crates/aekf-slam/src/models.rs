@@ -196,16 +196,6 @@ pub fn observe_point(pose: &Pose, landmark: [f64; 2]) -> ([f64; 2], [[f64; 3]; 2
     (q, hp, hm)
 }
 
-impl Observation {
-    /// The point `r (cos θ, sin θ)` in the vehicle frame and `∂point/∂(r, θ)`, which carries the
-    /// range–bearing noise into that frame.
-    pub fn point(&self) -> ([f64; 2], [[f64; 2]; 2]) {
-        let (s, c) = self.bearing.sin_cos();
-        let r = self.range;
-        ([r * c, r * s], [[c, -r * s], [s, r * c]])
-    }
-}
-
 /// The landmark seen at `z` from `pose`, and the Jacobians `(m, ∂m/∂pose (2×3), ∂m/∂z (2×2))`.
 pub fn inverse_observe(pose: &Pose, z: &Observation) -> ([f64; 2], [[f64; 3]; 2], [[f64; 2]; 2]) {
     let (s, c) = (pose.phi + z.bearing).sin_cos();

@@ -348,7 +348,7 @@ impl<M: MotionModel> Slam<M> {
     }
 
     /// The observation of landmark `k` as a point in the vehicle frame
-    /// ([`crate::models::observe_point`]): innovation `z.point() − q`, noise carried into that
+    /// ([`crate::models::observe_point`]): innovation `point(z) − q`, noise carried into that
     /// frame, Jacobian at the same points as [`Self::block`].
     pub(crate) fn point_block(&self, k: usize, z: &Observation) -> Block {
         let c = 3 + 2 * k;
@@ -357,7 +357,13 @@ impl<M: MotionModel> Slam<M> {
         if self.options.jacobians == Jacobians::FirstEstimates {
             (_, hp, hm) = observe_point(&pose, self.first_estimates[k]);
         }
-        let (measured, g) = z.point();
+        // The observed point, and its noise carried from (r, θ), seen from the vehicle itself.
+        let vehicle = Pose {
+            x: 0.0,
+            y: 0.0,
+            phi: 0.0,
+        };
+        let (measured, _, g) = inverse_observe(&vehicle, z);
         let r = self.options.noise.matrix();
         let noise = std::array::from_fn(|i| {
             std::array::from_fn(|j| (0..2).map(|a| g[i][a] * r[a][a] * g[j][a]).sum())
@@ -464,25 +470,22 @@ fn relative_covariance(p: &Covariance, c: usize) -> [[f64; 2]; 2] {
 /// covariance `C` (the model is linear in the heading): the mean `½ tr(∇²h_a C)` and the
 /// covariance `½ tr(∇²h_a C ∇²h_b C)` for `h = (range, bearing)`.
 pub(crate) fn second_order_terms(d: [f64; 2], c: [[f64; 2]; 2]) -> ([f64; 2], [[f64; 2]; 2]) {
+    use nalgebra::Matrix2;
     let (dx, dy) = (d[0], d[1]);
     let r2 = dx * dx + dy * dy;
     let (r3, r4) = (r2 * r2.sqrt(), r2 * r2);
-    let hessians = [
-        [[dy * dy / r3, -dx * dy / r3], [-dx * dy / r3, dx * dx / r3]],
-        [
-            [2.0 * dx * dy / r4, (dy * dy - dx * dx) / r4],
-            [(dy * dy - dx * dx) / r4, -2.0 * dx * dy / r4],
-        ],
-    ];
-    type M2 = [[f64; 2]; 2];
-    let mul = |a: &M2, b: &M2| -> M2 {
-        std::array::from_fn(|i| std::array::from_fn(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j]))
-    };
-    let trace = |a: &M2| a[0][0] + a[1][1];
-    let hc = [mul(&hessians[0], &c), mul(&hessians[1], &c)];
-    let bias = std::array::from_fn(|a| 0.5 * trace(&hc[a]));
+    let range = Matrix2::new(dy * dy, -dx * dy, -dx * dy, dx * dx) / r3;
+    let bearing = Matrix2::new(
+        2.0 * dx * dy,
+        dy * dy - dx * dx,
+        dy * dy - dx * dx,
+        -2.0 * dx * dy,
+    ) / r4;
+    let c = Matrix2::new(c[0][0], c[0][1], c[1][0], c[1][1]);
+    let hc = [range * c, bearing * c];
+    let bias = std::array::from_fn(|a| 0.5 * hc[a].trace());
     let covariance =
-        std::array::from_fn(|a| std::array::from_fn(|b| 0.5 * trace(&mul(&hc[a], &hc[b]))));
+        std::array::from_fn(|a| std::array::from_fn(|b| 0.5 * (hc[a] * hc[b]).trace()));
     (bias, covariance)
 }
 

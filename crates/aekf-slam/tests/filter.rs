@@ -35,6 +35,17 @@ fn associated_ids(outcomes: &[Outcome]) -> Vec<Option<u64>> {
         .collect()
 }
 
+const ORIGIN: Pose = Pose {
+    x: 0.0,
+    y: 0.0,
+    phi: 0.0,
+};
+
+/// Bailey's vehicle at the origin, with no landmarks.
+fn at_origin(options: Options) -> Slam<FrontSteered> {
+    Slam::new(FrontSteered::default(), ORIGIN, options).unwrap()
+}
+
 fn filter(mode: UpdateMode) -> Slam<FrontSteered> {
     Slam::new(
         FrontSteered::default(),
@@ -137,21 +148,8 @@ fn twenty_thousand_cycles_keep_p_symmetric_and_positive_definite() {
     let landmarks: Vec<[f64; 2]> = (0..12)
         .map(|_| [100.0 * rng.uniform() - 50.0, 100.0 * rng.uniform() - 50.0])
         .collect();
-    let mut slam = Slam::new(
-        FrontSteered::default(),
-        Pose {
-            x: 0.0,
-            y: 0.0,
-            phi: 0.0,
-        },
-        Options::default(),
-    )
-    .unwrap();
-    let mut truth = Pose {
-        x: 0.0,
-        y: 0.0,
-        phi: 0.0,
-    };
+    let mut slam = at_origin(Options::default());
+    let mut truth = ORIGIN;
     let noise = ObservationNoise::default();
     for step in 0..20_000 {
         let steer = 0.3 * (step as f64 / 400.0).sin();
@@ -215,16 +213,7 @@ fn jcbb_keeps_a_scan_consistent_where_nearest_neighbour_does_not() {
         },
         ..Default::default()
     };
-    let mut slam = Slam::new(
-        FrontSteered::default(),
-        Pose {
-            x: 0.0,
-            y: 0.0,
-            phi: 0.0,
-        },
-        options,
-    )
-    .unwrap();
+    let mut slam = at_origin(options);
     slam.observe_known(&[
         (
             1,
@@ -388,15 +377,7 @@ fn bad_input_is_an_error_and_changes_nothing() {
         ..Default::default()
     };
     assert!(matches!(
-        Slam::new(
-            FrontSteered::default(),
-            Pose {
-                x: 0.0,
-                y: 0.0,
-                phi: 0.0
-            },
-            bad_noise
-        ),
+        Slam::new(FrontSteered::default(), ORIGIN, bad_noise),
         Err(Error::InvalidNoise { .. })
     ));
 }
@@ -451,12 +432,7 @@ fn after_dead_reckoning(
     steer: f64,
     offset: (f64, f64),
 ) -> (Slam<FrontSteered>, Observation) {
-    let start = Pose {
-        x: 0.0,
-        y: 0.0,
-        phi: 0.0,
-    };
-    let mut slam = Slam::new(FrontSteered::default(), start, Options::default()).unwrap();
+    let mut slam = at_origin(Options::default());
     let first = Observation {
         range: 20.227,
         bearing: -0.826,
@@ -558,18 +534,12 @@ proptest! {
 fn first_estimates_jacobians_gain_no_heading_information() {
     let lowest = |jacobians| {
         let model = FrontSteered::default();
-        let start = Pose {
-            x: 0.0,
-            y: 0.0,
-            phi: 0.0,
-        };
-        let options = Options {
+        let mut slam = at_origin(Options {
             jacobians,
             ..Options::default()
-        };
-        let mut slam = Slam::new(model, start, options).unwrap();
+        });
         let mut rng = Rng(7);
-        let mut truth = start;
+        let mut truth = ORIGIN;
         // Drive for ten seconds, so that the pose is uncertain, then stand still.
         let drive = SpeedSteer {
             speed: 3.0,

@@ -134,7 +134,7 @@ proptest! {
         let (m, ..) = inverse_observe(&pose, &z);
         let (q, hp, hm) = observe_point(&pose, m);
         // The point is the observation itself, seen from the pose it was taken at.
-        let (point, g) = z.point();
+        let (point, ..) = inverse_observe(&Pose { x: 0.0, y: 0.0, phi: 0.0 }, &z);
         prop_assert!((q[0] - point[0]).abs() < 1e-9 * range.max(1.0) && (q[1] - point[1]).abs() < 1e-9 * range.max(1.0));
         for k in 0..3 {
             let (mut a, mut b) = (pose_vec(&pose), pose_vec(&pose));
@@ -153,16 +153,6 @@ proptest! {
             let (qa, qb) = (observe_point(&pose, a).0, observe_point(&pose, b).0);
             for r in 0..2 {
                 prop_assert!(((qa[r] - qb[r]) / (2.0 * H) - hm[r][k]).abs() < TOL);
-            }
-        }
-        let perturbed = [
-            (Observation { range: range + H, bearing }, Observation { range: range - H, bearing }),
-            (Observation { range, bearing: bearing + H }, Observation { range, bearing: bearing - H }),
-        ];
-        for (k, (a, b)) in perturbed.iter().enumerate() {
-            let (pa, pb) = (a.point().0, b.point().0);
-            for r in 0..2 {
-                prop_assert!(((pa[r] - pb[r]) / (2.0 * H) - g[r][k]).abs() < 1e-5 * range.max(1.0));
             }
         }
     }

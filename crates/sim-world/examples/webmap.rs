@@ -6,32 +6,19 @@
 //! (pictures and a CSV log go to OUT_DIR, default `target/sim-world`)
 
 use sim_world::plot::{anees_svg, trajectory_svg};
-use sim_world::{Association, Config, MonteCarlo, World, chi2_band, monte_carlo, run};
+use sim_world::{Association, Config, MedianMax, MonteCarlo, World, chi2_band, monte_carlo, run};
 use std::time::Instant;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-fn max(v: &[f64]) -> f64 {
-    v.iter().copied().fold(0.0, f64::max)
-}
 
 /// `| duplicates | missing | final pose error median (max) | landmark RMS median (max) | lost |`
 fn row(mc: &MonteCarlo) -> String {
     let n = mc.runs.len();
-    let fe: Vec<f64> = mc.runs.iter().map(|r| r.final_pose_error).collect();
-    let lr: Vec<f64> = mc.runs.iter().map(|r| r.landmark_rms).collect();
-    let lost = fe.iter().filter(|&&e| e > 5.0).count();
     format!(
-        "{} of {n} | {} of {n} | {:.2} m ({:.2} m) | {:.2} m ({:.2} m) | {lost}",
+        "{} of {n} | {} of {n} | {} | {} | {}",
         mc.runs_with_duplicates(),
         mc.runs_missing_landmarks(),
-        median(fe.clone()),
-        max(&fe),
-        median(lr.clone()),
-        max(&lr),
+        mc.final_pose_error(),
+        mc.landmark_rms(),
+        mc.runs_lost(5.0),
     )
 }
 
@@ -145,9 +132,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             })
             .collect();
         println!(
-            "\n{name}: known association, one loop, seeds 1–20: peak position error median {:.2} m, max {:.2} m",
-            median(peak.clone()),
-            max(&peak)
+            "\n{name}: known association, one loop, seeds 1–20: peak position error, median (max): {}",
+            MedianMax::of(peak)
         );
         let seeds: Vec<u64> = (1..=50).collect();
         let mc = monte_carlo(&world, &one_loop, Association::Known, &seeds)?;

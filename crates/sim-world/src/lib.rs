@@ -23,5 +23,6 @@ pub mod scene;
 mod vehicle;
 
 pub use vehicle::{
-    Association, Config, Error, MonteCarlo, RunResult, StepLog, World, chi2_band, monte_carlo, run,
+    Association, Config, Error, MedianMax, MonteCarlo, RunResult, StepLog, World, chi2_band,
+    monte_carlo, run,
 };

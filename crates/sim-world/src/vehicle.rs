@@ -602,6 +602,24 @@ impl MonteCarlo {
         self.runs.iter().filter(|r| r.mapped < r.seen).count()
     }
 
+    /// Runs that end more than `metres` from the true position.
+    pub fn runs_lost(&self, metres: f64) -> usize {
+        self.runs
+            .iter()
+            .filter(|r| r.final_pose_error > metres)
+            .count()
+    }
+
+    /// The final position error over the runs.
+    pub fn final_pose_error(&self) -> MedianMax {
+        MedianMax::of(self.runs.iter().map(|r| r.final_pose_error).collect())
+    }
+
+    /// The landmark RMS error over the runs.
+    pub fn landmark_rms(&self) -> MedianMax {
+        MedianMax::of(self.runs.iter().map(|r| r.landmark_rms).collect())
+    }
+
     /// Mean over runs of the pose NEES at observation step `k` (runs that reached it), and the
     /// number of runs averaged.
     pub fn mean_nees(&self, k: usize) -> Option<(f64, usize)> {
@@ -621,6 +639,33 @@ impl MonteCarlo {
             .flat_map(|r| r.log.iter().take(up_to).flat_map(|s| s.nis.iter().copied()))
             .collect();
         (v.iter().sum::<f64>() / v.len().max(1) as f64, v.len())
+    }
+}
+
+/// The median and the largest of one figure over runs; NaN for no runs. Displays as
+/// `median m (max m)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MedianMax {
+    /// The upper median (the larger middle value for an even count).
+    pub median: f64,
+    /// The largest value.
+    pub max: f64,
+}
+
+impl MedianMax {
+    /// Of `values`, in any order.
+    pub fn of(mut values: Vec<f64>) -> Self {
+        values.sort_by(f64::total_cmp);
+        Self {
+            median: values.get(values.len() / 2).copied().unwrap_or(f64::NAN),
+            max: values.last().copied().unwrap_or(f64::NAN),
+        }
+    }
+}
+
+impl std::fmt::Display for MedianMax {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:.2} m ({:.2} m)", self.median, self.max)
     }
 }
 

@@ -65,14 +65,9 @@ fn seeded_two_loop_runs() {
 fn association_robustness_over_20_seeds() {
     let w = webmap();
     let seeds: Vec<u64> = (1..=20).collect();
-    let median = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
     let mut s = String::from(
         "| filter | association | assumed noise | runs with duplicates | runs missing landmarks | final pose error median (max) | landmark RMS median (max) |\n|---|---|---|---|---|---|---|\n",
     );
-    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
     for (filter, base) in [
         ("textbook", Config::default()),
         ("consistent", Config::consistent()),
@@ -88,20 +83,16 @@ fn association_robustness_over_20_seeds() {
             };
             let mc = monte_carlo(&w, &c, association, &seeds).unwrap();
             let (dup, missing) = (mc.runs_with_duplicates(), mc.runs_missing_landmarks());
-            let fe: Vec<f64> = mc.runs.iter().map(|r| r.final_pose_error).collect();
-            let lr: Vec<f64> = mc.runs.iter().map(|r| r.landmark_rms).collect();
             if filter == "consistent" && association == Association::Jcbb {
                 // The demand: JCBB closes the loop without duplicates in every run.
                 assert_eq!((dup, missing), (0, 0), "×{scale}");
-                assert!(max(&fe) < 5.0, "×{scale}: no run is lost");
+                assert_eq!(mc.runs_lost(5.0), 0, "×{scale}: no run is lost");
             }
             writeln!(
                 s,
-                "| {filter} | {association:?} | ×{scale} | {dup} of 20 | {missing} of 20 | {:.2} m ({:.2} m) | {:.2} m ({:.2} m) |",
-                median(fe.clone()),
-                max(&fe),
-                median(lr.clone()),
-                max(&lr)
+                "| {filter} | {association:?} | ×{scale} | {dup} of 20 | {missing} of 20 | {} | {} |",
+                mc.final_pose_error(),
+                mc.landmark_rms()
             )
             .unwrap();
         }
