@@ -257,7 +257,7 @@ impl BenchImage {
 fn ship_mosaic(width: u32, height: u32) -> Result<image::GrayImage, BoxError> {
     let tiles: Vec<image::GrayImage> = (1..=8)
         .map(|seed| {
-            sim_world::scene::Preset::Ship
+            sim_world::scene::ScenePreset::Ship
                 .generate(seed)
                 .map(|s| s.image)
         })
@@ -290,7 +290,7 @@ pub fn default_images(dir: &Path) -> Result<Vec<BenchImage>, BoxError> {
         (
             "synthetic ship, 1 Mpx",
             "ship_1mpx",
-            sim_world::scene::Preset::Ship.generate(1)?.image,
+            sim_world::scene::ScenePreset::Ship.generate(1)?.image,
         ),
         (
             "ship mosaic, 8 Mpx",

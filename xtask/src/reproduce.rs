@@ -17,9 +17,10 @@ use edge_morph::{Algorithm2Output, Algorithm2Params, Mask, MaskView, landmark_ce
 use image::GrayImage;
 use seg_baselines::{BradleyRoth, Iterative, LocalThreshold, MaxEntropy};
 use seg_otsu::{
-    GlobalThreshold, Histogram, ImprovedOtsuParams, ImprovedOtsuReport, Otsu, Preset, improved_otsu,
+    GlobalThreshold, Histogram, ImprovedOtsuParams, ImprovedOtsuReport, Otsu, improved_otsu,
 };
-use sim_world::scene::{Preset as ScenePreset, Scene};
+use sim_world::scene::{Scene, ScenePreset};
+use sonar_detect::{LandmarkRule, Method, Preset};
 use sonar_io::xtf::{SampleOrder, read_waterfalls};
 use sonar_io::{Gray8Mapping, Raster, load_raster};
 use std::path::{Path, PathBuf};
@@ -235,10 +236,10 @@ pub fn reproduce(input: &Input) -> Result<InputReport, Box<dyn std::error::Error
     let alg2 = Algorithm2Params::with_min_area(params.x);
     let on_improved = landmark_centroids(improved.binary.view(), &alg2)?;
     let on_max_entropy = landmark_centroids(max_entropy.binarize(&input.image).view(), &alg2)?;
-    let min_area = 4 * params.x;
+    let rule = LandmarkRule::for_open_area(params.x);
     let classified = [
-        classify(&on_improved, &input.truth, min_area),
-        classify(&on_max_entropy, &input.truth, min_area),
+        classify(&on_improved, &input.truth, &rule),
+        classify(&on_max_entropy, &input.truth, &rule),
     ];
     let counts = [
         Counts::of(&classified[0], input.truth.parts()),
@@ -274,7 +275,7 @@ pub struct Classified {
 }
 
 /// The counting rule of the module docs, region by region.
-pub fn classify(out: &Algorithm2Output, truth: &Truth, min_area: u64) -> Vec<Classified> {
+pub fn classify(out: &Algorithm2Output, truth: &Truth, rule: &LandmarkRule) -> Vec<Classified> {
     let mut part_taken = vec![false; truth.parts()];
     out.regions
         .iter()
@@ -297,7 +298,7 @@ pub fn classify(out: &Algorithm2Output, truth: &Truth, min_area: u64) -> Vec<Cla
             Classified {
                 region,
                 part,
-                detected: r.area >= min_area,
+                detected: rule.accepts(r),
             }
         })
         .collect()
@@ -321,7 +322,17 @@ impl Counts {
     }
 }
 
-/// Median seconds of `repeats` runs of each method's whole segmentation of `image`.
+/// The paper's five methods, in its order (Tables 1–3).
+const TIMED_METHODS: [Method; 5] = [
+    Method::Otsu,
+    Method::Local,
+    Method::Iterative,
+    Method::MaxEntropy,
+    Method::ImprovedOtsu,
+];
+
+/// Median seconds of `repeats` runs of each of [`TIMED_METHODS`]' whole segmentation of
+/// `image` (the binary and its level).
 pub fn timings(input: &Input, repeats: usize) -> Result<[f64; 5], Box<dyn std::error::Error>> {
     let image = &input.image;
     let params = ImprovedOtsuParams::preset(input.preset);
@@ -336,24 +347,14 @@ pub fn timings(input: &Input, repeats: usize) -> Result<[f64; 5], Box<dyn std::e
         t.sort_by(f64::total_cmp);
         Ok(t[t.len() / 2])
     };
-    let global = |m: &dyn GlobalThreshold| -> Result<(), Box<dyn std::error::Error>> {
-        let level = m.level_of(image)?;
-        std::hint::black_box(level.binarize(image));
-        Ok(())
-    };
-    Ok([
-        median(&|| global(&Otsu::default()))?,
-        median(&|| {
-            std::hint::black_box(BradleyRoth::default().mask(image)?);
+    let mut medians = [0.0; 5];
+    for (median_of, method) in medians.iter_mut().zip(TIMED_METHODS) {
+        *median_of = median(&|| {
+            std::hint::black_box(method.threshold(image, &params)?);
             Ok(())
-        })?,
-        median(&|| global(&Iterative))?,
-        median(&|| global(&MaxEntropy))?,
-        median(&|| {
-            std::hint::black_box(improved_otsu(image, &params)?);
-            Ok(())
-        })?,
-    ])
+        })?;
+    }
+    Ok(medians)
 }
 
 /// Writes the binaries and Algorithm 2 overlays of `report` as PNGs into `dir`, and returns the

@@ -29,6 +29,12 @@ pub enum Error {
         /// The allowed range.
         why: &'static str,
     },
+    /// A preset name that is not one of [`crate::Preset::ALL`]'s.
+    #[error("unknown preset `{given}` (known: high-res-sss, low-res-sss, fls)")]
+    UnknownPreset {
+        /// The name given.
+        given: String,
+    },
     /// Canny or morphology rejected its parameters.
     #[error(transparent)]
     EdgeMorph(#[from] edge_morph::Error),

@@ -38,13 +38,48 @@ impl Preset {
     /// All presets, in the paper's order.
     pub const ALL: [Preset; 3] = [Preset::HighResSss, Preset::LowResSss, Preset::Fls];
 
-    /// A stable snake-case name (`high_res_sss`, `low_res_sss`, `fls`).
+    /// The preset's one name: `high-res-sss`, `low-res-sss` or `fls`.
     pub fn name(self) -> &'static str {
         match self {
-            Preset::HighResSss => "high_res_sss",
-            Preset::LowResSss => "low_res_sss",
+            Preset::HighResSss => "high-res-sss",
+            Preset::LowResSss => "low-res-sss",
             Preset::Fls => "fls",
         }
+    }
+
+    /// One line saying what the preset is for, with its constants.
+    pub fn description(self) -> &'static str {
+        match self {
+            Preset::HighResSss => "high-resolution side-scan (x = 30, limit 300, Canny 0.33)",
+            Preset::LowResSss => "low-resolution side-scan (x = 15, limit 100, Canny 0.1255)",
+            Preset::Fls => "forward-looking sonar (x = 40, limit 600, Canny 0.13)",
+        }
+    }
+}
+
+impl std::fmt::Display for Preset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Preset {
+    type Err = Error;
+
+    /// Parses a [`Preset::name`].
+    ///
+    /// ```
+    /// assert_eq!("fls".parse::<seg_otsu::Preset>()?, seg_otsu::Preset::Fls);
+    /// assert!("FLS".parse::<seg_otsu::Preset>().is_err());
+    /// # Ok::<(), seg_otsu::Error>(())
+    /// ```
+    fn from_str(s: &str) -> Result<Self> {
+        Preset::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| Error::UnknownPreset {
+                given: s.to_string(),
+            })
     }
 }
 

@@ -77,7 +77,9 @@ fn improved_otsu_rule_equals_the_reference_on_every_input_and_preset() {
         let csv = format!("reference/canny/{name}/nx.csv");
         for preset in Preset::ALL {
             let report = improved_otsu(&image, &ImprovedOtsuParams::preset(preset)).unwrap();
-            let at = format!("{name}/{}", preset.name());
+            // The reference tables spell presets in snake case.
+            let column = preset.name().replace('-', "_");
+            let at = format!("{name}/{column}");
             assert_eq!(
                 report.otsu.level.value(),
                 value(
@@ -87,14 +89,10 @@ fn improved_otsu_rule_equals_the_reference_on_every_input_and_preset() {
                 ),
                 "{at}: T"
             );
-            assert_eq!(
-                report.n_x as f64,
-                value(&csv, preset.name(), "n_x"),
-                "{at}: N_x"
-            );
+            assert_eq!(report.n_x as f64, value(&csv, &column, "n_x"), "{at}: N_x");
             assert_eq!(
                 f64::from(u8::from(report.fired)),
-                value(&csv, preset.name(), "fires"),
+                value(&csv, &column, "fires"),
                 "{at}: fires"
             );
             fired += usize::from(report.fired);

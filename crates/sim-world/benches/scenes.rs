@@ -5,12 +5,12 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use sim_world::scene::Preset;
+use sim_world::scene::ScenePreset;
 
 fn presets(c: &mut Criterion) {
     let mut group = c.benchmark_group("scene");
     group.sample_size(20);
-    for preset in Preset::ALL {
+    for preset in ScenePreset::ALL {
         let config = preset.config();
         group.bench_function(preset.name(), |b| b.iter(|| config.generate(1).unwrap()));
     }

@@ -6,7 +6,7 @@
 //! ```
 //! Defaults: seed 1, `target/scenes`.
 
-use sim_world::scene::Preset;
+use sim_world::scene::ScenePreset;
 use std::path::PathBuf;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -17,7 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from("target/scenes"));
     let mut panels = Vec::new();
-    for preset in Preset::ALL {
+    for preset in ScenePreset::ALL {
         let scene = preset.generate(seed)?;
         scene.write(&out, preset.name())?;
         for part in &scene.parts {

@@ -2,27 +2,27 @@
 //! the fan's geometry, bad configurations, the writer, and a summary snapshot of each preset.
 
 use sim_world::Error;
-use sim_world::scene::{Preset, Scene, SceneConfig, Seabed, Sonar, Speckle, Spots};
+use sim_world::scene::{Scene, SceneConfig, ScenePreset, Seabed, Sonar, Speckle, Spots};
 use std::fmt::Write;
 
 fn ship() -> &'static Scene {
     static SCENE: std::sync::OnceLock<Scene> = std::sync::OnceLock::new();
-    SCENE.get_or_init(|| Preset::Ship.generate(1).unwrap())
+    SCENE.get_or_init(|| ScenePreset::Ship.generate(1).unwrap())
 }
 
 #[test]
 fn same_seed_same_bytes_whatever_the_thread_count() {
-    let a = Preset::Branch.generate(5).unwrap();
+    let a = ScenePreset::Branch.generate(5).unwrap();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .unwrap();
-    let b = pool.install(|| Preset::Branch.generate(5).unwrap());
+    let b = pool.install(|| ScenePreset::Branch.generate(5).unwrap());
     assert_eq!(a.image, b.image);
     assert_eq!(a.wide, b.wide);
     assert_eq!(a.labels, b.labels);
     assert_eq!(a.parts, b.parts);
-    let c = Preset::Branch.generate(6).unwrap();
+    let c = ScenePreset::Branch.generate(6).unwrap();
     let differing = a
         .image
         .as_raw()
@@ -38,8 +38,8 @@ fn same_seed_same_bytes_whatever_the_thread_count() {
 
 #[test]
 fn part_centroids_and_boxes_are_those_of_the_label_image() {
-    for preset in Preset::ALL {
-        let scene = if preset == Preset::Ship {
+    for preset in ScenePreset::ALL {
+        let scene = if preset == ScenePreset::Ship {
             ship().clone()
         } else {
             preset.generate(2).unwrap()
@@ -115,10 +115,10 @@ fn speckle_has_the_model_s_moments() {
     );
     assert!((m2 - 1.0).abs() < 0.005, "E[a²] = {m2}");
     assert!((m4 - 2.0).abs() < 0.03, "E[a⁴] = {m4}");
-    let Speckle::K { shape } = Preset::Branch.config().speckle else {
+    let Speckle::K { shape } = ScenePreset::Branch.config().speckle else {
         panic!("the branch preset uses K-distributed speckle")
     };
-    let (_, m2, m4) = normalised_moments(&Preset::Branch.generate(3).unwrap());
+    let (_, m2, m4) = normalised_moments(&ScenePreset::Branch.generate(3).unwrap());
     assert!((m2 - 1.0).abs() < 0.02, "E[a²] = {m2}");
     let expected = 2.0 * (1.0 + 1.0 / shape);
     assert!(
@@ -131,7 +131,7 @@ fn speckle_has_the_model_s_moments() {
 /// (std/mean = √(4/π − 1) ≈ 0.523), with no help from the exposed mean intensity.
 #[test]
 fn a_flat_seabed_patch_is_rayleigh() {
-    let mut config = Preset::Ship.config();
+    let mut config = ScenePreset::Ship.config();
     config.objects.clear();
     config.spots.per_megapixel = 0.0;
     config.seabed = Seabed {
@@ -183,7 +183,7 @@ fn shadows_are_darker_than_the_seabed_around_them() {
 
 #[test]
 fn outside_the_fan_is_exactly_zero() {
-    let scene = Preset::Body.generate(4).unwrap();
+    let scene = ScenePreset::Body.generate(4).unwrap();
     let Sonar::Fan {
         bins,
         range_resolution_m,
@@ -221,7 +221,7 @@ fn outside_the_fan_is_exactly_zero() {
 #[test]
 fn bad_configurations_are_errors_that_say_what_is_wrong() {
     let with = |f: &dyn Fn(&mut SceneConfig)| {
-        let mut c = Preset::Branch.config();
+        let mut c = ScenePreset::Branch.config();
         f(&mut c);
         match c.generate(1) {
             Err(Error::SceneConfig(why)) => why,
@@ -262,7 +262,7 @@ fn bad_configurations_are_errors_that_say_what_is_wrong() {
         .contains("half angle")
     );
     // A scene with no signal at all cannot be mapped to 8 bits: an error, not a black image.
-    let mut dark = Preset::Branch.config();
+    let mut dark = ScenePreset::Branch.config();
     dark.seabed.reflectivity = 0.0;
     dark.objects.clear();
     dark.spots.per_megapixel = 0.0;
@@ -272,7 +272,7 @@ fn bad_configurations_are_errors_that_say_what_is_wrong() {
 
 #[test]
 fn a_written_scene_reads_back() {
-    let scene = Preset::Body.generate(8).unwrap();
+    let scene = ScenePreset::Body.generate(8).unwrap();
     let dir = std::env::temp_dir().join(format!("sim-world-scene-{}", std::process::id()));
     scene.write(&dir, "body").unwrap();
     let sonar_io::Raster::Gray8(image) = sonar_io::load_raster(dir.join("body.png")).unwrap()
@@ -305,8 +305,8 @@ fn a_written_scene_reads_back() {
 #[test]
 fn preset_summaries() {
     let mut s = String::new();
-    for preset in Preset::ALL {
-        let scene = if preset == Preset::Ship {
+    for preset in ScenePreset::ALL {
+        let scene = if preset == ScenePreset::Ship {
             ship().clone()
         } else {
             preset.generate(1).unwrap()
@@ -360,7 +360,7 @@ proptest! {
         object in proptest::option::of((-5.0f64..40.0, -5.0f64..40.0, 0.01f64..10.0, 0.01f64..5.0)),
         seed in 0u64..1000,
     ) {
-        let mut config = Preset::Branch.config();
+        let mut config = ScenePreset::Branch.config();
         config.sonar = if fan {
             Sonar::Fan { beams: lines, bins, range_resolution_m: resolution, half_angle_deg: half_angle, altitude_m: altitude, pixel_m: resolution.max(0.05) }
         } else {

@@ -1,8 +1,9 @@
 //! `sonar-landmarks`: detect landmarks in sonar images and recordings.
 
+mod choice;
 mod detect;
+mod error;
 mod inspect;
-mod segment;
 
 use clap::{Parser, Subcommand};
 
@@ -11,7 +12,9 @@ use clap::{Parser, Subcommand};
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use detect::{DetectOptions, Row, detect_file};
+use error::CliError;
 use rayon::prelude::*;
+use sim_world::scene::ScenePreset;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -77,7 +80,7 @@ enum Command {
     /// image, the shadow mask, the parts as CSV and an overlay with the parts outlined.
     Simulate {
         /// The scene: a preset of `sim_world::scene`.
-        #[arg(value_enum)]
+        #[arg(value_parser = choice::parser::<ScenePreset>())]
         preset: ScenePreset,
         /// Seed; the same seed gives the same scene on every machine.
         #[arg(long, default_value_t = 1)]
@@ -87,51 +90,6 @@ enum Command {
         out: PathBuf,
     },
 }
-
-/// The synthetic scenes `simulate` can write.
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum ScenePreset {
-    /// High-resolution side-scan of a wreck in two sections (1000 × 1000).
-    Ship,
-    /// Low-resolution, noisier side-scan of a branch (500 × 500).
-    Branch,
-    /// Forward-looking sonar fan with a five-part mannequin (566 × 400).
-    Body,
-}
-
-impl From<ScenePreset> for sim_world::scene::Preset {
-    fn from(p: ScenePreset) -> Self {
-        match p {
-            ScenePreset::Ship => Self::Ship,
-            ScenePreset::Branch => Self::Branch,
-            ScenePreset::Body => Self::Body,
-        }
-    }
-}
-
-/// What kind of data a path holds, by extension.
-pub(crate) enum Kind {
-    Xtf,
-    Aris,
-    Image,
-}
-
-pub(crate) fn kind_of(path: &Path) -> Kind {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
-        Some("xtf") => Kind::Xtf,
-        Some("aris") => Kind::Aris,
-        _ => Kind::Image,
-    }
-}
-
-const EXTENSIONS: &[&str] = &[
-    "xtf", "aris", "png", "jpg", "jpeg", "tif", "tiff", "pgm", "pnm", "ppm",
-];
 
 /// Files named by `inputs`: files as given, directories by their sonar/image files (sorted),
 /// glob patterns expanded. A name that matches nothing is reported as missing.
@@ -144,12 +102,7 @@ fn expand(inputs: &[String]) -> Vec<PathBuf> {
                 .into_iter()
                 .flatten()
                 .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| {
-                    p.is_file()
-                        && p.extension()
-                            .and_then(|e| e.to_str())
-                            .is_some_and(|e| EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
-                })
+                .filter(|p| p.is_file() && sonar_io::InputKind::is_supported(p))
                 .collect();
             files.sort();
             out.extend(files);
@@ -181,7 +134,7 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(command: Command) -> Result<ExitCode, String> {
+fn run(command: Command) -> Result<ExitCode, CliError> {
     match command {
         Command::Inspect { input } => {
             print!("{}", inspect::inspect(&input)?);
@@ -189,7 +142,7 @@ fn run(command: Command) -> Result<ExitCode, String> {
         }
         Command::Waterfall { input, out, frame } => {
             let image = inspect::waterfall(&input, frame)?;
-            sonar_io::save_gray_png(&image, &out).map_err(|e| e.to_string())?;
+            sonar_io::save_gray_png(&image, &out)?;
             eprintln!(
                 "sonar-landmarks: wrote {} ({} × {})",
                 out.display(),
@@ -199,12 +152,11 @@ fn run(command: Command) -> Result<ExitCode, String> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Simulate { preset, seed, out } => {
-            let preset = sim_world::scene::Preset::from(preset);
-            let scene = preset.generate(seed).map_err(|e| e.to_string())?;
+            let scene = preset.generate(seed)?;
             let stem = format!("{}_seed{seed}", preset.name());
-            scene.write(&out, &stem).map_err(|e| e.to_string())?;
+            scene.write(&out, &stem)?;
             let overlay = out.join(format!("{stem}_parts_outlined.png"));
-            sonar_io::save_rgb_png(&scene.outlined(), &overlay).map_err(|e| e.to_string())?;
+            sonar_io::save_rgb_png(&scene.outlined(), &overlay)?;
             eprintln!(
                 "sonar-landmarks: wrote {stem}.png, {stem}_labels.png, {stem}_shadow.png, {stem}_parts.csv and {stem}_parts_outlined.png to {} ({} parts)",
                 out.display(),
@@ -219,7 +171,10 @@ fn run(command: Command) -> Result<ExitCode, String> {
             output,
         } => {
             if let Some(dir) = &options.overlay {
-                std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+                std::fs::create_dir_all(dir).map_err(|source| CliError::Write {
+                    path: dir.clone(),
+                    source,
+                })?;
             }
             let files = expand(&inputs);
             let start = std::time::Instant::now();
@@ -227,7 +182,7 @@ fn run(command: Command) -> Result<ExitCode, String> {
             if !std::io::stderr().is_terminal() {
                 bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
             }
-            let results: Vec<Result<Vec<Row>, String>> = files
+            let results: Vec<Result<Vec<Row>, CliError>> = files
                 .par_iter()
                 .map(|f| {
                     let r = detect_file(f, &options);
@@ -264,20 +219,28 @@ fn run(command: Command) -> Result<ExitCode, String> {
     }
 }
 
-fn write_rows(rows: &[Row], json: bool, output: Option<&Path>) -> Result<(), String> {
-    let sink: Box<dyn std::io::Write> = match output {
-        Some(p) => Box::new(std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?),
+fn write_rows(rows: &[Row], json: bool, output: Option<&Path>) -> Result<(), CliError> {
+    let path = output.unwrap_or(Path::new("<stdout>")).to_path_buf();
+    let write_error = |source| CliError::Write {
+        path: path.clone(),
+        source,
+    };
+    let mut sink: Box<dyn std::io::Write> = match output {
+        Some(p) => Box::new(std::fs::File::create(p).map_err(write_error)?),
         None => Box::new(std::io::stdout().lock()),
     };
     if json {
-        let mut sink = sink;
-        serde_json::to_writer_pretty(&mut sink, rows).map_err(|e| e.to_string())?;
-        writeln!(sink).map_err(|e| e.to_string())
+        serde_json::to_writer_pretty(&mut sink, rows).map_err(|e| write_error(e.into()))?;
+        writeln!(sink).map_err(write_error)
     } else {
+        let csv_error = |source| CliError::Csv {
+            path: path.clone(),
+            source,
+        };
         let mut writer = csv::Writer::from_writer(sink);
         for row in rows {
-            writer.serialize(row).map_err(|e| e.to_string())?;
+            writer.serialize(row).map_err(csv_error)?;
         }
-        writer.flush().map_err(|e| e.to_string())
+        writer.flush().map_err(write_error)
     }
 }

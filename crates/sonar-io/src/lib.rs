@@ -8,6 +8,7 @@
 //!   the workspace is a level on 256 grey values.
 //! - [`xtf`] streams XTF side-scan recordings and builds per-channel waterfalls; [`aris`]
 //!   streams Sound Metrics ARIS forward-looking sonar frames and draws them as fans.
+//! - [`InputKind::of`] tells which of these a path holds.
 //! - [`save_gray_png`] and [`draw_overlay`] write what people look at.
 //!
 //! Every failure is an [`Error`] that names the file and says what is wrong; no file content
@@ -23,6 +24,7 @@
 pub mod aris;
 mod error;
 mod fields;
+mod kind;
 mod load;
 mod raster;
 mod to_gray8;
@@ -30,6 +32,7 @@ mod write;
 pub mod xtf;
 
 pub use error::{Error, Result};
+pub use kind::{InputKind, SUPPORTED_EXTENSIONS};
 pub use load::{
     LoadOptions, decode_raster, load_gray8, load_raster, load_raster_with, raster_to_gray8,
 };

@@ -3,12 +3,12 @@
 //!
 //! The paper's three images are not public and real images come without part-level truth, so
 //! the reproduction and the tests run on scenes of the same kind whose every part is known.
-//! [`Preset::Ship`], [`Preset::Branch`] and [`Preset::Body`] resemble the paper's shipwreck,
+//! [`ScenePreset::Ship`], [`ScenePreset::Branch`] and [`ScenePreset::Body`] resemble the paper's shipwreck,
 //! tree branch and mannequin images; [`SceneConfig`] describes any other scene.
 //!
 //! ```
-//! use sim_world::scene::Preset;
-//! let scene = Preset::Branch.generate(7)?;
+//! use sim_world::scene::ScenePreset;
+//! let scene = ScenePreset::Branch.generate(7)?;
 //! assert_eq!(scene.image.dimensions(), (500, 500));
 //! assert_eq!(scene.parts.len(), 1);
 //! let branch = scene.parts[0].footprint.as_ref().expect("the branch is imaged");
@@ -65,7 +65,7 @@ mod shapes;
 
 pub(crate) mod model;
 
-pub use presets::Preset;
+pub use presets::ScenePreset;
 pub use shapes::{Object, Shape};
 
 use crate::Error;

@@ -7,9 +7,9 @@ use super::{Receiver, Scene, SceneConfig, Seabed, Sonar, Speckle, Spots};
 use crate::Error;
 use crate::rng::Noise;
 
-/// A preset scene; [`Preset::config`] is its full description, to copy and vary.
+/// A preset scene; [`ScenePreset::config`] is its full description, to copy and vary.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Preset {
+pub enum ScenePreset {
     /// High-resolution side-scan (1000 × 1000 px, 5 cm bins, 50 m slant range) of a wreck broken
     /// into a bow and a stern section, with boulders around it. Stands in for the paper's DE340D
     /// image of a shipwreck.
@@ -23,16 +23,27 @@ pub enum Preset {
     Body,
 }
 
-impl Preset {
+impl ScenePreset {
     /// All three, in the paper's order.
-    pub const ALL: [Preset; 3] = [Preset::Ship, Preset::Branch, Preset::Body];
+    pub const ALL: [ScenePreset; 3] = [ScenePreset::Ship, ScenePreset::Branch, ScenePreset::Body];
 
     /// Lower-case name: `ship`, `branch`, `body`.
     pub fn name(self) -> &'static str {
         match self {
-            Preset::Ship => "ship",
-            Preset::Branch => "branch",
-            Preset::Body => "body",
+            ScenePreset::Ship => "ship",
+            ScenePreset::Branch => "branch",
+            ScenePreset::Body => "body",
+        }
+    }
+
+    /// One line saying what the scene shows.
+    pub fn description(self) -> &'static str {
+        match self {
+            ScenePreset::Ship => {
+                "high-resolution side-scan of a wreck in two sections (1000 × 1000)"
+            }
+            ScenePreset::Branch => "low-resolution, noisier side-scan of a branch (500 × 500)",
+            ScenePreset::Body => "forward-looking sonar fan with a five-part mannequin (566 × 400)",
         }
     }
 
@@ -44,9 +55,9 @@ impl Preset {
     /// The preset's full description.
     pub fn config(self) -> SceneConfig {
         match self {
-            Preset::Ship => ship(),
-            Preset::Branch => branch(),
-            Preset::Body => body(),
+            ScenePreset::Ship => ship(),
+            ScenePreset::Branch => branch(),
+            ScenePreset::Body => body(),
         }
     }
 }

@@ -93,6 +93,12 @@ pub(crate) enum HeaderProblem {
 }
 
 impl FileHeader {
+    /// Whether ping positions (`SensorX/Ycoordinate`) are longitude and latitude in degrees
+    /// (`NavUnits = 3`) rather than projected metres.
+    pub fn geographic_navigation(&self) -> bool {
+        self.nav_units == 3
+    }
+
     /// Header size implied by `channels` channel descriptions.
     pub(crate) fn len_for(channels: usize) -> usize {
         FILE_HEADER_LEN + channels.saturating_sub(6).div_ceil(8) * FILE_HEADER_LEN

@@ -1,0 +1,41 @@
+//! What can stop a command, each message naming the file it is about.
+
+use std::path::PathBuf;
+
+/// Why a subcommand failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Detection failed (the message names the file and image).
+    #[error(transparent)]
+    Detect(#[from] sonar_detect::Error),
+    /// Reading, mapping or writing an image or recording failed (the message names the file).
+    #[error(transparent)]
+    Sonar(#[from] sonar_io::Error),
+    /// A synthetic scene could not be made or written.
+    #[error(transparent)]
+    Scene(#[from] sim_world::Error),
+    /// An output could not be written.
+    #[error("{path}: {source}", path = .path.display())]
+    Write {
+        /// The output file (`<stdout>` for standard output).
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// Rows could not be written as CSV.
+    #[error("{path}: {source}", path = .path.display())]
+    Csv {
+        /// The output file.
+        path: PathBuf,
+        /// The underlying error.
+        source: csv::Error,
+    },
+    /// The input holds nothing the command can use.
+    #[error("{path}: {why}", path = .path.display())]
+    Nothing {
+        /// The input.
+        path: PathBuf,
+        /// What is missing.
+        why: &'static str,
+    },
+}

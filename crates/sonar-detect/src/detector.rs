@@ -1,0 +1,166 @@
+//! One image in, regions and landmarks out.
+
+use crate::error::{Error, Result};
+use crate::method::Method;
+use edge_morph::{Algorithm2Output, Algorithm2Params, Region, landmark_centroids};
+use image::GrayImage;
+use seg_otsu::{ImprovedOtsuParams, Preset};
+
+/// The paper's landmark rule (spec §8): a region left by Algorithm 2 is reported as a landmark
+/// when its area is at least four times the area-opening size `x`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LandmarkRule {
+    /// Regions with at least this many pixels are landmarks.
+    pub min_area: u64,
+}
+
+impl LandmarkRule {
+    /// The rule for Algorithm 2's area-opening size `x`: `min_area = 4·x`.
+    ///
+    /// ```
+    /// let rule = sonar_detect::LandmarkRule::for_open_area(30);
+    /// assert_eq!(rule.min_area, 120);
+    /// ```
+    pub fn for_open_area(open_area: u64) -> Self {
+        Self {
+            min_area: open_area.saturating_mul(4),
+        }
+    }
+
+    /// Whether `region` is a landmark.
+    pub fn accepts(&self, region: &Region) -> bool {
+        region.area >= self.min_area
+    }
+}
+
+/// A configured detector: a [`Method`], the preset's constants, and Algorithm 2's area opening.
+///
+/// ```
+/// use sonar_detect::{Detector, Method, Preset};
+/// // A dark seabed with one bright 20×20 object.
+/// let image = image::GrayImage::from_fn(64, 64, |x, y| {
+///     image::Luma([if (20..40).contains(&x) && (20..40).contains(&y) { 200 } else { 20 }])
+/// });
+/// let detector = Detector::new(Method::ImprovedOtsu, Preset::HighResSss);
+/// let s = detector.segment(&image)?;
+/// assert_eq!(s.regions.regions.len(), 1);
+/// assert!(s.is_landmark(&s.regions.regions[0]));
+/// assert_eq!(s.regions.centroids(), vec![(29.5, 29.5)]);
+/// # Ok::<(), sonar_detect::Error>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Detector {
+    method: Method,
+    preset: Preset,
+    params: ImprovedOtsuParams,
+    open_area: u64,
+}
+
+impl Detector {
+    /// `method` with `preset`'s constants; the area opening is the preset's `x`.
+    pub fn new(method: Method, preset: Preset) -> Self {
+        let params = ImprovedOtsuParams::preset(preset);
+        Self {
+            method,
+            preset,
+            params,
+            open_area: params.x,
+        }
+    }
+
+    /// The same detector with Algorithm 2's area-opening size set to `open_area` pixels
+    /// (components smaller than it are removed, and landmarks have at least `4·open_area`).
+    /// The improved Otsu's small-contour size stays the preset's `x`.
+    pub fn with_open_area(mut self, open_area: u64) -> Result<Self> {
+        if open_area == 0 {
+            return Err(Error::InvalidParameter {
+                name: "area-opening size",
+                value: 0.0,
+                why: "must be at least 1 pixel",
+            });
+        }
+        self.open_area = open_area;
+        Ok(self)
+    }
+
+    /// The segmentation method.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The preset whose constants are used.
+    pub fn preset(&self) -> Preset {
+        self.preset
+    }
+
+    /// The improved Otsu's constants.
+    pub fn params(&self) -> &ImprovedOtsuParams {
+        &self.params
+    }
+
+    /// Algorithm 2's area-opening size, pixels (the paper's `x` unless overridden).
+    pub fn open_area(&self) -> u64 {
+        self.open_area
+    }
+
+    /// The landmark rule for this detector's area opening.
+    pub fn landmark_rule(&self) -> LandmarkRule {
+        LandmarkRule::for_open_area(self.open_area)
+    }
+
+    /// Thresholds `image` with the method, then runs Algorithm 2 on the binary.
+    pub fn segment(&self, image: &GrayImage) -> Result<Segmentation> {
+        let thresholded = self.method.threshold(image, &self.params)?;
+        let regions = landmark_centroids(
+            thresholded.binary.view(),
+            &Algorithm2Params::with_min_area(self.open_area),
+        )?;
+        Ok(Segmentation {
+            level: thresholded.level,
+            regions,
+            landmark_rule: self.landmark_rule(),
+        })
+    }
+}
+
+/// The segmentation of one image: its level, Algorithm 2's regions, and the landmark rule.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Segmentation {
+    /// Threshold level used, in [0, 1].
+    pub level: f64,
+    /// Every intermediate of Algorithm 2 and its regions.
+    pub regions: Algorithm2Output,
+    /// Which regions are landmarks.
+    pub landmark_rule: LandmarkRule,
+}
+
+impl Segmentation {
+    /// Whether `region` passes the landmark rule.
+    pub fn is_landmark(&self, region: &Region) -> bool {
+        self.landmark_rule.accepts(region)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn open_area_overrides_algorithm2_but_not_the_contour_rule() {
+        let d = Detector::new(Method::Otsu, Preset::Fls)
+            .with_open_area(7)
+            .unwrap();
+        assert_eq!((d.open_area(), d.params().x), (7, 40));
+        assert_eq!(d.landmark_rule().min_area, 28);
+        assert!(
+            Detector::new(Method::Otsu, Preset::Fls)
+                .with_open_area(0)
+                .is_err()
+        );
+    }
+
+    #[test]
+    fn the_landmark_rule_never_overflows() {
+        assert_eq!(LandmarkRule::for_open_area(u64::MAX).min_area, u64::MAX);
+    }
+}

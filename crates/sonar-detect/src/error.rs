@@ -1,0 +1,83 @@
+//! The one error type of `sonar-detect`.
+
+use crate::Source;
+use std::path::PathBuf;
+
+/// Why a detection could not be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// Reading or mapping the input failed (the message names the file).
+    #[error(transparent)]
+    Read(#[from] sonar_io::Error),
+    /// A histogram threshold (Otsu, improved Otsu and the other global methods) failed.
+    #[error(transparent)]
+    Threshold(#[from] seg_otsu::Error),
+    /// A local threshold (Bradley–Roth, Sauvola, Niblack) failed.
+    #[error(transparent)]
+    LocalThreshold(#[from] seg_baselines::Error),
+    /// Algorithm 2's morphology rejected its parameters.
+    #[error(transparent)]
+    Morphology(#[from] edge_morph::Error),
+    /// A detector setting is out of range.
+    #[error("invalid {name} = {value}: {why}")]
+    InvalidParameter {
+        /// The setting.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The allowed range.
+        why: &'static str,
+    },
+    /// A name (of a method, preset or channel selection) that is not one of the known ones.
+    #[error("unknown {what} `{given}` (known: {known})")]
+    UnknownName {
+        /// What was being named.
+        what: &'static str,
+        /// The name given.
+        given: String,
+        /// The known names, comma-separated.
+        known: String,
+    },
+    /// An ARIS frame beyond the recording's end was asked for.
+    #[error("{file}: frame {requested} requested, the recording has {frames}", file = .file.display())]
+    FrameOutOfRange {
+        /// The recording.
+        file: PathBuf,
+        /// The 0-based frame asked for.
+        requested: usize,
+        /// How many frames it has.
+        frames: usize,
+    },
+    /// Segmenting one image of a file failed.
+    #[error("{file} ({image}): {cause}", file = .file.display())]
+    InImage {
+        /// The input file.
+        file: PathBuf,
+        /// Which image of it.
+        image: Source,
+        /// What went wrong.
+        #[source]
+        cause: Box<Error>,
+    },
+}
+
+/// `Result` with this crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// The value of `all` whose `name` is `given`, or [`Error::UnknownName`] listing them.
+pub(crate) fn parse_name<T: Copy>(
+    what: &'static str,
+    all: &[T],
+    name: fn(T) -> &'static str,
+    given: &str,
+) -> Result<T> {
+    all.iter()
+        .copied()
+        .find(|&v| name(v) == given)
+        .ok_or_else(|| Error::UnknownName {
+            what,
+            given: given.to_string(),
+            known: all.iter().map(|&v| name(v)).collect::<Vec<_>>().join(", "),
+        })
+}

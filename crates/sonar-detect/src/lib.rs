@@ -1,0 +1,50 @@
+//! The landmark detector: sonar files in, regions, landmarks and positions out.
+//!
+//! This is the one place that knows how a detection is made, for the command line
+//! (`sonar-landmarks detect`) and for `xtask reproduce-paper` alike:
+//!
+//! - [`Method`]: every segmentation method of the workspace behind one choice, with one name
+//!   each; [`Preset`] (from `seg-otsu`): the paper's constants for its three kinds of image.
+//! - [`Detector`]: a method, a preset and Algorithm 2's area opening; [`Detector::segment`]
+//!   turns an 8-bit image into Algorithm 2's regions.
+//! - [`LandmarkRule`]: the paper's rule that a region of at least `4·x` pixels is a landmark.
+//! - [`Detector::detect_file`]: every image of an XTF (port and starboard waterfalls), ARIS
+//!   (frames) or image file, with [`Georef`] positions for XTF detections ([`Geometry`]).
+//! - [`default_preset`]: the preset for each kind of input.
+//!
+//! Every failure is an [`Error`] that names the file and, for files of several images, the
+//! image.
+//!
+//! ```
+//! use sonar_detect::{Detector, Method, Preset};
+//! let image = image::GrayImage::from_fn(64, 64, |x, y| {
+//!     image::Luma([if (10..30).contains(&x) && (10..30).contains(&y) { 220 } else { 30 }])
+//! });
+//! let s = Detector::new("max-entropy".parse()?, Preset::LowResSss).segment(&image)?;
+//! let landmarks: Vec<_> = s.regions.regions.iter().filter(|r| s.is_landmark(r)).collect();
+//! assert_eq!(landmarks.len(), 1);
+//! # Ok::<(), sonar_detect::Error>(())
+//! ```
+
+mod detector;
+mod error;
+mod file;
+mod georef;
+mod method;
+
+pub use detector::{Detector, LandmarkRule, Segmentation};
+pub use error::{Error, Result};
+pub use file::{Channels, Detection, ImageDetections, ReadOptions, Source};
+pub use georef::{Geometry, Georef};
+pub use method::{Method, Thresholded};
+pub use seg_otsu::Preset;
+pub use sonar_io::InputKind;
+
+/// The preset for a kind of input when none is chosen: forward-looking sonar for ARIS
+/// recordings, high-resolution side-scan for XTF recordings and images.
+pub fn default_preset(kind: InputKind) -> Preset {
+    match kind {
+        InputKind::Aris => Preset::Fls,
+        InputKind::Xtf | InputKind::Image => Preset::HighResSss,
+    }
+}

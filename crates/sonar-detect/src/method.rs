@@ -1,0 +1,196 @@
+//! Every segmentation method of the workspace behind one choice.
+
+use crate::error::{Error, Result};
+use edge_morph::Mask;
+use image::GrayImage;
+use seg_baselines::{
+    BradleyRoth, Intermeans, Isodata, Iterative, Li, LocalThreshold, MaxEntropy, Mean, Moments,
+    Niblack, Sauvola, Triangle, Yen,
+};
+use seg_otsu::{GlobalThreshold, ImprovedOtsuParams, Otsu};
+
+/// A segmentation method: how an 8-bit image becomes the binary that Algorithm 2 cleans.
+///
+/// Each has one name (kebab-case, [`Method::name`]), used by the command line, the reports and
+/// [`std::str::FromStr`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// The paper's improved Otsu, exactly (spec §4): Otsu, then the small-contour rule.
+    ImprovedOtsu,
+    /// Traditional Otsu (MATLAB `graythresh`).
+    Otsu,
+    /// Bradley–Roth local mean (the paper's local TSM).
+    Local,
+    /// The DIPUM iterative threshold.
+    Iterative,
+    /// Kapur's maximum entropy.
+    MaxEntropy,
+    /// scikit-image's isodata.
+    Isodata,
+    /// Li's minimum cross entropy.
+    Li,
+    /// Yen's threshold.
+    Yen,
+    /// The triangle threshold.
+    Triangle,
+    /// The mean grey level.
+    Mean,
+    /// Octave's moments.
+    Moments,
+    /// Octave's intermeans.
+    Intermeans,
+    /// Sauvola's local threshold, window 25.
+    Sauvola,
+    /// Niblack's local threshold, window 25.
+    Niblack,
+}
+
+/// Window side of the Sauvola and Niblack methods: odd, about the size of a small target on the
+/// paper's images.
+const LOCAL_WINDOW: usize = 25;
+
+impl Method {
+    /// Every method, the paper's own first.
+    pub const ALL: [Method; 14] = [
+        Method::ImprovedOtsu,
+        Method::Otsu,
+        Method::Local,
+        Method::Iterative,
+        Method::MaxEntropy,
+        Method::Isodata,
+        Method::Li,
+        Method::Yen,
+        Method::Triangle,
+        Method::Mean,
+        Method::Moments,
+        Method::Intermeans,
+        Method::Sauvola,
+        Method::Niblack,
+    ];
+
+    /// The method's one name: `improved-otsu`, `max-entropy`, …
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::ImprovedOtsu => "improved-otsu",
+            Method::Otsu => "otsu",
+            Method::Local => "local",
+            Method::Iterative => "iterative",
+            Method::MaxEntropy => "max-entropy",
+            Method::Isodata => "isodata",
+            Method::Li => "li",
+            Method::Yen => "yen",
+            Method::Triangle => "triangle",
+            Method::Mean => "mean",
+            Method::Moments => "moments",
+            Method::Intermeans => "intermeans",
+            Method::Sauvola => "sauvola",
+            Method::Niblack => "niblack",
+        }
+    }
+
+    /// One line saying what the method is.
+    pub fn description(self) -> &'static str {
+        match self {
+            Method::ImprovedOtsu => "the paper's improved Otsu (Yuan et al. 2016)",
+            Method::Otsu => "traditional Otsu (MATLAB graythresh)",
+            Method::Local => "Bradley–Roth local mean (the paper's local TSM)",
+            Method::Iterative => "DIPUM iterative threshold",
+            Method::MaxEntropy => "Kapur maximum entropy",
+            Method::Isodata => "scikit-image isodata",
+            Method::Li => "Li minimum cross entropy",
+            Method::Yen => "Yen",
+            Method::Triangle => "triangle",
+            Method::Mean => "mean grey level",
+            Method::Moments => "Octave moments",
+            Method::Intermeans => "Octave intermeans",
+            Method::Sauvola => "Sauvola (window 25)",
+            Method::Niblack => "Niblack (window 25)",
+        }
+    }
+
+    /// The binary of `image` and its level in [0, 1] (improved Otsu: `T*` on the original
+    /// scale; local methods: the mean of the threshold surface). `params` matter only to
+    /// [`Method::ImprovedOtsu`].
+    pub fn threshold(self, image: &GrayImage, params: &ImprovedOtsuParams) -> Result<Thresholded> {
+        let global = |m: &dyn GlobalThreshold| -> Result<Thresholded> {
+            let level = m.level_of(image)?;
+            Ok(Thresholded {
+                binary: level.binarize(image),
+                level: level.value(),
+            })
+        };
+        let local = |m: &dyn LocalThreshold| -> Result<Thresholded> {
+            let surface = m.surface(image)?;
+            Ok(Thresholded {
+                binary: surface.mask(image),
+                level: surface.mean_level(),
+            })
+        };
+        match self {
+            Method::ImprovedOtsu => {
+                let report = seg_otsu::improved_otsu(image, params)?;
+                Ok(Thresholded {
+                    binary: report.binary,
+                    level: report.refined_on_original,
+                })
+            }
+            Method::Otsu => global(&Otsu::default()),
+            Method::Iterative => global(&Iterative),
+            Method::MaxEntropy => global(&MaxEntropy),
+            Method::Isodata => global(&Isodata),
+            Method::Li => global(&Li),
+            Method::Yen => global(&Yen),
+            Method::Triangle => global(&Triangle),
+            Method::Mean => global(&Mean),
+            Method::Moments => global(&Moments),
+            Method::Intermeans => global(&Intermeans),
+            Method::Local => local(&BradleyRoth::default()),
+            Method::Sauvola => local(&Sauvola {
+                window: LOCAL_WINDOW,
+                ..Default::default()
+            }),
+            Method::Niblack => local(&Niblack {
+                window: LOCAL_WINDOW,
+                ..Default::default()
+            }),
+        }
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = Error;
+
+    /// Parses a [`Method::name`].
+    fn from_str(s: &str) -> Result<Self> {
+        crate::error::parse_name("method", &Method::ALL, Method::name, s)
+    }
+}
+
+/// A method's binary and the level that made it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Thresholded {
+    /// Foreground pixels.
+    pub binary: Mask,
+    /// The threshold level in [0, 1].
+    pub level: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_name_parses_back_to_its_method() {
+        for m in Method::ALL {
+            assert_eq!(m.name().parse::<Method>().unwrap(), m);
+        }
+        let e = "otsu2".parse::<Method>().unwrap_err().to_string();
+        assert!(e.contains("otsu2") && e.contains("max-entropy"), "{e}");
+    }
+}
