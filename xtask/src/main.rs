@@ -5,65 +5,88 @@
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
-use std::path::PathBuf;
+use clap::{Args, Parser, Subcommand};
+use sim_world::scene::Scene;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 use xtask::peers;
 use xtask::report::{claims, seed_sweep_table, segmentation_tables, timing_table};
-use xtask::reproduce::{Input, pictures, real_inputs, reproduce, synthetic_inputs, timings};
-use xtask::slam::{detected_sets, paper_sets, run_set, summary_table};
-use xtask::table::markdown;
+use xtask::reproduce::{
+    Input, InputReport, pictures, real_inputs, reproduce, synthetic_inputs, timings,
+};
+use xtask::slam::{SceneFit, SlamResult, detected_sets, paper_sets, run_set, summary_table};
+use xtask::table::{Table, markdown};
 
-/// The subcommands, with one line each; `help` prints this table.
-const SUBCOMMANDS: &[(&str, &str)] = &[
-    ("help", "list the subcommands (this text)"),
-    (
-        "reproduce-paper",
-        "regenerate the paper's tables on synthetic scenes and the bundled real data, next to \
-         the paper's numbers, as report.md, CSVs and pictures \
-         [--out DIR (default target/reproduce-paper)] [--repeats N (default 15)] \
-         [--no-docs (do not refresh docs/reproduction.md)]",
-    ),
-    (
-        "bench-peers",
-        "time our pipeline against OpenCV and scikit-image on the same images, single thread, \
-         and regenerate docs/PERFORMANCE.md's peer section (build with --release) \
-         [--images A.png B.png ... (run with the high-resolution side-scan preset)] \
-         [--repeats N (default: 7, 5 at 8 Mpx, 3 at 40 Mpx)] \
-         [--no-python] [--no-docs]",
-    ),
-    (
-        "bench-peers-worker",
-        "(internal) our side of bench-peers on one image: IMAGE REPEATS, JSON on stdout",
-    ),
-];
+type BoxError = Box<dyn std::error::Error>;
 
-fn usage() -> String {
-    let mut text = String::from("usage: cargo run -p xtask -- <subcommand>\n\nsubcommands:\n");
-    for (name, about) in SUBCOMMANDS {
-        text.push_str(&format!("  {name:<16} {about}\n"));
-    }
-    text
+/// Project automation: the paper's report, and our pipeline timed against its peers.
+#[derive(Parser)]
+#[command(name = "xtask", bin_name = "cargo xtask")]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
 }
 
-type Task = fn(&[String]) -> Result<(), Box<dyn std::error::Error>>;
+#[derive(Subcommand)]
+enum Task {
+    /// Regenerate the paper's tables on synthetic scenes and the bundled real data, next to the
+    /// paper's numbers, as report.md, CSVs and pictures under target/ (build with --release for
+    /// representative timings).
+    ReproducePaper(ReproduceArgs),
+    /// Time our pipeline against OpenCV and scikit-image on the same images, single thread, and
+    /// regenerate docs/PERFORMANCE.md's peer section (build with --release).
+    BenchPeers(BenchPeersArgs),
+    /// Our side of bench-peers on one image, as JSON on standard output (run by bench-peers).
+    #[command(hide = true)]
+    BenchPeersWorker {
+        /// The image.
+        image: PathBuf,
+        /// Timed runs per stage.
+        repeats: usize,
+    },
+}
+
+#[derive(Args)]
+struct ReproduceArgs {
+    /// Output directory [default: target/reproduce-paper].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Timed runs per method and input; the median is reported.
+    #[arg(long, default_value_t = 15)]
+    repeats: usize,
+    /// Also refresh the committed copy, docs/reproduction.md and its figures.
+    #[arg(long)]
+    update_docs: bool,
+}
+
+#[derive(Args)]
+struct BenchPeersArgs {
+    /// Images to time, with the high-resolution side-scan preset [default: synthetic ship
+    /// mosaics of 0.5, 1, 8 and 40 Mpx].
+    #[arg(long, num_args = 1..)]
+    images: Vec<PathBuf>,
+    /// Timed runs per stage [default: 7 at 1 Mpx and below, 5 at 8 Mpx, 3 at 40 Mpx].
+    #[arg(long)]
+    repeats: Option<usize>,
+    /// Time ours only, without the Python peers.
+    #[arg(long)]
+    no_python: bool,
+    /// Print the section without writing docs/PERFORMANCE.md.
+    #[arg(long)]
+    no_docs: bool,
+}
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let (name, task): (&str, Task) = match args.first().map(String::as_str) {
-        None | Some("help" | "-h" | "--help") => {
-            print!("{}", usage());
-            return ExitCode::SUCCESS;
-        }
-        Some("reproduce-paper") => ("reproduce-paper", reproduce_paper),
-        Some("bench-peers") => ("bench-peers", bench_peers),
-        Some("bench-peers-worker") => ("bench-peers-worker", bench_peers_worker),
-        Some(other) => {
-            eprintln!("xtask: unknown subcommand `{other}`\n\n{}", usage());
-            return ExitCode::from(2);
+    let cli = Cli::parse();
+    let (name, result) = match cli.task {
+        Task::ReproducePaper(args) => ("reproduce-paper", reproduce_paper(&args)),
+        Task::BenchPeers(args) => ("bench-peers", bench_peers(&args)),
+        Task::BenchPeersWorker { image, repeats } => {
+            ("bench-peers-worker", bench_peers_worker(&image, repeats))
         }
     };
-    match task(&args[1..]) {
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("xtask {name}: {e}");
@@ -75,50 +98,147 @@ fn main() -> ExitCode {
 /// Seeds of the synthetic scenes in the PPV comparison over seeds.
 const SWEEP_SEEDS: u64 = 10;
 
+/// The workspace's `target/` folder.
+fn target_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target")
+}
+
 /// Where the committed copy of the report and its figures live.
 fn docs_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs")
 }
 
-fn reproduce_paper(args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
+/// Prints a numbered step with the time since `started`.
+fn step(started: Instant, n: usize, what: &str) {
+    eprintln!("[{n}/6 {:>5.1} s] {what}", started.elapsed().as_secs_f64());
+}
+
+/// Everything the report is made of.
+struct Reproduction {
+    synthetic: Vec<(Input, Scene)>,
+    real: Vec<Input>,
+    reports: Vec<InputReport>,
+    tables: Vec<Table>,
+    sweep: Table,
+    slam: Vec<SlamResult>,
+}
+
+impl Reproduction {
+    fn inputs(&self) -> Vec<&Input> {
+        self.synthetic
+            .iter()
+            .map(|(i, _)| i)
+            .chain(&self.real)
+            .collect()
+    }
+
+    fn synthetic_reports(&self) -> &[InputReport] {
+        &self.reports[..self.synthetic.len()]
+    }
+}
+
+fn reproduce_paper(args: &ReproduceArgs) -> Result<(), BoxError> {
     let started = Instant::now();
-    let mut out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/reproduce-paper");
-    let mut repeats = 15usize;
-    let mut docs = true;
-    let mut it = args.iter();
-    while let Some(arg) = it.next() {
-        match arg.as_str() {
-            "--out" => out = it.next().ok_or("--out needs a directory")?.into(),
-            "--repeats" => repeats = it.next().ok_or("--repeats needs a number")?.parse()?,
-            "--no-docs" => docs = false,
-            other => return Err(format!("unknown option `{other}`").into()),
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| target_dir().join("reproduce-paper"));
+    std::fs::create_dir_all(&out)?;
+    let mut r = segment_inputs(started, &out)?;
+    step(
+        started,
+        4,
+        "AEKF-SLAM: four landmark sets, seed 1 and 50 Monte-Carlo seeds each",
+    );
+    let fits;
+    (r.slam, fits) = slam_sets(&r)?;
+    for s in &r.slam {
+        r.tables.push(s.table());
+        std::fs::write(out.join(format!("{}.svg", s.set.id)), s.svg())?;
+    }
+    r.tables.push(summary_table(&r.slam, &fits));
+
+    let repeats = args.repeats;
+    step(
+        started,
+        5,
+        &format!("timing each method, median of {repeats} runs per input"),
+    );
+    let mut timed = Vec::new();
+    for (input, report) in r.inputs().into_iter().zip(&r.reports) {
+        timed.push((report, timings(input, repeats)?));
+    }
+    r.tables.push(timing_table(&timed, repeats));
+
+    step(started, 6, "writing the report, CSV tables and pictures");
+    let mut figures = Vec::new();
+    for (input, report) in r.inputs().into_iter().zip(&r.reports) {
+        let overlays = pictures(report, input, &out)?;
+        if !report.name.starts_with("mannequin") {
+            figures.extend(
+                overlays
+                    .into_iter()
+                    .map(|(name, image)| (report.name.clone(), name, image)),
+            );
         }
     }
-    std::fs::create_dir_all(&out)?;
-    let step = |n: usize, what: &str| {
-        eprintln!("[{n}/6 {:>5.1} s] {what}", started.elapsed().as_secs_f64());
-    };
+    for t in &r.tables {
+        t.write_csv(&out)?;
+    }
+    let claims = claims(r.synthetic_reports(), &r.sweep, &r.slam, &timed);
+    let figure_names: Vec<(String, String)> = figures
+        .iter()
+        .map(|(input, name, _)| (input.clone(), name.clone()))
+        .collect();
+    let text = report_text(&r, &claims, &figure_names, "", "png");
+    std::fs::write(out.join("report.md"), &text)?;
+    print!("{text}");
+    if args.update_docs {
+        write_docs(
+            &r,
+            &figures,
+            &report_text(&r, &claims, &figure_names, "reproduction/", "jpg"),
+        )?;
+    }
+    eprintln!(
+        "\ndone in {:.1} s: {} inputs, {} tables; wrote {} (report.md, CSVs, PNGs, SVGs){}",
+        started.elapsed().as_secs_f64(),
+        r.reports.len(),
+        r.tables.len(),
+        out.display(),
+        if args.update_docs {
+            " and docs/reproduction.md"
+        } else {
+            ""
+        }
+    );
+    Ok(())
+}
 
+/// Steps 1–3: the inputs, each segmented, and the segmentation tables (with the seed sweep).
+fn segment_inputs(started: Instant, out: &Path) -> Result<Reproduction, BoxError> {
     step(
+        started,
         1,
         "generating the synthetic ship, branch and body scenes (seed 1)",
     );
     let synthetic = synthetic_inputs(1)?;
     for (_, scene) in &synthetic {
-        scene.write(&out, &format!("scene_{}", scene.name))?;
+        scene.write(out, &format!("scene_{}", scene.name))?;
         sonar_io::save_rgb_png(
             &scene.outlined(),
             out.join(format!("scene_{}_parts.png", scene.name)),
         )?;
     }
     step(
+        started,
         2,
         "loading the real data (Scotsman XTF, 10 mannequin tiles)",
     );
     let real = real_inputs(&xtask::fixtures_dir())?;
     let inputs: Vec<&Input> = synthetic.iter().map(|(i, _)| i).chain(&real).collect();
-
     step(
+        started,
         3,
         &format!(
             "segmenting {} inputs (five TSMs, improved-Otsu rule, Algorithm 2)",
@@ -132,7 +252,7 @@ fn reproduce_paper(args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
     let mut tables = segmentation_tables(&reports);
     eprintln!("        and the synthetic scenes over seeds 1–{SWEEP_SEEDS}");
     let more_seeds = (2..=SWEEP_SEEDS)
-        .map(|seed| -> Result<Vec<_>, Box<dyn std::error::Error>> {
+        .map(|seed| -> Result<Vec<_>, BoxError> {
             synthetic_inputs(seed)?
                 .iter()
                 .map(|(i, _)| reproduce(i))
@@ -144,139 +264,96 @@ fn reproduce_paper(args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
         .collect();
     let sweep = seed_sweep_table(&per_seed);
     tables.push(sweep.clone());
+    Ok(Reproduction {
+        synthetic,
+        real,
+        reports,
+        tables,
+        sweep,
+        slam: Vec::new(),
+    })
+}
 
-    step(
-        4,
-        "AEKF-SLAM: four landmark sets, seed 1 and 50 Monte-Carlo seeds each",
-    );
-    let (detected, transforms) = detected_sets(&synthetic, &reports[..synthetic.len()])?;
-    let slam = paper_sets()
+/// Step 4: the paper's landmark sets and ours (detected on the synthetic scenes), each run,
+/// and how each scene was fitted to the paper's coordinates.
+fn slam_sets(r: &Reproduction) -> Result<(Vec<SlamResult>, Vec<SceneFit>), BoxError> {
+    let (detected, fits) = detected_sets(&r.synthetic, r.synthetic_reports())?;
+    let runs = paper_sets()
         .into_iter()
         .chain(detected)
         .map(run_set)
-        .collect::<Result<Vec<_>, _>>()?;
-    for r in &slam {
-        tables.push(r.table());
-        std::fs::write(out.join(format!("{}.svg", r.set.id)), r.svg())?;
-    }
-    let mut summary = summary_table(&slam);
-    summary.comment = transforms
-        .iter()
-        .map(|f| {
-            format!(
-                "{}: scale {:.2} (scene metres → paper metres), fit residual {:.2} m",
-                f.scene,
-                f.similarity.scale(),
-                f.residual_m
-            )
-        })
-        .collect::<Vec<_>>()
-        .join("; ");
-    summary.comment = format!(
-        "Pixel-to-metre mapping (spec §10, ours): one similarity per scene puts its part centroids on the paper's true coordinates — {}.",
-        summary.comment
-    );
-    tables.push(summary);
+        .collect::<Result<_, _>>()?;
+    Ok((runs, fits))
+}
 
-    step(
-        5,
-        &format!("timing each method, median of {repeats} runs per input"),
-    );
-    let mut timed = Vec::new();
-    for (input, report) in inputs.iter().zip(&reports) {
-        timed.push((report, timings(input, repeats)?));
+/// The report in Markdown, its figures linked as `{figure_dir}<name>.{ext}`; `figures` are
+/// `(input, file stem)` of the centroid overlays.
+fn report_text(
+    r: &Reproduction,
+    claims: &str,
+    figures: &[(String, String)],
+    figure_dir: &str,
+    ext: &str,
+) -> String {
+    let mut text = String::from(REPORT_HEAD);
+    text.push_str(claims);
+    text.push('\n');
+    text.push_str(&markdown(&r.tables));
+    text.push_str("\n## Figures\n\n");
+    for (_, scene) in &r.synthetic {
+        text.push_str(&format!(
+            "![{} scene with its ground-truth parts outlined]({figure_dir}scene_{}_parts.{ext})\n\n",
+            scene.name, scene.name
+        ));
     }
-    tables.push(timing_table(&timed, repeats));
+    for (input, name) in figures {
+        let method = if name.contains("improved_otsu") {
+            "improved Otsu"
+        } else {
+            "maximum entropy"
+        };
+        text.push_str(&format!(
+            "![{input}: Algorithm 2 regions and centroids on the {method} binary]({figure_dir}{name}.{ext})\n\n"
+        ));
+    }
+    for s in &r.slam {
+        text.push_str(&format!(
+            "![loop map of seed 1, {}]({figure_dir}{}.svg)\n\n",
+            s.table().title,
+            s.set.id
+        ));
+    }
+    text
+}
 
-    step(6, "writing the report, CSV tables and pictures");
-    let mut figures = Vec::new();
-    for (input, report) in inputs.iter().zip(&reports) {
-        let overlays = pictures(report, input, &out)?;
-        if !report.name.starts_with("mannequin") {
-            figures.extend(
-                overlays
-                    .into_iter()
-                    .map(|(name, image)| (report.name.clone(), name, image)),
-            );
-        }
-    }
-    for t in &tables {
-        t.write_csv(&out)?;
-    }
-    let claims = claims(&reports[..synthetic.len()], &sweep, &slam, &timed);
-    let report = |figure_dir: &str, ext: &str| {
-        let mut text = String::from(REPORT_HEAD);
-        text.push_str(&claims);
-        text.push('\n');
-        text.push_str(&markdown(&tables));
-        text.push_str("\n## Figures\n\n");
-        for (_, scene) in &synthetic {
-            text.push_str(&format!(
-                "![{} scene with its ground-truth parts outlined]({figure_dir}scene_{}_parts.{ext})\n\n",
-                scene.name, scene.name
-            ));
-        }
-        for (input, name, _) in &figures {
-            let method = if name.contains("improved_otsu") {
-                "improved Otsu"
-            } else {
-                "maximum entropy"
-            };
-            text.push_str(&format!(
-                "![{input}: Algorithm 2 regions and centroids on the {method} binary]({figure_dir}{name}.{ext})\n\n"
-            ));
-        }
-        for r in &slam {
-            text.push_str(&format!(
-                "![loop map of seed 1, {}]({figure_dir}{}.svg)\n\n",
-                r.table().title,
-                r.set.id
-            ));
-        }
-        text
-    };
-    let text = report("", "png");
-    std::fs::write(out.join("report.md"), &text)?;
-    print!("{text}");
-    if docs {
-        let dir = docs_dir().join("reproduction");
-        std::fs::create_dir_all(&dir)?;
-        for (_, scene) in &synthetic {
-            scene.outlined().save_with_format(
-                dir.join(format!("scene_{}_parts.jpg", scene.name)),
-                image::ImageFormat::Jpeg,
-            )?;
-        }
-        for (_, name, image) in &figures {
-            image.save_with_format(dir.join(format!("{name}.jpg")), image::ImageFormat::Jpeg)?;
-        }
-        for r in &slam {
-            std::fs::write(dir.join(format!("{}.svg", r.set.id)), r.svg())?;
-        }
-        std::fs::write(
-            docs_dir().join("reproduction.md"),
-            report("reproduction/", "jpg"),
+/// Refreshes docs/reproduction.md and its figures (JPEGs and SVGs in docs/reproduction/).
+fn write_docs(
+    r: &Reproduction,
+    figures: &[(String, String, image::RgbImage)],
+    text: &str,
+) -> Result<(), BoxError> {
+    let dir = docs_dir().join("reproduction");
+    std::fs::create_dir_all(&dir)?;
+    for (_, scene) in &r.synthetic {
+        scene.outlined().save_with_format(
+            dir.join(format!("scene_{}_parts.jpg", scene.name)),
+            image::ImageFormat::Jpeg,
         )?;
     }
-    eprintln!(
-        "\ndone in {:.1} s: {} inputs, {} tables; wrote {} (report.md, CSVs, PNGs, SVGs){}",
-        started.elapsed().as_secs_f64(),
-        inputs.len(),
-        tables.len(),
-        out.display(),
-        if docs {
-            " and docs/reproduction.md"
-        } else {
-            ""
-        }
-    );
+    for (_, name, image) in figures {
+        image.save_with_format(dir.join(format!("{name}.jpg")), image::ImageFormat::Jpeg)?;
+    }
+    for s in &r.slam {
+        std::fs::write(dir.join(format!("{}.svg", s.set.id)), s.svg())?;
+    }
+    std::fs::write(docs_dir().join("reproduction.md"), text)?;
     Ok(())
 }
 
 /// The report's opening: what it is and how to read it.
 const REPORT_HEAD: &str = "# The paper, reproduced\n\n\
 Yuan et al., \"An Improved Otsu Threshold Segmentation Method for Underwater SLAM-Based \
-Navigation\" (Sensors 2016), regenerated by `cargo run --release -p xtask -- reproduce-paper`. \
+Navigation\" (Sensors 2016), regenerated by `cargo run --release -p xtask -- reproduce-paper --update-docs`. \
 Every table puts the paper's numbers (rows marked *paper*) beside ours. The paper's three images \
 are not public: in their place we run the same steps on three synthetic scenes built to resemble \
 them (`sim_world::scene`, seed 1, with exact part-level ground truth) and on real public sonar \
@@ -284,54 +361,29 @@ data (the Scotsman wreck XTF with its labelled hit; ten SDVDs mannequin side-sca
 masks). Where a number cannot be compared, the table's note says so. Everything but the timings \
 is deterministic and pinned by snapshot tests (`cargo test -p xtask`).\n\n";
 
-fn bench_peers_worker(args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
-    let [image, repeats] = args else {
-        return Err("usage: bench-peers-worker IMAGE REPEATS".into());
-    };
-    let m = peers::measure_ours(image.as_ref(), repeats.parse()?)?;
+fn bench_peers_worker(image: &Path, repeats: usize) -> Result<(), BoxError> {
+    let m = peers::measure_ours(image, repeats)?;
     println!("{}", serde_json::to_string(&m)?);
     Ok(())
 }
 
-fn bench_peers(args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
+fn bench_peers(args: &BenchPeersArgs) -> Result<(), BoxError> {
     let started = Instant::now();
-    let mut images: Vec<PathBuf> = Vec::new();
-    let (mut repeats, mut python, mut docs) = (None::<usize>, true, true);
-    let mut it = args.iter().peekable();
-    while let Some(arg) = it.next() {
-        match arg.as_str() {
-            "--images" => {
-                while let Some(p) = it.next_if(|a| !a.starts_with("--")) {
-                    images.push(p.into());
-                }
-                if images.is_empty() {
-                    return Err("--images needs at least one image".into());
-                }
-            }
-            "--repeats" => repeats = Some(it.next().ok_or("--repeats needs a number")?.parse()?),
-            "--no-python" => python = false,
-            "--no-docs" => docs = false,
-            other => return Err(format!("unknown option `{other}`").into()),
-        }
-    }
+    let elapsed = || started.elapsed().as_secs_f64();
     if cfg!(debug_assertions) {
         eprintln!("warning: a debug build; timings are only representative with --release");
     }
-    let target = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/bench-peers");
-    eprintln!(
-        "[{:>5.1} s] preparing the images",
-        started.elapsed().as_secs_f64()
-    );
-    let images = if images.is_empty() {
+    let target = target_dir().join("bench-peers");
+    eprintln!("[{:>5.1} s] preparing the images", elapsed());
+    let images = if args.images.is_empty() {
         peers::default_images(&target.join("images"))?
     } else {
-        peers::given_images(&images)?
+        peers::given_images(&args.images)?
     };
-    let (peers, note) = if python {
-        eprintln!(
-            "[{:>5.1} s] preparing the Python peers",
-            started.elapsed().as_secs_f64()
-        );
+    let (python, note) = if args.no_python {
+        (None, "The peers were not run (`--no-python`).".to_string())
+    } else {
+        eprintln!("[{:>5.1} s] preparing the Python peers", elapsed());
         match peers::PythonPeers::prepare(&target.join("venv")) {
             Ok(p) => (Some(p), String::new()),
             Err(why) => {
@@ -339,69 +391,79 @@ fn bench_peers(args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
                 (None, format!("The peers did not run: {why}."))
             }
         }
-    } else {
-        (None, "The peers were not run (`--no-python`).".to_string())
     };
-    let params = seg_otsu::ImprovedOtsuParams::preset(seg_otsu::Preset::HighResSss);
     let mut runs = Vec::new();
     for image in images {
-        let n = repeats.unwrap_or(match image.megapixels() {
+        let n = args.repeats.unwrap_or(match image.megapixels() {
             m if m > 20.0 => 3,
             m if m > 4.0 => 5,
             _ => 7,
         });
         eprintln!(
             "[{:>5.1} s] {} ({:.1} Mpx), {n} runs per stage",
-            started.elapsed().as_secs_f64(),
+            elapsed(),
             image.name,
             image.megapixels()
         );
-        let out = std::process::Command::new(std::env::current_exe()?)
-            .arg("bench-peers-worker")
-            .arg(&image.path)
-            .arg(n.to_string())
-            .output()?;
-        if !out.status.success() {
-            return Err(String::from_utf8_lossy(&out.stderr)
-                .trim()
-                .to_string()
-                .into());
-        }
-        let ours: peers::Measurement = serde_json::from_slice(&out.stdout)?;
-        let peer = |library: &str| {
-            let p = peers.as_ref()?;
-            match p.measure(library, &image.path, n, params.x, params.canny_high) {
-                Ok(m) => Some(m),
-                Err(e) => {
-                    eprintln!("  {library}: {e}");
-                    None
-                }
-            }
-        };
-        let (opencv, skimage) = (peer("opencv"), peer("skimage"));
-        runs.push(peers::ImageRun {
-            image,
-            ours,
-            opencv,
-            skimage,
-        });
+        runs.push(time_image(image, n, python.as_ref())?);
     }
-    let repeats = repeats.map_or(
+    let repeats = args.repeats.map_or(
         "7 (1 Mpx and below), 5 (8 Mpx) or 3 (40 Mpx)".to_string(),
         |n| n.to_string(),
     );
     let command = format!(
         "cargo run -p xtask --release -- bench-peers {}",
-        args.join(" ")
+        std::env::args().skip(2).collect::<Vec<_>>().join(" ")
     );
     let section = peers::report(&runs, &repeats, command.trim_end(), &note);
     print!("{section}");
-    if docs {
+    if !args.no_docs {
         let path = docs_dir().join("PERFORMANCE.md");
         let doc = std::fs::read_to_string(&path)?;
         std::fs::write(&path, peers::splice(&doc, &section))?;
         eprintln!("\nupdated {}", path.display());
     }
-    eprintln!("done in {:.1} s", started.elapsed().as_secs_f64());
+    eprintln!("done in {:.1} s", elapsed());
     Ok(())
+}
+
+/// Ours on `image` in a fresh process (so that its peak memory is its own), then each peer.
+fn time_image(
+    image: peers::BenchImage,
+    repeats: usize,
+    python: Option<&peers::PythonPeers>,
+) -> Result<peers::ImageRun, BoxError> {
+    let out = std::process::Command::new(std::env::current_exe()?)
+        .arg("bench-peers-worker")
+        .arg(&image.path)
+        .arg(repeats.to_string())
+        .output()?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr)
+            .trim()
+            .to_string()
+            .into());
+    }
+    let ours: peers::Measurement = serde_json::from_slice(&out.stdout)?;
+    let params = seg_otsu::ImprovedOtsuParams::preset(seg_otsu::Preset::HighResSss);
+    let peer = |library: &str| match python?.measure(
+        library,
+        &image.path,
+        repeats,
+        params.x,
+        params.canny_high,
+    ) {
+        Ok(m) => Some(m),
+        Err(e) => {
+            eprintln!("  {library}: {e}");
+            None
+        }
+    };
+    let (opencv, skimage) = (peer("opencv"), peer("skimage"));
+    Ok(peers::ImageRun {
+        image,
+        ours,
+        opencv,
+        skimage,
+    })
 }

@@ -415,8 +415,9 @@ impl SlamResult {
     }
 }
 
-/// One row per set: size, seed-1 and Monte-Carlo RMS, and the paper's single-run RMS.
-pub fn summary_table(results: &[SlamResult]) -> Table {
+/// One row per set: size, seed-1 and Monte-Carlo RMS, and the paper's single-run RMS; the
+/// note gives each scene's pixel-to-metre fit.
+pub fn summary_table(results: &[SlamResult], fits: &[SceneFit]) -> Table {
     let mut t = Table::new(
         "slam_summary",
         "AEKF-SLAM landmark error by landmark set (50 seeds)",
@@ -455,6 +456,21 @@ pub fn summary_table(results: &[SlamResult]) -> Table {
             paper_rms(&r.set.method),
         ]);
     }
+    let fits: Vec<String> = fits
+        .iter()
+        .map(|f| {
+            format!(
+                "{}: scale {:.2} (scene metres → paper metres), fit residual {:.2} m",
+                f.scene,
+                f.similarity.scale(),
+                f.residual_m
+            )
+        })
+        .collect();
+    t.comment = format!(
+        "Pixel-to-metre mapping (spec §10, ours): one similarity per scene puts its part centroids on the paper's true coordinates — {}.",
+        fits.join("; ")
+    );
     t
 }
 

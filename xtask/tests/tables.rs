@@ -5,7 +5,7 @@
 use xtask::report::{seed_sweep_table, segmentation_tables};
 use xtask::reproduce::{InputReport, real_inputs, reproduce, synthetic_inputs};
 use xtask::slam::{detected_sets, paper_sets, run_set, summary_table};
-use xtask::table::markdown;
+use xtask::table::{Table, markdown};
 
 #[test]
 fn reproduced_tables_on_real_data() {
@@ -19,6 +19,14 @@ fn reproduced_tables_on_real_data() {
         "reproduced_tables",
         markdown(&segmentation_tables(&reports))
     );
+    // The report's tables run over the synthetic scenes first, then the real data.
+    let mut all: Vec<InputReport> = synthetic_inputs(1)
+        .unwrap()
+        .iter()
+        .map(|(i, _)| reproduce(i).unwrap())
+        .collect();
+    all.extend(reports);
+    assert_in_committed_report(&segmentation_tables(&all));
 }
 
 #[test]
@@ -54,6 +62,7 @@ fn reproduced_tables_on_synthetic_scenes_and_slam() {
         "reproduced_ppv_over_seeds",
         seed_sweep_table(&per_seed).markdown()
     );
+    assert_in_committed_report(&[seed_sweep_table(&per_seed)]);
     let (detected, transforms) = detected_sets(&synthetic, &reports).unwrap();
     assert_eq!(transforms.len(), 3);
     let results: Vec<_> = paper_sets()
@@ -62,6 +71,24 @@ fn reproduced_tables_on_synthetic_scenes_and_slam() {
         .map(|s| run_set(s).unwrap())
         .collect();
     let mut tables: Vec<_> = results.iter().map(|r| r.table()).collect();
-    tables.push(summary_table(&results));
+    tables.push(summary_table(&results, &transforms));
     insta::assert_snapshot!("reproduced_slam_tables", markdown(&tables));
+    assert_in_committed_report(&tables);
+}
+
+/// The committed report (docs/reproduction.md) holds each of `tables` as computed now: it is
+/// current in everything but the timings, which are never compared.
+fn assert_in_committed_report(tables: &[Table]) {
+    let committed = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/reproduction.md"),
+    )
+    .expect("docs/reproduction.md is committed");
+    for t in tables {
+        assert!(
+            committed.contains(&t.markdown()),
+            "docs/reproduction.md is stale in table `{}`: refresh it with \
+             `cargo run --release -p xtask -- reproduce-paper --update-docs`",
+            t.title
+        );
+    }
 }
