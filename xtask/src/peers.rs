@@ -396,6 +396,16 @@ pub fn machine() -> String {
 /// The report: time per stage with ratios, agreement of results, scaling and memory, and the
 /// issue's goals checked.
 pub fn report(runs: &[ImageRun], repeats: &str, command: &str, peers_note: &str) -> String {
+    let mut s = how_measured(runs, repeats, command, peers_note);
+    stage_table(runs, &mut s);
+    agreement_table(runs, &mut s);
+    scaling_table(runs, &mut s);
+    goals(runs, &mut s);
+    s
+}
+
+/// The command, the machine, the versions and how each figure was taken.
+fn how_measured(runs: &[ImageRun], repeats: &str, command: &str, peers_note: &str) -> String {
     let mut s = String::new();
     let versions: BTreeMap<String, String> = runs
         .iter()
@@ -426,6 +436,11 @@ pub fn report(runs: &[ImageRun], repeats: &str, command: &str, peers_note: &str)
          functions: `xtask/peers/peers.py`. {peers_note}\n\n",
         machine()
     ));
+    s
+}
+
+/// Time per stage, ours beside each peer, with ratios.
+fn stage_table(runs: &[ImageRun], s: &mut String) {
     s.push_str(
         "| image | Mpx | stage | ours | OpenCV | scikit-image | ours / OpenCV | ours / scikit-image |\n|---|---|---|---|---|---|---|---|\n",
     );
@@ -446,6 +461,10 @@ pub fn report(runs: &[ImageRun], repeats: &str, command: &str, peers_note: &str)
     s.push_str(
         "\nA ratio below 1 means ours is faster. `pipeline` = `improved` + `algorithm2`.\n\n",
     );
+}
+
+/// Each side's results, to show that the jobs agree.
+fn agreement_table(runs: &[ImageRun], s: &mut String) {
     s.push_str("The jobs agree (results on each image; grey levels, T* on the J = I^1.415 scale):\n\n| image | side | Otsu level | N_x | T* | regions |\n|---|---|---|---|---|---|\n");
     for r in runs {
         for (side, m) in [
@@ -465,6 +484,10 @@ pub fn report(runs: &[ImageRun], repeats: &str, command: &str, peers_note: &str)
             ));
         }
     }
+}
+
+/// Pipeline time and peak memory per megapixel, and two images at once.
+fn scaling_table(runs: &[ImageRun], s: &mut String) {
     s.push_str("\nScaling (pipeline time and peak resident memory of each process, per Mpx):\n\n| image | Mpx | ours ms/Mpx | OpenCV ms/Mpx | scikit-image ms/Mpx | ours peak MiB | ours MiB/Mpx | OpenCV peak MiB | scikit-image peak MiB | ours, two images at once (2 threads) / one |\n|---|---|---|---|---|---|---|---|---|---|\n");
     let per_mpx = |m: Option<&Measurement>, mpx: f64| {
         m.and_then(|m| m.median("pipeline"))
@@ -500,6 +523,10 @@ pub fn report(runs: &[ImageRun], repeats: &str, command: &str, peers_note: &str)
          stages themselves are single-threaded; parallelism is over images, as in \
          `sonar-landmarks detect`.\n\n",
     );
+}
+
+/// The speed goals, each met or missed.
+fn goals(runs: &[ImageRun], s: &mut String) {
     s.push_str("Goals (single thread, whole pipeline, images of at least 1 Mpx): at least 2× faster than OpenCV and 20× faster than scikit-image.\n\n");
     for r in runs.iter().filter(|r| r.image.megapixels() >= 1.0) {
         let speedup = |peer: Option<&Measurement>| {
@@ -520,7 +547,6 @@ pub fn report(runs: &[ImageRun], repeats: &str, command: &str, peers_note: &str)
             verdict(speedup(r.skimage.as_ref()), 20.0)
         ));
     }
-    s
 }
 
 /// Replaces the text between the bench-peers markers of `doc` (appending the section when

@@ -20,6 +20,15 @@ fn paper_order(t: &[f64; 5]) -> bool {
 
 /// Thresholds, improved-Otsu diagnostics, and real-versus-detected counts.
 pub fn segmentation_tables(reports: &[InputReport]) -> Vec<Table> {
+    vec![
+        threshold_table(reports),
+        diagnostics_table(reports),
+        counts_table(reports),
+    ]
+}
+
+/// The five methods' thresholds, the paper's and ours.
+fn threshold_table(reports: &[InputReport]) -> Table {
     let mut header = vec!["input", "size"];
     header.extend(METHODS);
     let mut thresholds = Table::new(
@@ -50,7 +59,11 @@ pub fn segmentation_tables(reports: &[InputReport]) -> Vec<Table> {
          iterative level is a class-mean average, not a multiple of 1/255.",
         reports.len()
     );
+    thresholds
+}
 
+/// The improved Otsu's rule: N_x against the limit, and the levels before and after.
+fn diagnostics_table(reports: &[InputReport]) -> Table {
     let mut diagnostics = Table::new(
         "improved_otsu",
         "Improved Otsu diagnostics (paper: Figures 5, 7, 10)",
@@ -98,7 +111,11 @@ pub fn segmentation_tables(reports: &[InputReport]) -> Vec<Table> {
          level comparable with the other methods' (spec §4).",
         reports.len()
     );
+    diagnostics
+}
 
+/// Real versus detected centroids after Algorithm 2, per input and over the mannequin tiles.
+fn counts_table(reports: &[InputReport]) -> Table {
     let mut counts = Table::new(
         "real_vs_detected",
         "Real versus detected centroids after Algorithm 2 (paper: Tables 1–2, 4–5, 7–8)",
@@ -154,7 +171,7 @@ pub fn segmentation_tables(reports: &[InputReport]) -> Vec<Table> {
          paper's in clutter (boulders, spots, speckle strength), which sets the FP counts.",
         reports.len()
     );
-    vec![thresholds, diagnostics, counts]
+    counts
 }
 
 /// Improved Otsu against maximum entropy on each synthetic scene over several seeds: on how

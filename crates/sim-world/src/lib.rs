@@ -13,9 +13,10 @@
 //! let result = run(&world, &config, Association::Known, 7)?;
 //! assert_eq!(result.mapped, 2);
 //! assert!(result.final_pose_error < 1.0);
-//! # Ok::<(), sim_world::Error>(())
+//! # Ok::<(), sim_world::WorldError>(())
 //! ```
 
+mod matching;
 pub mod paper;
 pub mod plot;
 mod rng;
@@ -23,6 +24,6 @@ pub mod scene;
 mod vehicle;
 
 pub use vehicle::{
-    Association, Config, Error, MedianMax, MonteCarlo, RunResult, StepLog, World, chi2_band,
+    Association, Config, MedianMax, MonteCarlo, RunResult, StepLog, World, WorldError, chi2_band,
     monte_carlo, run,
 };

@@ -1,5 +1,6 @@
 //! The vehicle world: configuration, the run loop, metrics and Monte-Carlo runs.
 
+use crate::matching::{dist2, hungarian};
 use crate::rng::Noise;
 use aekf_slam::models::{MotionModel, observe};
 use aekf_slam::{
@@ -12,8 +13,8 @@ use std::path::Path;
 /// What can go wrong setting up or running a world.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
-pub enum Error {
-    /// A file could not be read or written (a world's CSV, a scene's PNGs and parts table).
+pub enum WorldError {
+    /// A world's CSV file could not be read.
     #[error("{path}: {detail}")]
     File {
         /// The file.
@@ -27,12 +28,6 @@ pub enum Error {
     /// The filter refused a step.
     #[error(transparent)]
     Filter(#[from] aekf_slam::Error),
-    /// A sonar scene's description is out of range.
-    #[error("scene config: {0}")]
-    SceneConfig(String),
-    /// A scene could not be mapped to 8 bits or written.
-    #[error(transparent)]
-    Image(#[from] sonar_io::Error),
 }
 
 /// Landmarks and the waypoint loop, in metres. The vehicle starts at (0, 0) heading 0.
@@ -46,10 +41,10 @@ pub struct World {
 
 impl World {
     /// Reads `landmarks.csv` and `waypoints.csv` (columns `id,x_m,y_m`) from a directory.
-    pub fn from_csv_dir(dir: &Path) -> Result<Self, Error> {
-        let read = |name: &str| -> Result<Vec<[f64; 2]>, Error> {
+    pub fn from_csv_dir(dir: &Path) -> Result<Self, WorldError> {
+        let read = |name: &str| -> Result<Vec<[f64; 2]>, WorldError> {
             let path = dir.join(name);
-            let err = |detail: String| Error::File {
+            let err = |detail: String| WorldError::File {
                 path: path.display().to_string(),
                 detail,
             };
@@ -135,7 +130,7 @@ impl Config {
     /// let config = Config { loops: 2, ..Config::consistent() };
     /// let result = run(&world, &config, Association::Jcbb, 7)?;
     /// assert_eq!((result.mapped, result.seen), (2, 2));
-    /// # Ok::<(), sim_world::Error>(())
+    /// # Ok::<(), sim_world::WorldError>(())
     /// ```
     pub fn consistent() -> Self {
         Self {
@@ -291,11 +286,69 @@ pub fn run(
     config: &Config,
     association: Association,
     seed: u64,
-) -> Result<RunResult, Error> {
+) -> Result<RunResult, WorldError> {
     if world.waypoints.is_empty() {
-        return Err(Error::NoWaypoints);
+        return Err(WorldError::NoWaypoints);
     }
     let mut noise = Noise::new(seed);
+    let (model, options, gates) = filter_setup(config);
+    let associator = associator(association, gates);
+    let start = Pose {
+        x: 0.0,
+        y: 0.0,
+        phi: 0.0,
+    };
+    let mut slam = Slam::new(model, start, options)?;
+    let mut truth = start;
+    let mut driver = Driver {
+        waypoint: 0,
+        loops_left: config.loops,
+        steer: 0.0,
+    };
+    let (mut since_observe, mut time) = (0.0, 0.0);
+    let mut seen = vec![false; world.landmarks.len()];
+    let mut log = Vec::new();
+    for _ in 0..config.max_steps {
+        let Some(steer) = driver.steer(&truth, world, config) else {
+            break;
+        };
+        let control = SpeedSteer {
+            speed: config.speed,
+            steer,
+        };
+        truth = model.step(&truth, &control, config.dt).0;
+        let noisy = SpeedSteer {
+            speed: config.speed + config.sigma_speed * noise.normal(),
+            steer: steer + config.sigma_steer * noise.normal(),
+        };
+        slam.predict(&noisy, config.dt)?;
+        time += config.dt;
+        since_observe += config.dt;
+        if since_observe + 1e-9 < config.observe_every {
+            continue;
+        }
+        since_observe = 0.0;
+        let visible = sense(world, &truth, config, &mut noise);
+        for (id, _) in &visible {
+            seen[*id] = true;
+        }
+        let outcomes = match &associator {
+            None => slam.observe_known(
+                &visible
+                    .iter()
+                    .map(|(id, z)| (*id as u64, *z))
+                    .collect::<Vec<_>>(),
+            )?,
+            Some(a) => slam.observe(&visible.iter().map(|(_, z)| *z).collect::<Vec<_>>(), a)?,
+        };
+        log.push(step_log(time, &truth, &slam, visible.len(), &outcomes));
+    }
+    Ok(summarise(world, log, &slam, &truth, &seen))
+}
+
+/// The filter's motion model, options and gates: the true noise scaled by
+/// `assumed_noise_scale`, and the consistency switches of `config`.
+fn filter_setup(config: &Config) -> (FrontSteered, Options, Gates) {
     let assumed = config.assumed_noise_scale;
     let model = FrontSteered {
         wheelbase: config.wheelbase,
@@ -319,13 +372,12 @@ pub fn run(
         new_landmark_as_point: config.new_landmark_as_point,
         ..Gates::default()
     };
-    let start = Pose {
-        x: 0.0,
-        y: 0.0,
-        phi: 0.0,
-    };
-    let mut slam = Slam::new(model, start, options)?;
-    let associator = match association {
+    (model, options, gates)
+}
+
+/// The filter's associator for `association` (`None`: the true ids are given).
+fn associator(association: Association, gates: Gates) -> Option<Associator> {
+    match association {
         Association::Jcbb => Some(Associator::JointCompatibility {
             gates,
             confidence: 0.95,
@@ -333,82 +385,70 @@ pub fn run(
         }),
         Association::NearestNeighbour => Some(Associator::NearestNeighbour(gates)),
         Association::Known => None,
-    };
-    let (mut truth, mut steer, mut waypoint, mut loops_left) =
-        (start, 0.0f64, 0usize, config.loops);
-    let (mut since_observe, mut time) = (0.0, 0.0);
-    let mut seen = vec![false; world.landmarks.len()];
-    let mut log = Vec::new();
-    for _ in 0..config.max_steps {
-        // Steering toward the current waypoint, switching within the arrival distance.
-        let mut target = world.waypoints[waypoint];
+    }
+}
+
+/// Bailey's waypoint follower: steers toward the current waypoint at a bounded rate.
+struct Driver {
+    waypoint: usize,
+    loops_left: usize,
+    steer: f64,
+}
+
+impl Driver {
+    /// The steering angle for the next step from the true pose, switching waypoints within the
+    /// arrival distance; `None` once the last loop is done.
+    fn steer(&mut self, truth: &Pose, world: &World, config: &Config) -> Option<f64> {
+        let mut target = world.waypoints[self.waypoint];
         if (target[0] - truth.x).hypot(target[1] - truth.y) < config.arrival {
-            waypoint += 1;
-            if waypoint == world.waypoints.len() {
-                waypoint = 0;
-                loops_left -= 1;
-                if loops_left == 0 {
-                    break;
-                }
-            }
-            target = world.waypoints[waypoint];
-        }
-        let wanted = wrap((target[1] - truth.y).atan2(target[0] - truth.x) - truth.phi - steer);
-        let max_delta = config.steer_rate * config.dt;
-        steer = (steer + wanted.clamp(-max_delta, max_delta))
-            .clamp(-config.max_steer, config.max_steer);
-        let control = SpeedSteer {
-            speed: config.speed,
-            steer,
-        };
-        truth = model.step(&truth, &control, config.dt).0;
-        let noisy = SpeedSteer {
-            speed: config.speed + config.sigma_speed * noise.normal(),
-            steer: steer + config.sigma_steer * noise.normal(),
-        };
-        slam.predict(&noisy, config.dt)?;
-        time += config.dt;
-        since_observe += config.dt;
-        if since_observe + 1e-9 < config.observe_every {
-            continue;
-        }
-        since_observe = 0.0;
-        let visible: Vec<(usize, Observation)> = world
-            .landmarks
-            .iter()
-            .enumerate()
-            .filter_map(|(id, &m)| {
-                let (dx, dy) = (m[0] - truth.x, m[1] - truth.y);
-                let ahead = dx * truth.phi.cos() + dy * truth.phi.sin() > 0.0;
-                if !ahead || dx * dx + dy * dy >= config.max_range * config.max_range {
+            self.waypoint += 1;
+            if self.waypoint == world.waypoints.len() {
+                self.waypoint = 0;
+                self.loops_left -= 1;
+                if self.loops_left == 0 {
                     return None;
                 }
-                let z = observe(&truth, m).0;
-                let range = (z.range + config.sigma_range * noise.normal()).max(1e-6);
-                Some((
-                    id,
-                    Observation {
-                        range,
-                        bearing: wrap(z.bearing + config.sigma_bearing * noise.normal()),
-                    },
-                ))
-            })
-            .collect();
-        for (id, _) in &visible {
-            seen[*id] = true;
+            }
+            target = world.waypoints[self.waypoint];
         }
-        let outcomes = match &associator {
-            None => slam.observe_known(
-                &visible
-                    .iter()
-                    .map(|(id, z)| (*id as u64, *z))
-                    .collect::<Vec<_>>(),
-            )?,
-            Some(a) => slam.observe(&visible.iter().map(|(_, z)| *z).collect::<Vec<_>>(), a)?,
-        };
-        log.push(step_log(time, &truth, &slam, visible.len(), &outcomes));
+        let wanted =
+            wrap((target[1] - truth.y).atan2(target[0] - truth.x) - truth.phi - self.steer);
+        let max_delta = config.steer_rate * config.dt;
+        self.steer = (self.steer + wanted.clamp(-max_delta, max_delta))
+            .clamp(-config.max_steer, config.max_steer);
+        Some(self.steer)
     }
-    Ok(summarise(world, log, &slam, &truth, &seen))
+}
+
+/// Noisy range–bearing observations of the landmarks ahead of `truth` and within range, with
+/// their true ids.
+fn sense(
+    world: &World,
+    truth: &Pose,
+    config: &Config,
+    noise: &mut Noise,
+) -> Vec<(usize, Observation)> {
+    world
+        .landmarks
+        .iter()
+        .enumerate()
+        .filter_map(|(id, &m)| {
+            let (dx, dy) = (m[0] - truth.x, m[1] - truth.y);
+            let ahead = dx * truth.phi.cos() + dy * truth.phi.sin() > 0.0;
+            if !ahead || dx * dx + dy * dy >= config.max_range * config.max_range {
+                return None;
+            }
+            let z = observe(truth, m).0;
+            let range = (z.range + config.sigma_range * noise.normal()).max(1e-6);
+            Some((
+                id,
+                Observation {
+                    range,
+                    bearing: wrap(z.bearing + config.sigma_bearing * noise.normal()),
+                },
+            ))
+        })
+        .collect()
 }
 
 fn step_log(
@@ -505,85 +545,6 @@ fn summarise(
     }
 }
 
-fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
-}
-
-/// Minimum-total-distance one-to-one matching of `rows` to `cols` (Hungarian algorithm,
-/// O(n²m)); rows beyond the number of columns stay unmatched.
-fn hungarian(rows: &[[f64; 2]], cols: &[[f64; 2]]) -> Vec<Option<usize>> {
-    // Work with the smaller side as rows of the square-ish problem.
-    let transpose = rows.len() > cols.len();
-    let (a, b) = if transpose {
-        (cols, rows)
-    } else {
-        (rows, cols)
-    };
-    let (n, m) = (a.len(), b.len());
-    let cost = |i: usize, j: usize| dist2(a[i], b[j]).sqrt();
-    let (mut u, mut v) = (vec![0.0; n + 1], vec![0.0; m + 1]);
-    let (mut p, mut way) = (vec![0usize; m + 1], vec![0usize; m + 1]);
-    for i in 1..=n {
-        p[0] = i;
-        let mut j0 = 0;
-        let mut minv = vec![f64::INFINITY; m + 1];
-        let mut used = vec![false; m + 1];
-        loop {
-            used[j0] = true;
-            let (i0, mut delta, mut j1) = (p[j0], f64::INFINITY, 0);
-            for j in 1..=m {
-                if !used[j] {
-                    let cur = cost(i0 - 1, j - 1) - u[i0] - v[j];
-                    if cur < minv[j] {
-                        minv[j] = cur;
-                        way[j] = j0;
-                    }
-                    if minv[j] < delta {
-                        delta = minv[j];
-                        j1 = j;
-                    }
-                }
-            }
-            for j in 0..=m {
-                if used[j] {
-                    u[p[j]] += delta;
-                    v[j] -= delta;
-                } else {
-                    minv[j] -= delta;
-                }
-            }
-            j0 = j1;
-            if p[j0] == 0 {
-                break;
-            }
-        }
-        loop {
-            let j1 = way[j0];
-            p[j0] = p[j1];
-            j0 = j1;
-            if j0 == 0 {
-                break;
-            }
-        }
-    }
-    let mut of_a = vec![None; n];
-    for j in 1..=m {
-        if p[j] != 0 {
-            of_a[p[j] - 1] = Some(j - 1);
-        }
-    }
-    if !transpose {
-        return of_a;
-    }
-    let mut of_rows = vec![None; rows.len()];
-    for (i, j) in of_a.iter().enumerate() {
-        if let Some(j) = j {
-            of_rows[*j] = Some(i);
-        }
-    }
-    of_rows
-}
-
 /// Summary of runs over seeds.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct MonteCarlo {
@@ -676,7 +637,7 @@ pub fn monte_carlo(
     config: &Config,
     association: Association,
     seeds: &[u64],
-) -> Result<MonteCarlo, Error> {
+) -> Result<MonteCarlo, WorldError> {
     let runs = seeds
         .par_iter()
         .map(|&s| run(world, config, association, s))

@@ -1,7 +1,7 @@
 //! The synthetic sonar scenes: determinism, ground-truth consistency, the model's statistics,
 //! the fan's geometry, bad configurations, the writer, and a summary snapshot of each preset.
 
-use sim_world::Error;
+use sim_world::scene::SceneError;
 use sim_world::scene::{Scene, SceneConfig, ScenePreset, Seabed, Sonar, Speckle, Spots};
 use std::fmt::Write;
 
@@ -224,7 +224,7 @@ fn bad_configurations_are_errors_that_say_what_is_wrong() {
         let mut c = ScenePreset::Branch.config();
         f(&mut c);
         match c.generate(1) {
-            Err(Error::SceneConfig(why)) => why,
+            Err(SceneError::Config(why)) => why,
             other => panic!("expected a config error, got {other:?}"),
         }
     };
@@ -267,7 +267,7 @@ fn bad_configurations_are_errors_that_say_what_is_wrong() {
     dark.objects.clear();
     dark.spots.per_megapixel = 0.0;
     dark.receiver.noise_floor = 0.0;
-    assert!(matches!(dark.generate(1), Err(Error::Image(_))));
+    assert!(matches!(dark.generate(1), Err(SceneError::Image(_))));
 }
 
 #[test]
@@ -385,8 +385,8 @@ proptest! {
                 prop_assert_eq!(scene.parts.len(), config.objects.len());
                 prop_assert!(scene.wide.samples().iter().all(|a| a.is_finite() && *a >= 0.0));
             }
-            Err(Error::SceneConfig(why)) => prop_assert!(!why.is_empty()),
-            Err(Error::Image(_)) => {} // nothing to map to 8 bits (e.g. no signal at all)
+            Err(SceneError::Config(why)) => prop_assert!(!why.is_empty()),
+            Err(SceneError::Image(_)) => {} // nothing to map to 8 bits (e.g. no signal at all)
             Err(other) => prop_assert!(false, "unexpected error {other:?}"),
         }
     }

@@ -13,7 +13,7 @@ pub enum CliError {
     Sonar(#[from] sonar_io::Error),
     /// A synthetic scene could not be made or written.
     #[error(transparent)]
-    Scene(#[from] sim_world::Error),
+    Scene(#[from] sim_world::scene::SceneError),
     /// An output could not be written.
     #[error("{path}: {source}", path = .path.display())]
     Write {

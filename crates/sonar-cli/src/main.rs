@@ -169,54 +169,62 @@ fn run(command: Command) -> Result<ExitCode, CliError> {
             options,
             json,
             output,
-        } => {
-            if let Some(dir) = &options.overlay {
-                std::fs::create_dir_all(dir).map_err(|source| CliError::Write {
-                    path: dir.clone(),
-                    source,
-                })?;
+        } => detect(&inputs, &options, json, output.as_deref()),
+    }
+}
+
+/// `detect`: every input in parallel, a row per region, a line per failed input.
+fn detect(
+    inputs: &[String],
+    options: &DetectOptions,
+    json: bool,
+    output: Option<&Path>,
+) -> Result<ExitCode, CliError> {
+    if let Some(dir) = &options.overlay {
+        std::fs::create_dir_all(dir).map_err(|source| CliError::Write {
+            path: dir.clone(),
+            source,
+        })?;
+    }
+    let files = expand(inputs);
+    let start = std::time::Instant::now();
+    let bar = indicatif::ProgressBar::new(files.len() as u64);
+    if !std::io::stderr().is_terminal() {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    let results: Vec<Result<Vec<Row>, CliError>> = files
+        .par_iter()
+        .map(|f| {
+            let r = detect_file(f, options);
+            bar.inc(1);
+            r
+        })
+        .collect();
+    bar.finish_and_clear();
+    let mut rows = Vec::new();
+    let mut failed = 0;
+    for result in results {
+        match result {
+            Ok(r) => rows.extend(r),
+            Err(e) => {
+                failed += 1;
+                eprintln!("sonar-landmarks: {e}");
             }
-            let files = expand(&inputs);
-            let start = std::time::Instant::now();
-            let bar = indicatif::ProgressBar::new(files.len() as u64);
-            if !std::io::stderr().is_terminal() {
-                bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
-            }
-            let results: Vec<Result<Vec<Row>, CliError>> = files
-                .par_iter()
-                .map(|f| {
-                    let r = detect_file(f, &options);
-                    bar.inc(1);
-                    r
-                })
-                .collect();
-            bar.finish_and_clear();
-            let mut rows = Vec::new();
-            let mut failed = 0;
-            for result in results {
-                match result {
-                    Ok(r) => rows.extend(r),
-                    Err(e) => {
-                        failed += 1;
-                        eprintln!("sonar-landmarks: {e}");
-                    }
-                }
-            }
-            write_rows(&rows, json, output.as_deref())?;
-            let landmarks = rows.iter().filter(|r| r.landmark).count();
-            eprintln!(
-                "sonar-landmarks: {} inputs, {} regions ({landmarks} landmarks), {failed} failed, in {:.2} s",
-                files.len(),
-                rows.len(),
-                start.elapsed().as_secs_f64()
-            );
-            Ok(if failed == 0 {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::FAILURE
-            })
         }
     }
+    write_rows(&rows, json, output)?;
+    let landmarks = rows.iter().filter(|r| r.landmark).count();
+    eprintln!(
+        "sonar-landmarks: {} inputs, {} regions ({landmarks} landmarks), {failed} failed, in {:.2} s",
+        files.len(),
+        rows.len(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
 }
 
 fn write_rows(rows: &[Row], json: bool, output: Option<&Path>) -> Result<(), CliError> {

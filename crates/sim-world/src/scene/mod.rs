@@ -14,7 +14,7 @@
 //! let branch = scene.parts[0].footprint.as_ref().expect("the branch is imaged");
 //! let [x, y] = scene.sonar.pixel_to_ground(branch.centroid[0], branch.centroid[1]).unwrap();
 //! assert!((25.0..40.0).contains(&x) && (20.0..40.0).contains(&y), "({x}, {y})");
-//! # Ok::<(), sim_world::Error>(())
+//! # Ok::<(), sim_world::scene::SceneError>(())
 //! ```
 //!
 //! # The image-formation model
@@ -66,9 +66,28 @@ mod shapes;
 pub(crate) mod model;
 
 pub use presets::ScenePreset;
+
+/// Why a scene could not be made or written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SceneError {
+    /// The scene's description is out of range.
+    #[error("scene config: {0}")]
+    Config(String),
+    /// The scene could not be mapped to 8 bits, or an image could not be written.
+    #[error(transparent)]
+    Image(#[from] sonar_io::Error),
+    /// A file could not be written (the parts table).
+    #[error("{path}: {detail}", path = .path.display())]
+    File {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What was wrong.
+        detail: String,
+    },
+}
 pub use shapes::{Object, Shape};
 
-use crate::Error;
 use image::GrayImage;
 use sonar_io::{Gray8Mapping, WideImage};
 use std::path::Path;
@@ -487,11 +506,11 @@ impl SceneConfig {
     /// Generates the scene for `seed`.
     ///
     /// # Errors
-    /// [`Error::SceneConfig`] when a parameter is out of range (non-positive sizes, more than
-    /// [`MAX_PIXELS`], NaN); [`Error::Image`] when the rendered scene has no signal to map to
+    /// [`SceneError::Config`] when a parameter is out of range (non-positive sizes, more than
+    /// [`MAX_PIXELS`], NaN); [`SceneError::Image`] when the rendered scene has no signal to map to
     /// 8 bits (e.g. zero reflectivity everywhere).
-    pub fn generate(&self, seed: u64) -> Result<Scene, Error> {
-        self.validate().map_err(Error::SceneConfig)?;
+    pub fn generate(&self, seed: u64) -> Result<Scene, SceneError> {
+        self.validate().map_err(SceneError::Config)?;
         let lines = model::render(self, seed);
         let (width, height) = self.sonar.display_size();
         let (amplitude, mean, labels, shadow) = match self.sonar {
@@ -607,9 +626,9 @@ impl Scene {
     /// Saves the scene into `dir` as `{stem}.png` (8-bit image), `{stem}_labels.png` (part ids),
     /// `{stem}_shadow.png` and `{stem}_parts.csv` (id, name, area, centroid, box, and the
     /// centroid on the ground in metres), creating `dir` if needed.
-    pub fn write(&self, dir: &Path, stem: &str) -> Result<(), Error> {
-        let io = |path: &Path, e: &dyn std::fmt::Display| Error::File {
-            path: path.display().to_string(),
+    pub fn write(&self, dir: &Path, stem: &str) -> Result<(), SceneError> {
+        let io = |path: &Path, e: &dyn std::fmt::Display| SceneError::File {
+            path: path.to_path_buf(),
             detail: e.to_string(),
         };
         std::fs::create_dir_all(dir).map_err(|e| io(dir, &e))?;

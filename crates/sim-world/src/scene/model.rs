@@ -119,38 +119,190 @@ fn lines_of(sonar: &Sonar) -> Vec<Line> {
     }
 }
 
+/// What every line of a scene shares: the geometry, the seabed fields and the objects.
+struct LineRenderer<'a> {
+    config: &'a SceneConfig,
+    bins: usize,
+    dr: f64,
+    altitude: f64,
+    /// Ground cell size and count along a line.
+    dg: f64,
+    cells: usize,
+    patches: LatticeField,
+    fine: LatticeField,
+    part_ids: Vec<u8>,
+    /// Ripple wavenumber (rad/m; 0: none) and the (sin, cos) of the ripple heading.
+    ripple_k: f64,
+    ripple_heading: (f64, f64),
+}
+
+/// One line's ground cells: height, reflectivity and part id of each (scratch, reused).
+struct Cells {
+    height: Vec<f64>,
+    rho: Vec<f64>,
+    part: Vec<u8>,
+}
+
+impl<'a> LineRenderer<'a> {
+    fn new(config: &'a SceneConfig, seed: u64) -> Self {
+        let sonar = &config.sonar;
+        let (bins, dr, altitude) = (sonar.bins(), sonar.range_resolution(), sonar.altitude());
+        let max_ground = ((bins as f64 * dr).powi(2) - altitude * altitude)
+            .max(0.0)
+            .sqrt();
+        let dg = dr / CELLS_PER_BIN;
+        let bounds = sonar.ground_bounds();
+        let seabed = &config.seabed;
+        Self {
+            config,
+            bins,
+            dr,
+            altitude,
+            dg,
+            cells: (max_ground / dg).ceil() as usize,
+            patches: LatticeField::new(substream(seed, 1), seabed.patch_length_m, bounds),
+            fine: LatticeField::new(substream(seed, 2), seabed.patch_length_m / 3.7, bounds),
+            part_ids: part_ids(&config.objects),
+            ripple_k: if seabed.ripple_wavelength_m > 0.0 {
+                std::f64::consts::TAU / seabed.ripple_wavelength_m
+            } else {
+                0.0
+            },
+            ripple_heading: seabed.ripple_heading_deg.to_radians().sin_cos(),
+        }
+    }
+
+    /// Range gain of every bin: time-varied gain against spreading and absorption.
+    fn gain(&self) -> Vec<f64> {
+        let receiver = &self.config.receiver;
+        (0..self.bins)
+            .map(|b| {
+                let r = ((b as f64 + 0.5) * self.dr).max(self.altitude);
+                let rel = r / self.altitude;
+                let db =
+                    -2.0 * (receiver.absorption_db_per_m - receiver.tvg_absorption_db_per_m) * r;
+                rel.powf(receiver.tvg_exponent - receiver.spreading_exponent)
+                    * 10f64.powf(db / 10.0)
+            })
+            .collect()
+    }
+
+    fn scratch(&self) -> Cells {
+        Cells {
+            height: vec![0.0; self.cells],
+            rho: vec![0.0; self.cells],
+            part: vec![0; self.cells],
+        }
+    }
+
+    /// Objects `line` passes near, with the interval of `g` where it might hit each.
+    fn objects_near(&self, line: &Line) -> Vec<(usize, f64, f64)> {
+        self.config
+            .objects
+            .iter()
+            .enumerate()
+            .filter_map(|(k, o)| {
+                let b = o.bounds();
+                let c = [(b[0] + b[2]) / 2.0, (b[1] + b[3]) / 2.0];
+                let radius = 0.5 * (b[2] - b[0]).hypot(b[3] - b[1]);
+                let (ox, oy) = (c[0] - line.origin[0], c[1] - line.origin[1]);
+                let along = ox * line.direction[0] + oy * line.direction[1];
+                let off2 = ox * ox + oy * oy - along * along;
+                (off2 < radius * radius).then(|| {
+                    let half = (radius * radius - off2).sqrt();
+                    (k, along - half, along + half)
+                })
+            })
+            .collect()
+    }
+
+    /// The ground along `line`: the highest object over each cell, else textured, rippled seabed.
+    fn surface(&self, line: &Line, cells: &mut Cells) {
+        let (config, seabed, dg) = (self.config, &self.config.seabed, self.dg);
+        let near = self.objects_near(line);
+        let (rs, rc) = self.ripple_heading;
+        // The ripple phase is linear along the line: advance (sin, cos) by rotation.
+        let phase_at = |g: f64| {
+            let x = line.origin[0] + g * line.direction[0];
+            let y = line.origin[1] + g * line.direction[1];
+            self.ripple_k * (x * rc + y * rs)
+        };
+        let (step_sin, step_cos) = (phase_at(dg) - phase_at(0.0)).sin_cos();
+        let (mut ripple_sin, mut ripple_cos) = phase_at(0.5 * dg).sin_cos();
+        for k in 0..self.cells {
+            let g = (k as f64 + 0.5) * dg;
+            let x = line.origin[0] + g * line.direction[0];
+            let y = line.origin[1] + g * line.direction[1];
+            let ripple_phase_sin = ripple_sin;
+            (ripple_sin, ripple_cos) = (
+                ripple_sin * step_cos + ripple_cos * step_sin,
+                ripple_cos * step_cos - ripple_sin * step_sin,
+            );
+            let (mut z, mut owner) = (0.0, None);
+            for &(o, lo, hi) in &near {
+                if g >= lo && g <= hi {
+                    let h = config.objects[o].height_at(x, y);
+                    if h > z {
+                        (z, owner) = (h, Some(o));
+                    }
+                }
+            }
+            cells.height[k] = z;
+            (cells.rho[k], cells.part[k]) = match owner {
+                Some(o) if z > MIN_OBJECT_HEIGHT => {
+                    (config.objects[o].reflectivity, self.part_ids[o])
+                }
+                _ => {
+                    let c = seabed.patch_contrast;
+                    let n = 0.8 * self.patches.at(x, y) + 0.6 * self.fine.at(x, y);
+                    let texture = (c * n - 0.5 * c * c).exp();
+                    let ripple = 1.0 + seabed.ripple_amplitude * ripple_phase_sin;
+                    (seabed.reflectivity * texture * ripple.max(0.0), 0)
+                }
+            };
+        }
+    }
+
+    /// Lights the cells into slant-range bins: sweeping outwards, keeping the smallest
+    /// depression slope (H − z)/g seen so far, a cell is visible when nothing nearer rises above
+    /// the ray to it; Lambert's cos² of the incidence sets its return.
+    fn illuminate(&self, cells: &Cells, signal: &mut [f64], label: &mut [u8], lit: &mut [bool]) {
+        let (dg, dr, height) = (self.dg, self.dr, &cells.height);
+        let mut min_slope = f64::INFINITY;
+        for k in 0..self.cells {
+            let g = (k as f64 + 0.5) * dg;
+            let drop = self.altitude - height[k];
+            let slope_to = drop / g;
+            if slope_to > min_slope + 1e-12 {
+                continue;
+            }
+            min_slope = slope_to;
+            let r = (g * g + drop * drop).sqrt();
+            let bin = (r / dr) as usize;
+            if bin >= self.bins {
+                break;
+            }
+            let next = height[(k + 1).min(self.cells - 1)];
+            let prev = height[k.saturating_sub(1)];
+            let rise = (next - prev) / (2.0 * dg);
+            // Lambert: cos²(incidence), the ray from the sonar against the surface normal.
+            let cos_inc = (rise * g + drop) / (r * (1.0 + rise * rise).sqrt());
+            if cos_inc > 0.0 {
+                signal[bin] += cells.rho[k] * cos_inc * cos_inc * dg / dr;
+                lit[bin] = true;
+                if cells.part[k] != 0 && height[k] > MIN_OBJECT_HEIGHT {
+                    label[bin] = cells.part[k];
+                }
+            }
+        }
+    }
+}
+
 /// Renders every line: geometry, Lambert lighting, shadows, gain, noise floor, spots, speckle.
 pub(crate) fn render(config: &SceneConfig, seed: u64) -> Lines {
-    let sonar = &config.sonar;
-    let (bins, dr, altitude) = (sonar.bins(), sonar.range_resolution(), sonar.altitude());
-    let lines = lines_of(sonar);
-    let max_ground = ((bins as f64 * dr).powi(2) - altitude * altitude)
-        .max(0.0)
-        .sqrt();
-    let dg = dr / CELLS_PER_BIN;
-    let cells = (max_ground / dg).ceil() as usize;
-    let bounds = sonar.ground_bounds();
-    let seabed = &config.seabed;
-    let patches = LatticeField::new(substream(seed, 1), seabed.patch_length_m, bounds);
-    let fine = LatticeField::new(substream(seed, 2), seabed.patch_length_m / 3.7, bounds);
-    let part_ids = part_ids(&config.objects);
-    let ripple_k = if seabed.ripple_wavelength_m > 0.0 {
-        std::f64::consts::TAU / seabed.ripple_wavelength_m
-    } else {
-        0.0
-    };
-    let (rs, rc) = seabed.ripple_heading_deg.to_radians().sin_cos();
-    let receiver = &config.receiver;
-    let gain: Vec<f64> = (0..bins)
-        .map(|b| {
-            let r = ((b as f64 + 0.5) * dr).max(altitude);
-            let rel = r / altitude;
-            let db = -2.0 * (receiver.absorption_db_per_m - receiver.tvg_absorption_db_per_m) * r;
-            rel.powf(receiver.tvg_exponent - receiver.spreading_exponent) * 10f64.powf(db / 10.0)
-        })
-        .collect();
-
-    let rows = lines.len();
+    let renderer = LineRenderer::new(config, seed);
+    let lines = lines_of(&config.sonar);
+    let (rows, bins) = (lines.len(), renderer.bins);
     let mut signal = vec![0.0f64; rows * bins];
     let mut label = vec![0u8; rows * bins];
     let mut lit = vec![false; rows * bins];
@@ -159,99 +311,15 @@ pub(crate) fn render(config: &SceneConfig, seed: u64) -> Lines {
         .zip(label.par_chunks_mut(bins))
         .zip(lit.par_chunks_mut(bins))
         .zip(lines.par_iter())
-        .for_each_with(
-            (vec![0.0f64; cells], vec![0.0f64; cells], vec![0u8; cells]),
-            |(height, rho, part), (((signal, label), lit), line)| {
-                // Objects this line passes near, with the interval of g where it might hit them.
-                let near: Vec<(usize, f64, f64)> = config
-                    .objects
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(k, o)| {
-                        let b = o.bounds();
-                        let c = [(b[0] + b[2]) / 2.0, (b[1] + b[3]) / 2.0];
-                        let radius = 0.5 * (b[2] - b[0]).hypot(b[3] - b[1]);
-                        let (ox, oy) = (c[0] - line.origin[0], c[1] - line.origin[1]);
-                        let along = ox * line.direction[0] + oy * line.direction[1];
-                        let off2 = ox * ox + oy * oy - along * along;
-                        (off2 < radius * radius).then(|| {
-                            let half = (radius * radius - off2).sqrt();
-                            (k, along - half, along + half)
-                        })
-                    })
-                    .collect();
-                // The ripple phase is linear along the line: advance (sin, cos) by rotation.
-                let phase_at = |g: f64| {
-                    let x = line.origin[0] + g * line.direction[0];
-                    let y = line.origin[1] + g * line.direction[1];
-                    ripple_k * (x * rc + y * rs)
-                };
-                let (step_sin, step_cos) = (phase_at(dg) - phase_at(0.0)).sin_cos();
-                let (mut ripple_sin, mut ripple_cos) = phase_at(0.5 * dg).sin_cos();
-                for k in 0..cells {
-                    let g = (k as f64 + 0.5) * dg;
-                    let x = line.origin[0] + g * line.direction[0];
-                    let y = line.origin[1] + g * line.direction[1];
-                    let ripple_phase_sin = ripple_sin;
-                    (ripple_sin, ripple_cos) = (
-                        ripple_sin * step_cos + ripple_cos * step_sin,
-                        ripple_cos * step_cos - ripple_sin * step_sin,
-                    );
-                    let (mut z, mut owner) = (0.0, None);
-                    for &(o, lo, hi) in &near {
-                        if g >= lo && g <= hi {
-                            let h = config.objects[o].height_at(x, y);
-                            if h > z {
-                                (z, owner) = (h, Some(o));
-                            }
-                        }
-                    }
-                    height[k] = z;
-                    (rho[k], part[k]) = match owner {
-                        Some(o) if z > MIN_OBJECT_HEIGHT => {
-                            (config.objects[o].reflectivity, part_ids[o])
-                        }
-                        _ => {
-                            let c = seabed.patch_contrast;
-                            let n = 0.8 * patches.at(x, y) + 0.6 * fine.at(x, y);
-                            let texture = (c * n - 0.5 * c * c).exp();
-                            let ripple = 1.0 + seabed.ripple_amplitude * ripple_phase_sin;
-                            (seabed.reflectivity * texture * ripple.max(0.0), 0)
-                        }
-                    };
-                }
-                // Sweep outwards, keeping the smallest depression slope (H − z)/g seen so far:
-                // a cell is visible when nothing nearer rises above the ray to it.
-                let mut min_slope = f64::INFINITY;
-                for k in 0..cells {
-                    let g = (k as f64 + 0.5) * dg;
-                    let drop = altitude - height[k];
-                    let slope_to = drop / g;
-                    if slope_to > min_slope + 1e-12 {
-                        continue;
-                    }
-                    min_slope = slope_to;
-                    let r = (g * g + drop * drop).sqrt();
-                    let bin = (r / dr) as usize;
-                    if bin >= bins {
-                        break;
-                    }
-                    let next = height[(k + 1).min(cells - 1)];
-                    let prev = height[k.saturating_sub(1)];
-                    let rise = (next - prev) / (2.0 * dg);
-                    // Lambert: cos²(incidence), the ray from the sonar against the surface normal.
-                    let cos_inc = (rise * g + drop) / (r * (1.0 + rise * rise).sqrt());
-                    if cos_inc > 0.0 {
-                        signal[bin] += rho[k] * cos_inc * cos_inc * dg / dr;
-                        lit[bin] = true;
-                        if part[k] != 0 && height[k] > MIN_OBJECT_HEIGHT {
-                            label[bin] = part[k];
-                        }
-                    }
-                }
+        .for_each_init(
+            || renderer.scratch(),
+            |cells, (((signal, label), lit), line)| {
+                renderer.surface(line, cells);
+                renderer.illuminate(cells, signal, label, lit);
             },
         );
 
+    let gain = renderer.gain();
     let mut mean: Vec<f64> = signal
         .chunks(bins)
         .flat_map(|line| line.iter().zip(&gain).map(|(s, g)| s * g))
@@ -266,10 +334,11 @@ pub(crate) fn render(config: &SceneConfig, seed: u64) -> Lines {
     };
     add_spots(&mut mean, rows, bins, config, seed, seabed_level);
     for m in &mut mean {
-        *m += receiver.noise_floor * seabed_level;
+        *m += config.receiver.noise_floor * seabed_level;
     }
+    let dr = renderer.dr;
     let shadow = (0..rows * bins)
-        .map(|i| !lit[i] && ((i % bins) as f64 + 0.5) * dr > altitude)
+        .map(|i| !lit[i] && ((i % bins) as f64 + 0.5) * dr > renderer.altitude)
         .collect();
     let amplitude = speckle(&mean, bins, config.speckle, seed);
     Lines {

@@ -3,8 +3,7 @@
 //! that traditional Otsu cuts too low and the improved-Otsu rule fires.
 
 use super::shapes::{Object, Shape};
-use super::{Receiver, Scene, SceneConfig, Seabed, Sonar, Speckle, Spots};
-use crate::Error;
+use super::{Receiver, Scene, SceneConfig, SceneError, Seabed, Sonar, Speckle, Spots};
 use crate::rng::Noise;
 
 /// A preset scene; [`ScenePreset::config`] is its full description, to copy and vary.
@@ -48,7 +47,7 @@ impl ScenePreset {
     }
 
     /// Generates the preset for `seed`.
-    pub fn generate(self, seed: u64) -> Result<Scene, Error> {
+    pub fn generate(self, seed: u64) -> Result<Scene, SceneError> {
         self.config().generate(seed)
     }
 
