@@ -21,10 +21,12 @@ pub enum Outcome {
         /// The new landmark's id.
         id: u64,
     },
-    /// Neither close enough to a landmark nor far enough from all of them: dropped.
+    /// Neither close enough to a landmark nor far enough from all of them, or (with
+    /// [`Slam::observe_known_gated`]) too far from its named landmark: dropped.
     Rejected {
         /// The smallest new-landmark NIS over the landmarks (with
-        /// [`Gates::new_landmark_as_point`], the smaller of the two forms').
+        /// [`Gates::new_landmark_as_point`], the smaller of the two forms'); for a gated known
+        /// id, the NIS against that landmark.
         nis: f64,
     },
 }
@@ -108,8 +110,33 @@ impl Associator {
                 gates
             }
         };
-        if gates.accept.is_nan() || gates.new_landmark.is_nan() {
-            return invalid("gate", f64::NAN, "must not be NaN");
+        gates.validate()
+    }
+}
+
+impl Gates {
+    /// Both gates positive (not NaN; the new-landmark gate may be infinite: never start one),
+    /// and a landmark accepted no farther than a new one starts.
+    fn validate(&self) -> Result<()> {
+        let invalid = |name, value, requirement| {
+            Err(Error::InvalidAssociator {
+                name,
+                value,
+                requirement,
+            })
+        };
+        if !(self.accept > 0.0 && self.accept.is_finite()) {
+            return invalid("accept gate", self.accept, "must be finite and > 0");
+        }
+        if !(self.new_landmark > 0.0) {
+            return invalid("new-landmark gate", self.new_landmark, "must be > 0");
+        }
+        if self.accept > self.new_landmark {
+            return invalid(
+                "accept gate",
+                self.accept,
+                "must not exceed the new-landmark gate",
+            );
         }
         Ok(())
     }
@@ -217,10 +244,37 @@ impl<M: MotionModel> Slam<M> {
     }
 
     /// Updates with observations of known landmark ids; ids the filter has not seen start new
-    /// landmarks (with that id).
+    /// landmarks (with that id). Every pairing is applied, whatever its NIS (reported in each
+    /// [`Outcome::Associated`]); [`Slam::observe_known_gated`] drops implausible ones.
+    ///
+    /// Ids given here and ids the filter assigns ([`Slam::observe`], [`Slam::augment`]) share
+    /// one map but never collide: an id the filter assigned is [`Error::IdCollision`] here, and
+    /// the filter assigns only ids above every id in use.
     pub fn observe_known(&mut self, observations: &[(u64, Observation)]) -> Result<Vec<Outcome>> {
-        for (i, (_, z)) in observations.iter().enumerate() {
+        self.observe_known_gated(observations, f64::INFINITY)
+    }
+
+    /// [`Slam::observe_known`], but a pairing whose NIS reaches `gate` (e.g. the χ² 99.9 %
+    /// quantile for 2 degrees of freedom, 13.8) is [`Outcome::Rejected`] with its NIS and not
+    /// applied: a wrong id then cannot corrupt the map. `gate` must be positive (infinite: no
+    /// gate).
+    pub fn observe_known_gated(
+        &mut self,
+        observations: &[(u64, Observation)],
+        gate: f64,
+    ) -> Result<Vec<Outcome>> {
+        if !(gate > 0.0) {
+            return Err(Error::InvalidAssociator {
+                name: "known-association gate",
+                value: gate,
+                requirement: "must be > 0",
+            });
+        }
+        for (i, (id, z)) in observations.iter().enumerate() {
             check_observation(i, z)?;
+            if self.assigned.contains(id) {
+                return Err(Error::IdCollision(*id));
+            }
         }
         let mut pairs = Vec::new();
         let mut outcomes = Vec::with_capacity(observations.len());
@@ -228,8 +282,12 @@ impl<M: MotionModel> Slam<M> {
             match self.index_of(*id) {
                 Ok(k) => {
                     let nis = self.score(k, z).map_or(f64::INFINITY, |s| s.0);
-                    pairs.push((i, k, *z));
-                    outcomes.push(Outcome::Associated { id: *id, nis });
+                    if nis < gate {
+                        pairs.push((i, k, *z));
+                        outcomes.push(Outcome::Associated { id: *id, nis });
+                    } else {
+                        outcomes.push(Outcome::Rejected { nis });
+                    }
                 }
                 Err(_) => outcomes.push(Outcome::NewLandmark { id: *id }),
             }

@@ -4,8 +4,8 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A control component or the time step is NaN or infinite.
-    #[error("control or time step is not finite: {0:?}")]
+    /// A control component is NaN or infinite.
+    #[error("control is not finite: {0:?}")]
     NonFiniteControl(Vec<f64>),
     /// An observation is NaN or infinite, or its range is not positive.
     #[error(
@@ -25,6 +25,14 @@ pub enum Error {
         /// The observation whose own innovation covariance fails, when one does.
         observation: Option<usize>,
     },
+    /// The time step is not finite and positive.
+    #[error("time step {0} s must be finite and > 0")]
+    InvalidTimeStep(f64),
+    /// A known-association id that the filter assigned itself to a landmark it started.
+    #[error(
+        "landmark id {0} was assigned by the filter (observe or augment); known-association ids must be the caller's own"
+    )]
+    IdCollision(u64),
     /// A landmark id the filter does not know.
     #[error("unknown landmark id {0}")]
     UnknownLandmark(u64),

@@ -46,7 +46,7 @@ pub use error::{Error, Result};
 pub use models::{
     FrontSteered, MotionModel, Observation, Pose, SpeedSteer, SpeedTurn, Unicycle, wrap,
 };
-pub use slam::{Jacobians, ObservationNoise, Options, Slam, UpdateMode};
+pub use slam::{CovarianceUpdate, Jacobians, ObservationNoise, Options, Slam, UpdateMode};
 
 /// Re-exported so callers use the same nalgebra as the filter.
 pub use nalgebra;

@@ -45,15 +45,26 @@ pub enum UpdateMode {
     SequentialFixedLinearisation,
 }
 
+/// How the covariance is updated, in every [`UpdateMode`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum CovarianceUpdate {
+    /// `P ← P − W₁W₁ᵀ`: a rank-m downdate, exact for the optimal gain and exactly symmetric.
+    #[default]
+    Downdate,
+    /// Joseph's form `P ← (I − KH) P (I − KH)ᵀ + K R Kᵀ`, symmetrised: valid for any gain and
+    /// more robust to rounding; slower (O(n²m) instead of a downdate).
+    Joseph,
+}
+
 /// Filter options.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Options {
     /// Observation noise.
     pub noise: ObservationNoise,
-    /// Update mode.
+    /// Update mode: batch or sequential.
     pub mode: UpdateMode,
-    /// Joseph-form covariance update (valid for any gain; slower).
-    pub joseph: bool,
+    /// The covariance update's form.
+    pub covariance_update: CovarianceUpdate,
     /// Where the Jacobians are evaluated (Bailey: the current estimate).
     pub jacobians: Jacobians,
     /// Adds the second-order terms of the range–bearing model to each innovation and its
@@ -93,7 +104,10 @@ pub struct Slam<M: MotionModel> {
     first_estimates: Vec<[f64; 2]>,
     /// How far updates moved the position since the last prediction.
     update_shift: [f64; 2],
+    /// Above every id in use: the next id the filter assigns.
     next_id: u64,
+    /// The ids the filter assigned itself (never the caller's known-association ids).
+    pub(crate) assigned: std::collections::BTreeSet<u64>,
 }
 
 impl<M: MotionModel> Slam<M> {
@@ -118,6 +132,7 @@ impl<M: MotionModel> Slam<M> {
             first_estimates: Vec::new(),
             update_shift: [0.0; 2],
             next_id: 0,
+            assigned: std::collections::BTreeSet::new(),
         })
     }
 
@@ -126,7 +141,7 @@ impl<M: MotionModel> Slam<M> {
         self.options
     }
 
-    /// Changes the options (noise, update mode, Joseph form) from the next update on.
+    /// Changes the options (noise, update mode, covariance form) from the next update on.
     pub fn set_options(&mut self, options: Options) {
         self.options = options;
     }
@@ -190,8 +205,10 @@ impl<M: MotionModel> Slam<M> {
     /// [`Jacobians::FirstEstimates`], `G_v` spans the displacement from the pose predicted
     /// before the last update.
     pub fn predict(&mut self, control: &M::Control, dt: f64) -> Result<()> {
-        let mut components = M::components(control);
-        components.push(dt);
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(Error::InvalidTimeStep(dt));
+        }
+        let components = M::components(control);
         if components.iter().any(|v| !v.is_finite()) {
             return Err(Error::NonFiniteControl(components));
         }
@@ -244,7 +261,27 @@ impl<M: MotionModel> Slam<M> {
         self.x[0] = pose.x;
         self.x[1] = pose.y;
         self.x[2] = pose.phi;
+        self.debug_assert_symmetric();
         Ok(())
+    }
+
+    /// In debug builds, that `P` is exactly symmetric: every step writes both triangles from
+    /// the same numbers, so any asymmetry is a bug, not rounding.
+    fn debug_assert_symmetric(&self) {
+        if cfg!(debug_assertions) {
+            let n = self.p.dim();
+            for i in 0..n {
+                for j in 0..i {
+                    debug_assert_eq!(
+                        self.p.get(i, j).to_bits(),
+                        self.p.get(j, i).to_bits(),
+                        "P[{i}][{j}] = {} but P[{j}][{i}] = {}",
+                        self.p.get(i, j),
+                        self.p.get(j, i)
+                    );
+                }
+            }
+        }
     }
 
     /// Adds a landmark seen at `z` with the full cross-covariances:
@@ -253,6 +290,7 @@ impl<M: MotionModel> Slam<M> {
         check_observation(0, z)?;
         let id = self.next_id;
         self.augment_with_id(z, id);
+        self.assigned.insert(id);
         Ok(id)
     }
 
@@ -385,7 +423,7 @@ impl<M: MotionModel> Slam<M> {
                 observation: e.block.map(map),
             }
         };
-        let joseph = self.options.joseph;
+        let form = self.options.covariance_update;
         let linearised: Vec<Block> = pairs.iter().map(|(_, k, z)| self.block(*k, z).0).collect();
         let relinearise = match self.options.mode {
             UpdateMode::Batch => {
@@ -393,9 +431,10 @@ impl<M: MotionModel> Slam<M> {
                 let prepared =
                     prepare(&self.p, &linearised).map_err(|e| fail(e, &|b| pairs[b].0))?;
                 let before = [self.x[0], self.x[1]];
-                apply(&mut self.x, &mut self.p, &prepared, joseph);
+                apply(&mut self.x, &mut self.p, &prepared, form);
                 self.x[2] = wrap(self.x[2]);
                 self.note_shift(before);
+                self.debug_assert_symmetric();
                 return Ok(());
             }
             UpdateMode::Sequential => true,
@@ -415,7 +454,7 @@ impl<M: MotionModel> Slam<M> {
                     ..*fixed
                 }
             };
-            update(&mut x, &mut p, &[block], joseph).map_err(|e| fail(e, &|_| *obs))?;
+            update(&mut x, &mut p, &[block], form).map_err(|e| fail(e, &|_| *obs))?;
             x[2] = wrap(x[2]);
         }
         x[2] = wrap(x[2]);
@@ -423,6 +462,7 @@ impl<M: MotionModel> Slam<M> {
         self.x = x;
         self.p = p;
         self.note_shift(before);
+        self.debug_assert_symmetric();
         Ok(())
     }
 

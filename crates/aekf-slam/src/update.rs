@@ -9,6 +9,7 @@
 //! symmetrises the result.
 
 use crate::covariance::Covariance;
+use crate::slam::CovarianceUpdate;
 use nalgebra::{DMatrix, DVector};
 
 /// Two observation rows, non-zero in `cols`.
@@ -122,8 +123,8 @@ pub(crate) struct Prepared {
     b: Vec<f64>,
     s: DMatrix<f64>,
     l: DMatrix<f64>,
-    /// `W₁ = B L⁻ᵀ` as m columns of length n.
-    w1: Vec<Vec<f64>>,
+    /// `W₁ = B L⁻ᵀ`, n × m.
+    w1: DMatrix<f64>,
     /// `L⁻¹ v`.
     u: DVector<f64>,
 }
@@ -143,8 +144,8 @@ pub(crate) fn prepare(p: &Covariance, blocks: &[Block]) -> Result<Prepared, NotP
         return Err(NotPositiveDefinite { block });
     };
     let l = chol.l();
-    // W₁ = B L⁻ᵀ, row by row: L w = bᵀ (forward substitution), stored as m columns of length n.
-    let mut w1 = vec![vec![0.0; n]; m];
+    // W₁ = B L⁻ᵀ, row by row: L w = bᵀ (forward substitution).
+    let mut w1 = DMatrix::zeros(n, m);
     let mut row = vec![0.0; m];
     for i in 0..n {
         for a in 0..m {
@@ -153,7 +154,7 @@ pub(crate) fn prepare(p: &Covariance, blocks: &[Block]) -> Result<Prepared, NotP
                 acc -= l[(a, c)] * row[c];
             }
             row[a] = acc / l[(a, a)];
-            w1[a][i] = row[a];
+            w1[(i, a)] = row[a];
         }
     }
     let v = DVector::from_iterator(m, blocks.iter().flat_map(|k| k.innovation));
@@ -164,22 +165,29 @@ pub(crate) fn prepare(p: &Covariance, blocks: &[Block]) -> Result<Prepared, NotP
 }
 
 /// The infallible half: `x ← x + W₁ u`, and the covariance downdate (or Joseph form).
-pub(crate) fn apply(x: &mut [f64], p: &mut Covariance, prepared: &Prepared, joseph: bool) {
+pub(crate) fn apply(
+    x: &mut [f64],
+    p: &mut Covariance,
+    prepared: &Prepared,
+    form: CovarianceUpdate,
+) {
     let Prepared { b, s, l, w1, u } = prepared;
-    for (a, wa) in w1.iter().enumerate() {
+    let columns = || w1.as_slice().chunks_exact(w1.nrows());
+    for (a, wa) in columns().enumerate() {
         for (xi, &wi) in x.iter_mut().zip(wa) {
             *xi += wi * u[a];
         }
     }
-    if joseph {
-        joseph_form(p, w1, b, l, s);
-    } else {
-        for i in 0..p.dim() {
-            let pr = p.row_mut(i);
-            for wa in w1 {
+    match form {
+        CovarianceUpdate::Joseph => joseph_form(p, w1, b, l, s),
+        CovarianceUpdate::Downdate => {
+            for i in 0..p.dim() {
+                let pr = p.row_mut(i);
+                for wa in columns() {
                 let wi = wa[i];
-                for (pij, &wj) in pr.iter_mut().zip(wa) {
-                    *pij -= wi * wj;
+                    for (pij, &wj) in pr.iter_mut().zip(wa) {
+                        *pij -= wi * wj;
+                    }
                 }
             }
         }
@@ -191,38 +199,39 @@ pub(crate) fn update(
     x: &mut [f64],
     p: &mut Covariance,
     blocks: &[Block],
-    joseph: bool,
+    form: CovarianceUpdate,
 ) -> Result<(), NotPositiveDefinite> {
     if blocks.is_empty() {
         return Ok(());
     }
     let prepared = prepare(p, blocks)?;
-    apply(x, p, &prepared, joseph);
+    apply(x, p, &prepared, form);
     Ok(())
 }
 
-/// `P ← P − K Bᵀ − B Kᵀ + K S Kᵀ` with `K = W₁ L⁻¹`, then symmetrised.
-fn joseph_form(p: &mut Covariance, w1: &[Vec<f64>], b: &[f64], l: &DMatrix<f64>, s: &DMatrix<f64>) {
-    let (n, m) = (p.dim(), w1.len());
+/// `P ← P − K Bᵀ − B Kᵀ + K S Kᵀ` with `K = W₁ L⁻¹`, then symmetrised; `b` is `B = P Hᵀ`
+/// row-major (n × m).
+fn joseph_form(p: &mut Covariance, w1: &DMatrix<f64>, b: &[f64], l: &DMatrix<f64>, s: &DMatrix<f64>) {
+    let (n, m) = (p.dim(), w1.ncols());
     // K = W₁ L⁻¹: row i of K solves kᵀ L = w₁ᵢᵀ, i.e. Lᵀ k = w₁ᵢ (back substitution).
-    let mut k = vec![vec![0.0; n]; m];
+    let mut k = DMatrix::zeros(n, m);
     let mut ki = vec![0.0; m];
     for i in 0..n {
         for a in (0..m).rev() {
-            let mut acc = w1[a][i];
+            let mut acc = w1[(i, a)];
             for c in a + 1..m {
                 acc -= l[(c, a)] * ki[c];
             }
             ki[a] = acc / l[(a, a)];
-            k[a][i] = ki[a];
+            k[(i, a)] = ki[a];
         }
     }
-    // C = K S, as m columns.
-    let mut c = vec![vec![0.0; n]; m];
-    for (a, ca) in c.iter_mut().enumerate() {
-        for (q, kq) in k.iter().enumerate() {
+    // C = K S, column by column in the same order of sums as the downdate's.
+    let mut c = DMatrix::<f64>::zeros(n, m);
+    for (a, mut ca) in c.column_iter_mut().enumerate() {
+        for (q, kq) in k.column_iter().enumerate() {
             let sqa = s[(q, a)];
-            for (ci, &kqi) in ca.iter_mut().zip(kq) {
+            for (ci, &kqi) in ca.iter_mut().zip(kq.iter()) {
                 *ci += kqi * sqa;
             }
         }
@@ -230,9 +239,9 @@ fn joseph_form(p: &mut Covariance, w1: &[Vec<f64>], b: &[f64], l: &DMatrix<f64>,
     for i in 0..n {
         let pr = p.row_mut(i);
         for a in 0..m {
-            let (kia, bia, cia) = (k[a][i], b[i * m + a], c[a][i]);
+            let (kia, bia, cia) = (k[(i, a)], b[i * m + a], c[(i, a)]);
             for (j, pij) in pr.iter_mut().enumerate() {
-                *pij += -kia * b[j * m + a] - bia * k[a][j] + cia * k[a][j];
+                *pij += -kia * b[j * m + a] - bia * k[(j, a)] + cia * k[(j, a)];
             }
         }
     }
@@ -274,14 +283,14 @@ mod tests {
         let (mut x, mut p) = prior(&[0.0, 0.0, 0.0, 4.0, 4.0]);
         let z = [2.5, -1.0];
         let block = direct(z, &x, 1.0);
-        update(&mut x, &mut p, &[block], false).unwrap();
+        update(&mut x, &mut p, &[block], CovarianceUpdate::Downdate).unwrap();
         assert!((x[3] - 2.0).abs() < 1e-15 && (x[4] + 0.8).abs() < 1e-15);
         assert!((p.get(3, 3) - 0.8).abs() < 1e-15 && (p.get(4, 4) - 0.8).abs() < 1e-15);
         assert_eq!(p.get(3, 4), 0.0);
         // Joseph form gives the same answer.
         let (mut xj, mut pj) = prior(&[0.0, 0.0, 0.0, 4.0, 4.0]);
         let joseph_block = direct(z, &xj, 1.0);
-        update(&mut xj, &mut pj, &[joseph_block], true).unwrap();
+        update(&mut xj, &mut pj, &[joseph_block], CovarianceUpdate::Joseph).unwrap();
         assert!((xj[3] - x[3]).abs() < 1e-15 && (pj.get(3, 3) - 0.8).abs() < 1e-14);
     }
 
@@ -331,11 +340,11 @@ mod tests {
         };
         let (mut xb, mut pb) = (x0.clone(), p.clone());
         let blocks: Vec<Block> = rows.iter().zip(&z).map(|(r, z)| block(r, z, &x0)).collect();
-        update(&mut xb, &mut pb, &blocks, false).unwrap();
+        update(&mut xb, &mut pb, &blocks, CovarianceUpdate::Downdate).unwrap();
         let (mut xs, mut ps) = (x0.clone(), p.clone());
         for (r, z) in rows.iter().zip(&z) {
             let b = block(r, z, &xs); // re-linearised: for a linear model, the same model
-            update(&mut xs, &mut ps, &[b], false).unwrap();
+            update(&mut xs, &mut ps, &[b], CovarianceUpdate::Downdate).unwrap();
         }
         for i in 0..n {
             assert!(

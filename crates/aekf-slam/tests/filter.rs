@@ -2,7 +2,7 @@
 //! and errors.
 
 use aekf_slam::{
-    Associator, Error, FrontSteered, Gates, Jacobians, MotionModel, Observation, ObservationNoise,
+    Associator, CovarianceUpdate, Error, FrontSteered, Gates, Jacobians, MotionModel, Observation, ObservationNoise,
     Options, Outcome, Pose, Slam, SpeedSteer, UpdateMode, models::observe,
 };
 use proptest::prelude::*;
@@ -330,16 +330,16 @@ fn bad_input_is_an_error_and_changes_nothing() {
         ),
         Err(Error::NonFiniteControl(_))
     ));
-    assert!(matches!(
-        slam.predict(
+    for dt in [f64::INFINITY, f64::NAN, 0.0, -1.0] {
+        let step = slam.predict(
             &SpeedSteer {
                 speed: 1.0,
-                steer: 0.0
+                steer: 0.0,
             },
-            f64::INFINITY
-        ),
-        Err(Error::NonFiniteControl(_))
-    ));
+            dt,
+        );
+        assert!(matches!(step, Err(Error::InvalidTimeStep(_))), "dt {dt}");
+    }
     for z in [
         Observation {
             range: -1.0,
@@ -582,4 +582,140 @@ fn first_estimates_jacobians_gain_no_heading_information() {
         first_estimates > 1.0 - 1e-9,
         "first estimates: {first_estimates} of v₀"
     );
+}
+
+/// One landmark at (10, 0) mapped by known association, seen from the origin.
+fn one_known_landmark() -> Slam<FrontSteered> {
+    let mut slam = filter(UpdateMode::Batch);
+    slam.observe_known(&[(
+        7,
+        Observation {
+            range: 10.0,
+            bearing: 0.0,
+        },
+    )])
+    .unwrap();
+    slam
+}
+
+#[test]
+fn gates_out_of_order_or_non_positive_are_refused() {
+    let z = Observation {
+        range: 10.0,
+        bearing: 0.0,
+    };
+    for gates in [
+        Gates {
+            accept: 30.0,
+            new_landmark: 4.0,
+            ..Gates::default()
+        },
+        Gates {
+            accept: 0.0,
+            ..Gates::default()
+        },
+        Gates {
+            accept: 4.0,
+            new_landmark: -1.0,
+            ..Gates::default()
+        },
+        Gates {
+            accept: f64::NAN,
+            ..Gates::default()
+        },
+    ] {
+        let mut slam = filter(UpdateMode::Batch);
+        let err = slam
+            .observe(&[z], &Associator::NearestNeighbour(gates))
+            .unwrap_err();
+        assert!(matches!(err, Error::InvalidAssociator { .. }), "{gates:?}: {err}");
+        assert!(slam.is_empty());
+    }
+}
+
+#[test]
+fn a_wrong_known_id_is_gated_with_its_nis_and_changes_nothing() {
+    let mut slam = one_known_landmark();
+    let before = slam.state().1;
+    // Landmark 7 is at (10, 0); this observation is of something 14 m away at 90°.
+    let wrong = Observation {
+        range: 14.0,
+        bearing: std::f64::consts::FRAC_PI_2,
+    };
+    let out = slam.observe_known_gated(&[(7, wrong)], 13.8).unwrap();
+    let Outcome::Rejected { nis } = out[0] else {
+        panic!("{out:?}")
+    };
+    assert!(nis > 1000.0, "NIS {nis}");
+    assert_eq!(slam.state().1, before);
+    // Without a gate the same pairing is applied and its NIS reported.
+    let out = slam.observe_known(&[(7, wrong)]).unwrap();
+    assert!(matches!(out[0], Outcome::Associated { id: 7, nis } if nis > 1000.0));
+    assert!(slam.observe_known_gated(&[(7, wrong)], 0.0).is_err());
+}
+
+#[test]
+fn known_ids_never_collide_with_ids_the_filter_assigned() {
+    let mut slam = one_known_landmark();
+    let z = Observation {
+        range: 20.0,
+        bearing: 1.0,
+    };
+    let out = slam
+        .observe(&[z], &Associator::NearestNeighbour(Gates::default()))
+        .unwrap();
+    // The filter's id is above every id in use ...
+    let Outcome::NewLandmark { id } = out[0] else {
+        panic!("{out:?}")
+    };
+    assert_eq!(id, 8);
+    // ... and naming it as a known id is refused, not silently an update of that landmark.
+    let before = slam.state().1;
+    let err = slam.observe_known(&[(id, z)]).unwrap_err();
+    assert!(matches!(err, Error::IdCollision(8)), "{err}");
+    assert_eq!(slam.state().1, before);
+    // The caller's own ids still work.
+    assert!(slam.observe_known(&[(7, z)]).is_ok());
+}
+
+#[test]
+fn bearings_are_taken_modulo_two_pi() {
+    let (mut a, mut b) = (one_known_landmark(), one_known_landmark());
+    let z = Observation {
+        range: 10.1,
+        bearing: 0.05,
+    };
+    let wrapped = Observation {
+        bearing: 0.05 + 2.0 * std::f64::consts::PI,
+        ..z
+    };
+    let (oa, ob) = (
+        a.observe_known(&[(7, z)]).unwrap(),
+        b.observe_known(&[(7, wrapped)]).unwrap(),
+    );
+    let (Outcome::Associated { nis: na, .. }, Outcome::Associated { nis: nb, .. }) = (oa[0], ob[0])
+    else {
+        panic!("{oa:?} {ob:?}")
+    };
+    assert!((na - nb).abs() < 1e-9, "{na} vs {nb}");
+    let (xa, xb) = (a.state().0.to_vec(), b.state().0.to_vec());
+    assert!(xa.iter().zip(&xb).all(|(p, q)| (p - q).abs() < 1e-9));
+}
+
+#[test]
+fn joseph_form_agrees_with_the_downdate_and_stays_symmetric() {
+    let (downdate, mut rng) = mapped(5, 6, UpdateMode::Batch);
+    let mut joseph = downdate.clone();
+    joseph.set_options(Options {
+        covariance_update: CovarianceUpdate::Joseph,
+        ..downdate.options()
+    });
+    let mut downdate = downdate;
+    let obs = noisy_observations(&downdate, 6, &mut rng);
+    downdate.observe_known(&obs).unwrap();
+    joseph.observe_known(&obs).unwrap();
+    let (pd, pj) = (downdate.state().1, joseph.state().1);
+    assert!((&pd - &pj).amax() < 1e-9 * pd.amax(), "{}", (&pd - &pj).amax());
+    assert_eq!(pj, pj.transpose());
+    assert!(pj.symmetric_eigen().eigenvalues.min() > -1e-12);
 }
