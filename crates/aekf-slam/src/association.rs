@@ -128,7 +128,7 @@ impl Gates {
         if !(self.accept > 0.0 && self.accept.is_finite()) {
             return invalid("accept gate", self.accept, "must be finite and > 0");
         }
-        if !(self.new_landmark > 0.0) {
+        if self.new_landmark.is_nan() || self.new_landmark <= 0.0 {
             return invalid("new-landmark gate", self.new_landmark, "must be > 0");
         }
         if self.accept > self.new_landmark {
@@ -185,7 +185,7 @@ fn nis(s: &nalgebra::DMatrix<f64>, v: &[f64]) -> Option<(f64, f64)> {
     Some((y.norm_squared(), log_det))
 }
 
-impl<M: MotionModel> Slam<M> {
+impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
     /// `(NIS, ln det S)` of observation `z` against landmark index `k`.
     fn score(&self, k: usize, z: &Observation) -> Option<(f64, f64, Block)> {
         let (block, _) = self.block(k, z);
@@ -263,7 +263,7 @@ impl<M: MotionModel> Slam<M> {
         observations: &[(u64, Observation)],
         gate: f64,
     ) -> Result<Vec<Outcome>> {
-        if !(gate > 0.0) {
+        if gate.is_nan() || gate <= 0.0 {
             return Err(Error::InvalidAssociator {
                 name: "known-association gate",
                 value: gate,

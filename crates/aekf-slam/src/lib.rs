@@ -5,12 +5,21 @@
 //! doubling. Per step:
 //!
 //! - [`Slam::predict`]: `x_v ← f(x_v, u)`, `P_vv ← G_v P_vv G_vᵀ + G_u Q G_uᵀ`,
-//!   `P_vm ← G_v P_vm` (O(n)); [`FrontSteered`] (Bailey's vehicle) or any [`MotionModel`].
+//!   `P_vm ← G_v P_vm` (O(n), in place); [`FrontSteered`] (Bailey's vehicle) or any
+//!   [`MotionModel`], whose [`Motion`] carries `G_v` and `G_u` as fixed-size nalgebra matrices.
 //! - [`Slam::observe`]: range–bearing `z = [√(Δx²+Δy²), wrap(atan2(Δy, Δx) − φ)]` with exact
 //!   Jacobians; association by gated nearest neighbour or JCBB ([`Associator`]), or
 //!   [`Slam::observe_known`]; update by the Cholesky factor of the symmetrised `S`
-//!   (`P ← P − W₁W₁ᵀ`, `W₁ = P Hᵀ L⁻ᵀ`), batch or sequential ([`UpdateMode`]), optional Joseph
-//!   form; new landmarks augmented with their full cross-covariances.
+//!   (`P ← P − W₁W₁ᵀ`, `W₁ = P Hᵀ L⁻ᵀ`), batch or sequential ([`UpdateMode`]), downdate or
+//!   Joseph form ([`CovarianceUpdate`]); new landmarks augmented with their full
+//!   cross-covariances.
+//!
+//! Inputs are checked: a time step must be finite and positive, gates positive and ordered,
+//! observations finite with a positive range (any finite bearing is taken modulo 2π). Ids the
+//! caller names ([`Slam::observe_known`]) and ids the filter assigns ([`Slam::observe`],
+//! [`Slam::augment`]) never collide. Matrices at the API are nalgebra's; inside, `P` is a
+//! growable symmetric store with a doubling stride, because `DMatrix` would reallocate and copy
+//! the whole covariance at every new landmark.
 //!
 //! Every bearing difference is wrapped. Errors leave the filter unchanged.
 //!
@@ -44,7 +53,7 @@ mod update;
 pub use association::{Associator, Gates, Outcome, chi2_quantile_even};
 pub use error::{Error, Result};
 pub use models::{
-    FrontSteered, MotionModel, Observation, Pose, SpeedSteer, SpeedTurn, Unicycle, wrap,
+    FrontSteered, Motion, MotionModel, Observation, Pose, SpeedSteer, SpeedTurn, Unicycle, wrap,
 };
 pub use slam::{CovarianceUpdate, Jacobians, ObservationNoise, Options, Slam, UpdateMode};
 

@@ -1,5 +1,6 @@
 //! Motion and observation models with their exact Jacobians.
 
+use nalgebra::{Matrix2, Matrix3, Matrix3x2, SMatrix, SVector, Vector2};
 use std::f64::consts::PI;
 
 /// Wraps an angle to (−π, π].
@@ -20,32 +21,36 @@ pub struct Pose {
     pub phi: f64,
 }
 
-/// A motion model: the new pose, its Jacobians with respect to pose and control, and the
-/// control noise. Plugged into the filter by [`crate::Slam::new`].
+/// One step of a motion model: the new pose and its Jacobians.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motion<const C: usize> {
+    /// `pose' = f(pose, u, dt)`.
+    pub pose: Pose,
+    /// `G_v = ∂pose'/∂pose`.
+    pub wrt_pose: Matrix3<f64>,
+    /// `G_u = ∂pose'/∂u`, one column per control component.
+    pub wrt_control: SMatrix<f64, 3, C>,
+}
+
+/// A motion model driven by `C` control components: the new pose, its Jacobians with respect
+/// to pose and control, and the control noise, all in fixed-size matrices (a prediction
+/// allocates nothing for the vehicle). Plugged into the filter by [`crate::Slam::new`].
 ///
 /// [`crate::Jacobians::FirstEstimates`] assumes the position advances by a displacement that
 /// depends on the heading and the control but not on the position (`∂(x', y')/∂(x, y) = I`,
 /// `∂(x', y')/∂φ = J·(x' − x, y' − y)`), as in both models here.
-pub trait MotionModel {
+pub trait MotionModel<const C: usize> {
     /// The control input.
     type Control: Copy;
-    /// Number of control components.
-    const CONTROL_DIM: usize;
 
-    /// Control components as a slice-able array (checked for finiteness by the filter).
-    fn components(control: &Self::Control) -> Vec<f64>;
+    /// The control's components (checked for finiteness by the filter).
+    fn components(control: &Self::Control) -> SVector<f64, C>;
 
-    /// `(pose', ∂pose'/∂pose (3×3, row-major), ∂pose'/∂control)`, the control Jacobian as one
-    /// column `[∂x', ∂y', ∂φ']` per control component.
-    fn step(
-        &self,
-        pose: &Pose,
-        control: &Self::Control,
-        dt: f64,
-    ) -> (Pose, [[f64; 3]; 3], Vec<[f64; 3]>);
+    /// One step of `dt` seconds from `pose` under `control`.
+    fn step(&self, pose: &Pose, control: &Self::Control, dt: f64) -> Motion<C>;
 
-    /// Control noise covariance (CONTROL_DIM × CONTROL_DIM, row-major).
-    fn noise(&self, control: &Self::Control) -> Vec<f64>;
+    /// Control noise covariance `Q` (C × C).
+    fn noise(&self, control: &Self::Control) -> SMatrix<f64, C, C>;
 }
 
 /// Bailey's front-steered vehicle: speed `V`, steering angle `G`, wheelbase `B`:
@@ -81,15 +86,14 @@ pub struct SpeedSteer {
     pub steer: f64,
 }
 
-impl MotionModel for FrontSteered {
+impl MotionModel<2> for FrontSteered {
     type Control = SpeedSteer;
-    const CONTROL_DIM: usize = 2;
 
-    fn components(c: &SpeedSteer) -> Vec<f64> {
-        vec![c.speed, c.steer]
+    fn components(c: &SpeedSteer) -> Vector2<f64> {
+        Vector2::new(c.speed, c.steer)
     }
 
-    fn step(&self, p: &Pose, c: &SpeedSteer, dt: f64) -> (Pose, [[f64; 3]; 3], Vec<[f64; 3]>) {
+    fn step(&self, p: &Pose, c: &SpeedSteer, dt: f64) -> Motion<2> {
         let (v, g, b) = (c.speed, c.steer, self.wheelbase);
         let (s, co) = (p.phi + g).sin_cos();
         let pose = Pose {
@@ -97,18 +101,20 @@ impl MotionModel for FrontSteered {
             y: p.y + v * dt * s,
             phi: wrap(p.phi + v * dt * g.sin() / b),
         };
-        let gv = [
-            [1.0, 0.0, -v * dt * s],
-            [0.0, 1.0, v * dt * co],
-            [0.0, 0.0, 1.0],
-        ];
         let d_speed = [dt * co, dt * s, dt * g.sin() / b];
         let d_steer = [-v * dt * s, v * dt * co, v * dt * g.cos() / b];
-        (pose, gv, vec![d_speed, d_steer])
+        Motion {
+            pose,
+            wrt_pose: heading_jacobian(v * dt, s, co),
+            wrt_control: Matrix3x2::from_columns(&[d_speed.into(), d_steer.into()]),
+        }
     }
 
-    fn noise(&self, _: &SpeedSteer) -> Vec<f64> {
-        vec![self.sigma_speed.powi(2), 0.0, 0.0, self.sigma_steer.powi(2)]
+    fn noise(&self, _: &SpeedSteer) -> Matrix2<f64> {
+        Matrix2::from_diagonal(&Vector2::new(
+            self.sigma_speed.powi(2),
+            self.sigma_steer.powi(2),
+        ))
     }
 }
 
@@ -131,15 +137,14 @@ pub struct SpeedTurn {
     pub turn_rate: f64,
 }
 
-impl MotionModel for Unicycle {
+impl MotionModel<2> for Unicycle {
     type Control = SpeedTurn;
-    const CONTROL_DIM: usize = 2;
 
-    fn components(c: &SpeedTurn) -> Vec<f64> {
-        vec![c.speed, c.turn_rate]
+    fn components(c: &SpeedTurn) -> Vector2<f64> {
+        Vector2::new(c.speed, c.turn_rate)
     }
 
-    fn step(&self, p: &Pose, c: &SpeedTurn, dt: f64) -> (Pose, [[f64; 3]; 3], Vec<[f64; 3]>) {
+    fn step(&self, p: &Pose, c: &SpeedTurn, dt: f64) -> Motion<2> {
         let (s, co) = p.phi.sin_cos();
         let v = c.speed;
         let pose = Pose {
@@ -147,17 +152,28 @@ impl MotionModel for Unicycle {
             y: p.y + v * dt * s,
             phi: wrap(p.phi + c.turn_rate * dt),
         };
-        let gv = [
-            [1.0, 0.0, -v * dt * s],
-            [0.0, 1.0, v * dt * co],
-            [0.0, 0.0, 1.0],
-        ];
-        (pose, gv, vec![[dt * co, dt * s, 0.0], [0.0, 0.0, dt]])
+        Motion {
+            pose,
+            wrt_pose: heading_jacobian(v * dt, s, co),
+            wrt_control: Matrix3x2::from_columns(&[
+                [dt * co, dt * s, 0.0].into(),
+                [0.0, 0.0, dt].into(),
+            ]),
+        }
     }
 
-    fn noise(&self, _: &SpeedTurn) -> Vec<f64> {
-        vec![self.sigma_speed.powi(2), 0.0, 0.0, self.sigma_turn.powi(2)]
+    fn noise(&self, _: &SpeedTurn) -> Matrix2<f64> {
+        Matrix2::from_diagonal(&Vector2::new(
+            self.sigma_speed.powi(2),
+            self.sigma_turn.powi(2),
+        ))
     }
+}
+
+/// `∂pose'/∂pose` of a step of length `step` along the direction `(cos, sin)` that turns with
+/// the heading: the identity, plus `∂(x', y')/∂φ = (−step·sin, step·cos)`.
+fn heading_jacobian(step: f64, sin: f64, cos: f64) -> Matrix3<f64> {
+    Matrix3::new(1.0, 0.0, -step * sin, 0.0, 1.0, step * cos, 0.0, 0.0, 1.0)
 }
 
 /// A range–bearing measurement of a point: range in metres, bearing in radians relative to the

@@ -3,7 +3,7 @@
 use crate::covariance::Covariance;
 use crate::error::{Error, Result};
 use crate::models::{
-    MotionModel, Observation, Pose, inverse_observe, observe, observe_point, wrap,
+    Motion, MotionModel, Observation, Pose, inverse_observe, observe, observe_point, wrap,
 };
 use crate::update::{Block, apply, prepare, update};
 
@@ -94,7 +94,7 @@ pub enum Jacobians {
 
 /// An augmented-state EKF-SLAM filter over point landmarks with stable ids.
 #[derive(Clone)]
-pub struct Slam<M: MotionModel> {
+pub struct Slam<M: MotionModel<C>, const C: usize = 2> {
     pub(crate) motion: M,
     pub(crate) options: Options,
     pub(crate) x: Vec<f64>,
@@ -110,7 +110,7 @@ pub struct Slam<M: MotionModel> {
     pub(crate) assigned: std::collections::BTreeSet<u64>,
 }
 
-impl<M: MotionModel> Slam<M> {
+impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
     /// A filter at `pose` with zero pose covariance and no landmarks.
     pub fn new(motion: M, pose: Pose, options: Options) -> Result<Self> {
         for (name, value) in [
@@ -155,9 +155,9 @@ impl<M: MotionModel> Slam<M> {
         }
     }
 
-    /// The pose covariance (3×3, row-major).
-    pub fn pose_covariance(&self) -> [[f64; 3]; 3] {
-        std::array::from_fn(|i| std::array::from_fn(|j| self.p.get(i, j)))
+    /// The pose covariance.
+    pub fn pose_covariance(&self) -> nalgebra::Matrix3<f64> {
+        nalgebra::Matrix3::from_fn(|i, j| self.p.get(i, j))
     }
 
     /// Landmarks as `(id, [x, y])`, in the order they entered the state.
@@ -168,14 +168,10 @@ impl<M: MotionModel> Slam<M> {
             .map(|(k, &id)| (id, [self.x[3 + 2 * k], self.x[4 + 2 * k]]))
     }
 
-    /// The covariance (2×2) of landmark `id`.
-    pub fn landmark_covariance(&self, id: u64) -> Result<[[f64; 2]; 2]> {
-        let k = self.index_of(id)?;
-        let c = 3 + 2 * k;
-        Ok([
-            [self.p.get(c, c), self.p.get(c, c + 1)],
-            [self.p.get(c + 1, c), self.p.get(c + 1, c + 1)],
-        ])
+    /// The covariance of landmark `id`.
+    pub fn landmark_covariance(&self, id: u64) -> Result<nalgebra::Matrix2<f64>> {
+        let c = 3 + 2 * self.index_of(id)?;
+        Ok(nalgebra::Matrix2::from_fn(|i, j| self.p.get(c + i, c + j)))
     }
 
     /// The full state and covariance (for inspection and tests).
@@ -210,63 +206,66 @@ impl<M: MotionModel> Slam<M> {
         }
         let components = M::components(control);
         if components.iter().any(|v| !v.is_finite()) {
-            return Err(Error::NonFiniteControl(components));
+            return Err(Error::NonFiniteControl(
+                components.iter().copied().collect(),
+            ));
         }
-        let (pose, mut gv, gu) = self.motion.step(&self.pose(), control, dt);
+        let Motion {
+            pose,
+            wrt_pose: mut gv,
+            wrt_control: gu,
+        } = self.motion.step(&self.pose(), control, dt);
         if self.options.jacobians == Jacobians::FirstEstimates {
             // ∂(x', y')/∂φ = J·(p̂(k+1|k) − p̂(k|k−1)) = J·(displacement + update shift).
-            gv[0][2] -= self.update_shift[1];
-            gv[1][2] += self.update_shift[0];
+            gv[(0, 2)] -= self.update_shift[1];
+            gv[(1, 2)] += self.update_shift[0];
         }
         self.update_shift = [0.0; 2];
         let q = self.motion.noise(control);
-        let c = M::CONTROL_DIM;
-        let n = self.p.dim();
-        // Cross-covariances: rows 0..3 of P over the map columns 3..n.
-        let mut cross = [vec![0.0; n - 3], vec![0.0; n - 3], vec![0.0; n - 3]];
-        for (r, out) in cross.iter_mut().enumerate() {
-            for (k, g) in gv[r].iter().enumerate() {
-                for (o, &p) in out.iter_mut().zip(&self.p.row(k)[3..]) {
-                    *o += g * p;
-                }
-            }
-        }
-        let pvv: [[f64; 3]; 3] = self.pose_covariance();
+        // Each entry summed term by term in one fixed order (not as matrix products), so that
+        // results are the same on every build.
+        let pvv = self.pose_covariance();
         let mut new_vv = [[0.0; 3]; 3];
-        for i in 0..3 {
-            for j in 0..3 {
+        for (i, row) in new_vv.iter_mut().enumerate() {
+            for (j, out) in row.iter_mut().enumerate() {
                 let mut acc = 0.0;
                 for a in 0..3 {
                     for b in 0..3 {
-                        acc += gv[i][a] * pvv[a][b] * gv[j][b];
+                        acc += gv[(i, a)] * pvv[(a, b)] * gv[(j, b)];
                     }
                 }
-                for a in 0..c {
-                    for b in 0..c {
-                        acc += gu[a][i] * q[a * c + b] * gu[b][j];
+                for a in 0..C {
+                    for b in 0..C {
+                        acc += gu[(i, a)] * q[(a, b)] * gu[(j, b)];
                     }
                 }
-                new_vv[i][j] = acc;
+                *out = acc;
+            }
+        }
+        // Cross-covariances P_vm ← G_v P_vm, one map column at a time, in place.
+        for col in 3..self.p.dim() {
+            let old = [self.p.get(0, col), self.p.get(1, col), self.p.get(2, col)];
+            for r in 0..3 {
+                let mut v = 0.0;
+                for (k, o) in old.iter().enumerate() {
+                    v += gv[(r, k)] * o;
+                }
+                self.p.set(r, col, v);
+                self.p.set(col, r, v);
             }
         }
         for (i, j) in (0..3).flat_map(|i| (0..3).map(move |j| (i, j))) {
             self.p.set(i, j, 0.5 * (new_vv[i][j] + new_vv[j][i]));
         }
-        for (i, row) in cross.iter().enumerate() {
-            for (k, &v) in row.iter().enumerate() {
-                self.p.set(i, 3 + k, v);
-                self.p.set(3 + k, i, v);
-            }
-        }
         self.x[0] = pose.x;
         self.x[1] = pose.y;
         self.x[2] = pose.phi;
-        self.debug_assert_symmetric();
         Ok(())
     }
 
-    /// In debug builds, that `P` is exactly symmetric: every step writes both triangles from
-    /// the same numbers, so any asymmetry is a bug, not rounding.
+    /// In debug builds, that `P` is exactly symmetric after an update: every step writes both
+    /// triangles from the same numbers, so any asymmetry is a bug, not rounding. (A prediction
+    /// writes each entry and its mirror in one statement, and is not checked.)
     fn debug_assert_symmetric(&self) {
         if cfg!(debug_assertions) {
             let n = self.p.dim();

@@ -184,7 +184,7 @@ pub(crate) fn apply(
             for i in 0..p.dim() {
                 let pr = p.row_mut(i);
                 for wa in columns() {
-                let wi = wa[i];
+                    let wi = wa[i];
                     for (pij, &wj) in pr.iter_mut().zip(wa) {
                         *pij -= wi * wj;
                     }
@@ -211,7 +211,13 @@ pub(crate) fn update(
 
 /// `P ← P − K Bᵀ − B Kᵀ + K S Kᵀ` with `K = W₁ L⁻¹`, then symmetrised; `b` is `B = P Hᵀ`
 /// row-major (n × m).
-fn joseph_form(p: &mut Covariance, w1: &DMatrix<f64>, b: &[f64], l: &DMatrix<f64>, s: &DMatrix<f64>) {
+fn joseph_form(
+    p: &mut Covariance,
+    w1: &DMatrix<f64>,
+    b: &[f64],
+    l: &DMatrix<f64>,
+    s: &DMatrix<f64>,
+) {
     let (n, m) = (p.dim(), w1.ncols());
     // K = W₁ L⁻¹: row i of K solves kᵀ L = w₁ᵢᵀ, i.e. Lᵀ k = w₁ᵢ (back substitution).
     let mut k = DMatrix::zeros(n, m);

@@ -2,8 +2,8 @@
 //! and errors.
 
 use aekf_slam::{
-    Associator, CovarianceUpdate, Error, FrontSteered, Gates, Jacobians, MotionModel, Observation, ObservationNoise,
-    Options, Outcome, Pose, Slam, SpeedSteer, UpdateMode, models::observe,
+    Associator, CovarianceUpdate, Error, FrontSteered, Gates, Jacobians, MotionModel, Observation,
+    ObservationNoise, Options, Outcome, Pose, Slam, SpeedSteer, UpdateMode, models::observe,
 };
 use proptest::prelude::*;
 
@@ -154,7 +154,8 @@ fn twenty_thousand_cycles_keep_p_symmetric_and_positive_definite() {
     for step in 0..20_000 {
         let steer = 0.3 * (step as f64 / 400.0).sin();
         let control = SpeedSteer { speed: 3.0, steer };
-        truth = aekf_slam::MotionModel::step(&FrontSteered::default(), &truth, &control, 0.025).0;
+        truth =
+            aekf_slam::MotionModel::step(&FrontSteered::default(), &truth, &control, 0.025).pose;
         let noisy = SpeedSteer {
             speed: 3.0 + 0.3 * rng.normal(),
             steer: steer + 3f64.to_radians() * rng.normal(),
@@ -242,7 +243,7 @@ fn jcbb_keeps_a_scan_consistent_where_nearest_neighbour_does_not() {
         )
         .unwrap();
     }
-    let sx = slam.pose_covariance()[0][0].sqrt();
+    let sx = slam.pose_covariance()[(0, 0)].sqrt();
     assert!(sx > 0.3, "x uncertainty {sx}");
     let scan = [
         Observation {
@@ -546,14 +547,14 @@ fn first_estimates_jacobians_gain_no_heading_information() {
             steer: 0.1,
         };
         for _ in 0..400 {
-            truth = model.step(&truth, &drive, 0.025).0;
+            truth = model.step(&truth, &drive, 0.025).pose;
             let noisy = SpeedSteer {
                 speed: drive.speed + 0.3 * rng.normal(),
                 steer: drive.steer + 3f64.to_radians() * rng.normal(),
             };
             slam.predict(&noisy, 0.025).unwrap();
         }
-        let v0 = slam.pose_covariance()[2][2];
+        let v0 = slam.pose_covariance()[(2, 2)];
         let landmarks = [[6.0, 3.0], [4.0, -5.0]].map(|[a, b]| [truth.x + a, truth.y + b]);
         let mut lowest = f64::INFINITY;
         for _ in 0..300 {
@@ -570,7 +571,7 @@ fn first_estimates_jacobians_gain_no_heading_information() {
                 })
                 .collect();
             slam.observe_known(&z).unwrap();
-            lowest = lowest.min(slam.pose_covariance()[2][2] / v0);
+            lowest = lowest.min(slam.pose_covariance()[(2, 2)] / v0);
         }
         lowest
     };
@@ -628,7 +629,10 @@ fn gates_out_of_order_or_non_positive_are_refused() {
         let err = slam
             .observe(&[z], &Associator::NearestNeighbour(gates))
             .unwrap_err();
-        assert!(matches!(err, Error::InvalidAssociator { .. }), "{gates:?}: {err}");
+        assert!(
+            matches!(err, Error::InvalidAssociator { .. }),
+            "{gates:?}: {err}"
+        );
         assert!(slam.is_empty());
     }
 }
@@ -715,7 +719,11 @@ fn joseph_form_agrees_with_the_downdate_and_stays_symmetric() {
     downdate.observe_known(&obs).unwrap();
     joseph.observe_known(&obs).unwrap();
     let (pd, pj) = (downdate.state().1, joseph.state().1);
-    assert!((&pd - &pj).amax() < 1e-9 * pd.amax(), "{}", (&pd - &pj).amax());
+    assert!(
+        (&pd - &pj).amax() < 1e-9 * pd.amax(),
+        "{}",
+        (&pd - &pj).amax()
+    );
     assert_eq!(pj, pj.transpose());
     assert!(pj.symmetric_eigen().eigenvalues.min() > -1e-12);
 }

@@ -33,14 +33,15 @@ fn poses() -> impl Strategy<Value = Pose> {
         .prop_map(|(x, y, phi)| Pose { x, y, phi })
 }
 
-fn check_motion<M: MotionModel>(
+fn check_motion<M: MotionModel<2>>(
     model: &M,
     pose: &Pose,
     control: &M::Control,
     dt: f64,
     perturb: impl Fn(&M::Control, usize, f64) -> M::Control,
 ) -> Result<(), TestCaseError> {
-    let (_, gv, gu) = model.step(pose, control, dt);
+    let motion = model.step(pose, control, dt);
+    let (gv, gu) = (motion.wrt_pose, motion.wrt_control);
     for k in 0..3 {
         let mut plus = pose_vec(pose);
         let mut minus = plus;
@@ -58,21 +59,21 @@ fn check_motion<M: MotionModel>(
                         control,
                         dt,
                     )
-                    .0,
+                    .pose,
             )
         };
         let d = diff3(f(plus), f(minus));
         for r in 0..3 {
             prop_assert!(
-                (d[r] / (2.0 * H) - gv[r][k]).abs() < TOL,
+                (d[r] / (2.0 * H) - gv[(r, k)]).abs() < TOL,
                 "dpose[{}]/dpose[{}]",
                 r,
                 k
             );
         }
     }
-    for (k, column) in gu.iter().enumerate() {
-        let f = |c: M::Control| pose_vec(&model.step(pose, &c, dt).0);
+    for (k, column) in gu.column_iter().enumerate() {
+        let f = |c: M::Control| pose_vec(&model.step(pose, &c, dt).pose);
         let d = diff3(f(perturb(control, k, H)), f(perturb(control, k, -H)));
         for r in 0..3 {
             prop_assert!(

@@ -316,7 +316,7 @@ pub fn run(
             speed: config.speed,
             steer,
         };
-        truth = model.step(&truth, &control, config.dt).0;
+        truth = model.step(&truth, &control, config.dt).pose;
         let noisy = SpeedSteer {
             speed: config.speed + config.sigma_speed * noise.normal(),
             steer: steer + config.sigma_steer * noise.normal(),
@@ -461,7 +461,7 @@ fn step_log(
     let est = slam.pose();
     let e = [est.x - truth.x, est.y - truth.y, wrap(est.phi - truth.phi)];
     let p = slam.pose_covariance();
-    let nees = Matrix3::from_fn(|i, j| p[i][j]).cholesky().map(|c| {
+    let nees = p.cholesky().map(|c| {
         let v = aekf_slam::nalgebra::Vector3::new(e[0], e[1], e[2]);
         c.l()
             .solve_lower_triangular(&v)
@@ -482,7 +482,14 @@ fn step_log(
         time,
         truth: [truth.x, truth.y, truth.phi],
         estimate: [est.x, est.y, est.phi],
-        pose_covariance: [p[0][0], p[0][1], p[0][2], p[1][1], p[1][2], p[2][2]],
+        pose_covariance: [
+            p[(0, 0)],
+            p[(0, 1)],
+            p[(0, 2)],
+            p[(1, 1)],
+            p[(1, 2)],
+            p[(2, 2)],
+        ],
         nees,
         visible,
         nis,
@@ -496,8 +503,6 @@ fn step_log(
             .count(),
     }
 }
-
-type Matrix3 = aekf_slam::nalgebra::Matrix3<f64>;
 
 fn summarise(
     world: &World,
@@ -520,7 +525,10 @@ fn summarise(
     let estimated: Vec<[f64; 2]> = slam.landmarks().map(|(_, m)| m).collect();
     let landmark_covariances = slam
         .landmarks()
-        .map(|(id, _)| slam.landmark_covariance(id).expect("a mapped id"))
+        .map(|(id, _)| {
+            let c = slam.landmark_covariance(id).expect("a mapped id");
+            [[c[(0, 0)], c[(0, 1)]], [c[(1, 0)], c[(1, 1)]]]
+        })
         .collect();
     let assignment = hungarian(&estimated, &world.landmarks);
     let matched: Vec<f64> = assignment
