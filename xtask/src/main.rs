@@ -450,7 +450,7 @@ fn time_image(
         library,
         &image.path,
         repeats,
-        params.x,
+        params.small_contour_size,
         params.canny_high,
     ) {
         Ok(m) => Some(m),

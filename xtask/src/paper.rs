@@ -9,9 +9,9 @@ pub struct PaperImage {
     /// Canny high threshold, x, N_x, limit.
     pub canny_high: f64,
     /// Small-contour size x.
-    pub x: u64,
+    pub small_contour_size: u64,
     /// N_x reported.
-    pub n_x: usize,
+    pub small_contours: usize,
     /// Limit.
     pub limit: usize,
     /// TP, FN, FP, TN for improved Otsu, then for maximum entropy.
@@ -26,8 +26,8 @@ pub const PAPER: [PaperImage; 3] = [
         name: "ship",
         thresholds: [0.3216, 0.1628, 0.4238, 0.6627, 0.6784],
         canny_high: 0.33,
-        x: 30,
-        n_x: 752,
+        small_contour_size: 30,
+        small_contours: 752,
         limit: 300,
         counts: [[2, 0, 4, 21], [2, 0, 8, 20]],
         seconds: [0.178226, 0.913942, 0.289513, 1.562499, 0.868372],
@@ -36,8 +36,8 @@ pub const PAPER: [PaperImage; 3] = [
         name: "branch",
         thresholds: [0.1137, 0.0941, 0.2609, 0.3176, 0.3529],
         canny_high: 0.1255,
-        x: 15,
-        n_x: 419,
+        small_contour_size: 15,
+        small_contours: 419,
         limit: 100,
         counts: [[1, 0, 1, 13], [1, 0, 7, 11]],
         seconds: [0.120458, 0.261021, 0.227290, 0.378283, 0.241164],
@@ -46,8 +46,8 @@ pub const PAPER: [PaperImage; 3] = [
         name: "body",
         thresholds: [0.1176, 0.0941, 0.2990, 0.4118, 0.5412],
         canny_high: 0.13,
-        x: 40,
-        n_x: 1341,
+        small_contour_size: 40,
+        small_contours: 1341,
         limit: 600,
         counts: [[5, 0, 11, 26], [2, 3, 44, 40]],
         seconds: [0.244472, 0.941853, 0.428126, 3.903889, 1.452562],

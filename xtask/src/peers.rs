@@ -69,7 +69,7 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
     use seg_otsu::{GlobalThreshold, ImprovedOtsuParams, Otsu, Preset, improved_otsu};
     let image = sonar_io::load_gray8(image, &sonar_io::Gray8Mapping::default())?;
     let params = ImprovedOtsuParams::preset(Preset::HighResSss);
-    let alg2 = Algorithm2Params::with_min_area(params.x);
+    let alg2 = Algorithm2Params::with_min_area(params.small_contour_size);
     let report = improved_otsu(&image, &params)?;
     let regions = landmark_centroids(report.binary.view(), &alg2)?
         .regions
@@ -122,7 +122,7 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
     })?;
     let results = BTreeMap::from([
         ("otsu".to_string(), report.otsu.level.grey()),
-        ("n_x".to_string(), report.n_x as f64),
+        ("n_x".to_string(), report.small_contours as f64),
         ("t_star".to_string(), report.refined.grey()),
         ("regions".to_string(), regions as f64),
     ]);

@@ -82,7 +82,7 @@ fn diagnostics_table(reports: &[InputReport]) -> Table {
         diagnostics.row(vec![
             format!("paper: {}", p.name),
             p.canny_high.to_string(),
-            format!("N{} = {}", p.x, p.n_x),
+            format!("N{} = {}", p.small_contour_size, p.small_contours),
             p.limit.to_string(),
             "yes".into(),
             format!("{:.4}", p.thresholds[0]),
@@ -95,7 +95,7 @@ fn diagnostics_table(reports: &[InputReport]) -> Table {
         diagnostics.row(vec![
             r.name.clone(),
             i.canny_thresholds.1.to_string(),
-            format!("N{} = {}", r.x, i.n_x),
+            format!("N{} = {}", r.small_contour_size, i.small_contours),
             i.limit.to_string(),
             if i.fired { "yes" } else { "no" }.into(),
             format!("{:.4}", i.otsu.level.value()),
@@ -127,10 +127,10 @@ fn counts_table(reports: &[InputReport]) -> Table {
         t.row(vec![
             name.into(),
             method.into(),
-            c.tp.to_string(),
-            c.fn_.to_string(),
-            c.fp.to_string(),
-            c.tn.to_string(),
+            c.true_positives.to_string(),
+            c.false_negatives.to_string(),
+            c.false_positives.to_string(),
+            c.true_negatives.to_string(),
             c.total().to_string(),
             c.ppv(),
             c.fpr(),
@@ -138,12 +138,22 @@ fn counts_table(reports: &[InputReport]) -> Table {
     };
     for p in &PAPER {
         for (k, method) in TSM_NAMES.iter().enumerate() {
-            let [tp, fn_, fp, tn] = p.counts[k];
+            let [
+                true_positives,
+                false_negatives,
+                false_positives,
+                true_negatives,
+            ] = p.counts[k];
             row(
                 &mut counts,
                 &format!("paper: {}", p.name),
                 method,
-                &Counts { tp, fn_, fp, tn },
+                &Counts {
+                    true_positives,
+                    false_negatives,
+                    false_positives,
+                    true_negatives,
+                },
             );
         }
     }
@@ -206,7 +216,15 @@ pub fn seed_sweep_table(per_seed: &[&[InputReport]]) -> Table {
             .next()
             .unwrap_or_default()
             .to_string();
-        let cell = |c: &Counts| format!("{}, {}, {}, {}", c.tp, c.fp, c.ppv(), c.fpr());
+        let cell = |c: &Counts| {
+            format!(
+                "{}, {}, {}, {}",
+                c.true_positives,
+                c.false_positives,
+                c.ppv(),
+                c.fpr()
+            )
+        };
         t.row(vec![
             name,
             format!("{higher} of {}", per_seed.len()),

@@ -157,27 +157,27 @@ pub fn synthetic_inputs(seed: u64) -> Result<Vec<(Input, Scene)>, Box<dyn std::e
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Counts {
     /// Real object detected as object.
-    pub tp: u32,
+    pub true_positives: u32,
     /// Real object detected as non-object, or missed.
-    pub fn_: u32,
+    pub false_negatives: u32,
     /// Real non-object detected as object.
-    pub fp: u32,
+    pub false_positives: u32,
     /// Real non-object detected as non-object.
-    pub tn: u32,
+    pub true_negatives: u32,
 }
 
 impl Counts {
     /// All four counts.
     pub fn total(&self) -> u32 {
-        self.tp + self.fn_ + self.fp + self.tn
+        self.true_positives + self.false_negatives + self.false_positives + self.true_negatives
     }
 
     /// Adds `o` cell by cell.
     pub fn add(&mut self, o: &Counts) {
-        self.tp += o.tp;
-        self.fn_ += o.fn_;
-        self.fp += o.fp;
-        self.tn += o.tn;
+        self.true_positives += o.true_positives;
+        self.false_negatives += o.false_negatives;
+        self.false_positives += o.false_positives;
+        self.true_negatives += o.true_negatives;
     }
 
     fn ratio(a: u32, b: u32) -> String {
@@ -190,17 +190,25 @@ impl Counts {
 
     /// PPV as a fraction; `None` when nothing was detected as object.
     pub fn ppv_value(&self) -> Option<f64> {
-        (self.tp + self.fp > 0).then(|| f64::from(self.tp) / f64::from(self.tp + self.fp))
+        (self.true_positives + self.false_positives > 0).then(|| {
+            f64::from(self.true_positives) / f64::from(self.true_positives + self.false_positives)
+        })
     }
 
     /// PPV = TP / (TP + FP).
     pub fn ppv(&self) -> String {
-        Self::ratio(self.tp, self.tp + self.fp)
+        Self::ratio(
+            self.true_positives,
+            self.true_positives + self.false_positives,
+        )
     }
 
     /// FPR = FP / (FP + TN).
     pub fn fpr(&self) -> String {
-        Self::ratio(self.fp, self.fp + self.tn)
+        Self::ratio(
+            self.false_positives,
+            self.false_positives + self.true_negatives,
+        )
     }
 }
 
@@ -213,7 +221,7 @@ pub struct InputReport {
     /// The five levels in the paper's order (improved Otsu: T* on the original scale).
     pub thresholds: [f64; 5],
     /// The preset's small-contour size `x` (N_x, Algorithm 2's area opening).
-    pub x: u64,
+    pub small_contour_size: u64,
     /// The improved Otsu's report.
     pub improved: ImprovedOtsuReport,
     /// Algorithm 2 on the improved-Otsu binary, and on the maximum-entropy binary.
@@ -233,10 +241,10 @@ pub fn reproduce(input: &Input) -> Result<InputReport, Box<dyn std::error::Error
     let max_entropy = MaxEntropy.level(&hist)?;
     let params = ImprovedOtsuParams::preset(input.preset);
     let improved = improved_otsu(&input.image, &params)?;
-    let alg2 = Algorithm2Params::with_min_area(params.x);
+    let alg2 = Algorithm2Params::with_min_area(params.small_contour_size);
     let on_improved = landmark_centroids(improved.binary.view(), &alg2)?;
     let on_max_entropy = landmark_centroids(max_entropy.binarize(&input.image).view(), &alg2)?;
-    let rule = LandmarkRule::for_open_area(params.x);
+    let rule = LandmarkRule::for_open_area(params.small_contour_size);
     let classified = [
         classify(&on_improved, &input.truth, &rule),
         classify(&on_max_entropy, &input.truth, &rule),
@@ -255,7 +263,7 @@ pub fn reproduce(input: &Input) -> Result<InputReport, Box<dyn std::error::Error
             max_entropy.value(),
             improved.refined_on_original,
         ],
-        x: params.x,
+        small_contour_size: params.small_contour_size,
         improved,
         algorithm2: [on_improved, on_max_entropy],
         classified,
@@ -284,10 +292,10 @@ pub fn classify(out: &Algorithm2Output, truth: &Truth, rule: &LandmarkRule) -> V
             let (cx, cy) = r.centroid();
             let on = match truth {
                 Truth::Point(x, y) => {
-                    let inside = *x >= f64::from(r.min_x)
-                        && *x <= f64::from(r.max_x)
-                        && *y >= f64::from(r.min_y)
-                        && *y <= f64::from(r.max_y);
+                    let inside = *x >= r.min_x as f64
+                        && *x <= r.max_x as f64
+                        && *y >= r.min_y as f64
+                        && *y <= r.max_y as f64;
                     inside.then_some(0)
                 }
                 Truth::Parts(masks) => masks
@@ -310,14 +318,14 @@ impl Counts {
         let mut c = Counts::default();
         for k in classified {
             match (k.part.is_some(), k.detected) {
-                (true, true) => c.tp += 1,
-                (true, false) => c.fn_ += 1,
-                (false, true) => c.fp += 1,
-                (false, false) => c.tn += 1,
+                (true, true) => c.true_positives += 1,
+                (true, false) => c.false_negatives += 1,
+                (false, true) => c.false_positives += 1,
+                (false, false) => c.true_negatives += 1,
             }
         }
         let found = classified.iter().filter(|k| k.part.is_some()).count();
-        c.fn_ += (parts - found) as u32;
+        c.false_negatives += (parts - found) as u32;
         c
     }
 }

@@ -14,7 +14,7 @@ fn reproduced_tables_on_real_data() {
     let reports: Vec<_> = inputs.iter().map(|i| reproduce(i).unwrap()).collect();
     // The Scotsman: the reference values of the improved-Otsu rule.
     assert_eq!(reports[0].improved.otsu.level.grey(), 90.0);
-    assert_eq!(reports[0].improved.n_x, 404);
+    assert_eq!(reports[0].improved.small_contours, 404);
     insta::assert_snapshot!(
         "reproduced_tables",
         markdown(&segmentation_tables(&reports))
@@ -39,7 +39,7 @@ fn reproduced_tables_on_synthetic_scenes_and_slam() {
     // The paper's premise holds on each stand-in: Otsu cuts too low and the rule fires.
     for r in &reports {
         assert!(r.improved.fired, "{}", r.name);
-        assert!(r.improved.n_x > r.improved.limit, "{}", r.name);
+        assert!(r.improved.small_contours > r.improved.limit, "{}", r.name);
     }
     insta::assert_snapshot!(
         "reproduced_synthetic_tables",

@@ -13,15 +13,15 @@ pub struct Region {
     /// Sum of the pixels' rows.
     pub sum_y: u64,
     /// Leftmost column.
-    pub min_x: u32,
+    pub min_x: usize,
     /// Top row.
-    pub min_y: u32,
+    pub min_y: usize,
     /// Rightmost column.
-    pub max_x: u32,
+    pub max_x: usize,
     /// Bottom row.
-    pub max_y: u32,
+    pub max_y: usize,
     /// The first pixel in a column-major scan, `(x, y)`: MATLAB's region order.
-    pub first_pixel_column_major: (u32, u32),
+    pub first_pixel_column_major: (usize, usize),
 }
 
 impl Region {
@@ -42,12 +42,12 @@ impl Region {
     }
 
     /// Bounding box width in pixels.
-    pub fn width(&self) -> u32 {
+    pub fn width(&self) -> usize {
         self.max_x - self.min_x + 1
     }
 
     /// Bounding box height in pixels.
-    pub fn height(&self) -> u32 {
+    pub fn height(&self) -> usize {
         self.max_y - self.min_y + 1
     }
 
@@ -55,10 +55,10 @@ impl Region {
     /// 0-based `min_x + 0.5`, `min_y + 0.5`.
     pub fn matlab_bounding_box(&self) -> [f64; 4] {
         [
-            f64::from(self.min_x) + 0.5,
-            f64::from(self.min_y) + 0.5,
-            f64::from(self.width()),
-            f64::from(self.height()),
+            self.min_x as f64 + 0.5,
+            self.min_y as f64 + 0.5,
+            self.width() as f64,
+            self.height() as f64,
         ]
     }
 
@@ -67,11 +67,11 @@ impl Region {
             area: 0,
             sum_x: 0,
             sum_y: 0,
-            min_x: u32::MAX,
-            min_y: u32::MAX,
+            min_x: usize::MAX,
+            min_y: usize::MAX,
             max_x: 0,
             max_y: 0,
-            first_pixel_column_major: (u32::MAX, u32::MAX),
+            first_pixel_column_major: (usize::MAX, usize::MAX),
         }
     }
 }
@@ -141,23 +141,27 @@ fn region_stats(components: &Components) -> Vec<Region> {
         // Σ x for x in [x0, x1) = (x0 + x1 − 1) · len / 2, exact in integers.
         r.sum_x += (u64::from(run.x0) + u64::from(run.x1) - 1) * len / 2;
         r.sum_y += u64::from(run.y) * len;
-        r.min_x = r.min_x.min(run.x0);
-        r.max_x = r.max_x.max(run.x1 - 1);
-        r.min_y = r.min_y.min(run.y);
-        r.max_y = r.max_y.max(run.y);
-        r.first_pixel_column_major = r.first_pixel_column_major.min((run.x0, run.y));
+        let (x0, x1, y) = (run.x0 as usize, run.x1 as usize, run.y as usize);
+        r.min_x = r.min_x.min(x0);
+        r.max_x = r.max_x.max(x1 - 1);
+        r.min_y = r.min_y.min(y);
+        r.max_y = r.max_y.max(y);
+        r.first_pixel_column_major = r.first_pixel_column_major.min((x0, y));
     }
     regions
 }
 
-/// The region's box and centroid, for `sonar_io::draw_overlay`.
+/// The region's box and centroid, for `sonar_io::draw_overlay`: the boundary where
+/// `edge-morph`'s `usize` pixel coordinates meet the `image` crate's `u32` (a region always lies
+/// in an image, whose sides fit `u32`).
 impl From<&Region> for sonar_io::Annotation {
     fn from(r: &Region) -> Self {
+        let side = |v: usize| u32::try_from(v).unwrap_or(u32::MAX);
         sonar_io::Annotation {
-            left: r.min_x,
-            top: r.min_y,
-            width: r.width(),
-            height: r.height(),
+            left: side(r.min_x),
+            top: side(r.min_y),
+            width: side(r.width()),
+            height: side(r.height()),
             centroid: r.centroid(),
         }
     }

@@ -98,13 +98,13 @@ proptest! {
         let oracle = oracle_labels(&m, conn);
         let w = m.width();
         for (k, r) in ours.regions.iter().enumerate() {
-            let pixels: Vec<(u32, u32)> = oracle.iter().enumerate()
+            let pixels: Vec<(usize, usize)> = oracle.iter().enumerate()
                 .filter(|&(_, &l)| l == k as u32 + 1)
-                .map(|(i, _)| ((i % w) as u32, (i / w) as u32))
+                .map(|(i, _)| (i % w, i / w))
                 .collect();
             prop_assert_eq!(r.area, pixels.len() as u64);
-            prop_assert_eq!(r.sum_x, pixels.iter().map(|p| u64::from(p.0)).sum::<u64>());
-            prop_assert_eq!(r.sum_y, pixels.iter().map(|p| u64::from(p.1)).sum::<u64>());
+            prop_assert_eq!(r.sum_x, pixels.iter().map(|p| p.0 as u64).sum::<u64>());
+            prop_assert_eq!(r.sum_y, pixels.iter().map(|p| p.1 as u64).sum::<u64>());
             prop_assert_eq!(r.min_x, pixels.iter().map(|p| p.0).min().unwrap());
             prop_assert_eq!(r.max_x, pixels.iter().map(|p| p.0).max().unwrap());
             prop_assert_eq!(r.min_y, pixels.iter().map(|p| p.1).min().unwrap());

@@ -109,7 +109,7 @@ fn octave_regions(name: &str) -> Vec<OctaveRegion> {
 
 fn column_major_index(region: &Region, rows: usize) -> u64 {
     let (x, y) = region.first_pixel_column_major;
-    u64::from(x) * rows as u64 + u64::from(y) + 1
+    (x * rows + y + 1) as u64
 }
 
 #[test]

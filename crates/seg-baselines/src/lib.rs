@@ -36,13 +36,13 @@
 //! # Ok::<(), seg_otsu::Error>(())
 //! ```
 
-mod error;
 mod global;
 mod integral;
 mod local;
 mod multi_otsu;
 
-pub use error::{Error, Result};
 pub use global::{Intermeans, Isodata, Iterative, Li, MaxEntropy, Mean, Moments, Triangle, Yen};
 pub use local::{Border, BradleyRoth, LocalThreshold, Niblack, Sauvola, ThresholdSurface};
 pub use multi_otsu::multi_otsu;
+/// One error type for every threshold: global and local methods both return `seg_otsu`'s.
+pub use seg_otsu::{Error, Result};

@@ -1,9 +1,9 @@
 //! Local (adaptive) thresholds: a threshold per pixel from a window around it.
 
-use crate::error::{Error, Result};
 use crate::integral::Integral;
 use edge_morph::Mask;
 use image::GrayImage;
+use seg_otsu::{Error, Result};
 
 /// A per-pixel threshold, in grey levels, row-major.
 #[derive(Clone, Debug, PartialEq)]

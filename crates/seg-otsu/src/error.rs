@@ -1,4 +1,5 @@
-//! The error type of `seg-otsu`.
+//! The error type of every threshold in the workspace: `seg-otsu`'s and, re-exported,
+//! `seg-baselines`' global and local methods.
 
 /// What can go wrong computing a threshold.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -7,6 +8,12 @@ pub enum Error {
     /// The histogram counts no pixel (an empty image, or a mask that selects nothing).
     #[error("the histogram is empty: no pixels to threshold")]
     EmptyHistogram,
+    /// The image has no pixels (local methods).
+    #[error("the image is empty (0 pixels)")]
+    EmptyImage,
+    /// A local window must have an odd side so that it centres on a pixel.
+    #[error("window side must be odd, got {0}")]
+    EvenWindow(usize),
     /// A mask and an image differ in size.
     #[error("mask is {mask_width} x {mask_height}, image is {width} x {height}")]
     MaskSize {

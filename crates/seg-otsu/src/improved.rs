@@ -86,9 +86,9 @@ impl std::str::FromStr for Preset {
 /// Every constant of the improved Otsu.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImprovedOtsuParams {
-    /// Edge components with fewer than `x` pixels are noise contours (also Algorithm 2's
-    /// area-opening size).
-    pub x: u64,
+    /// `x` in the paper: edge components with fewer pixels are noise contours (also
+    /// Algorithm 2's area-opening size).
+    pub small_contour_size: u64,
     /// The rule fires when `N_x > limit`.
     pub limit: usize,
     /// Canny's high threshold (low = `canny_low_ratio · high`).
@@ -108,13 +108,13 @@ pub struct ImprovedOtsuParams {
 impl ImprovedOtsuParams {
     /// The paper's constants for `preset`.
     pub fn preset(preset: Preset) -> Self {
-        let (x, limit, canny_high) = match preset {
+        let (small_contour_size, limit, canny_high) = match preset {
             Preset::HighResSss => (30, 300, 0.33),
             Preset::LowResSss => (15, 100, 0.1255),
             Preset::Fls => (40, 600, 0.13),
         };
         Self {
-            x,
+            small_contour_size,
             limit,
             canny_high,
             canny_low_ratio: 0.4,
@@ -130,8 +130,8 @@ impl ImprovedOtsuParams {
         if !(self.gamma.is_finite() && self.gamma > 0.0) {
             return bad("gamma", self.gamma, "must be finite and > 0");
         }
-        if self.x == 0 {
-            return bad("x", 0.0, "must be >= 1");
+        if self.small_contour_size == 0 {
+            return bad("small_contour_size", 0.0, "must be >= 1");
         }
         if !(self.canny_low_ratio >= 0.0 && self.canny_low_ratio < 1.0) {
             return bad("canny_low_ratio", self.canny_low_ratio, "must be in [0, 1)");
@@ -156,8 +156,8 @@ pub struct ImprovedOtsuReport {
     pub edges: Mask,
     /// The Canny thresholds used `(low, high)`.
     pub canny_thresholds: (f64, f64),
-    /// `N_x`: edge components with fewer than `x` pixels.
-    pub n_x: usize,
+    /// `N_x` in the paper: edge components with fewer than `small_contour_size` pixels.
+    pub small_contours: usize,
     /// The limit `N_x` was compared with.
     pub limit: usize,
     /// Whether `N_x > limit`, i.e. the threshold was refined.
@@ -188,7 +188,7 @@ pub struct ImprovedOtsuReport {
 /// });
 /// let params = ImprovedOtsuParams { limit: 10, ..ImprovedOtsuParams::default() };
 /// let report = improved_otsu(&img, &params)?;
-/// assert!(report.fired, "{} specks counted", report.n_x);
+/// assert!(report.fired, "{} specks counted", report.small_contours);
 /// assert!(report.refined_on_original > report.otsu.level.value());
 /// assert_eq!(report.binary.count(), 400); // only the object is left
 /// # Ok::<(), seg_otsu::Error>(())
@@ -210,13 +210,17 @@ pub fn improved_otsu(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<I
         precision: CannyPrecision::Exact,
     };
     let edges = canny(&smoothed, &canny_params)?;
-    let n_x = count_small_components(edges.edges.view(), params.x, Connectivity::Eight);
-    let fired = n_x > params.limit;
+    let small_contours = count_small_components(
+        edges.edges.view(),
+        params.small_contour_size,
+        Connectivity::Eight,
+    );
+    let fired = small_contours > params.limit;
     let mut report = ImprovedOtsuReport {
         otsu: otsu_t,
         canny_thresholds: (edges.low, edges.high),
         edges: edges.edges,
-        n_x,
+        small_contours,
         limit: params.limit,
         fired,
         refined: t,

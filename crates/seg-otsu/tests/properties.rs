@@ -76,7 +76,7 @@ fn constant_and_empty_inputs() {
     assert!(r.level.is_degenerate());
     assert_eq!((r.level.grey(), r.effectiveness), (0.0, 0.0));
     let report = improved_otsu(&flat, &ImprovedOtsuParams::default()).unwrap();
-    assert_eq!((report.n_x, report.fired), (0, false));
+    assert_eq!((report.small_contours, report.fired), (0, false));
     assert_eq!(
         otsu(&Histogram::from_counts([0; 256]), TieRule::Mean),
         Err(Error::EmptyHistogram)

@@ -89,7 +89,11 @@ fn improved_otsu_rule_equals_the_reference_on_every_input_and_preset() {
                 ),
                 "{at}: T"
             );
-            assert_eq!(report.n_x as f64, value(&csv, &column, "n_x"), "{at}: N_x");
+            assert_eq!(
+                report.small_contours as f64,
+                value(&csv, &column, "n_x"),
+                "{at}: N_x"
+            );
             assert_eq!(
                 f64::from(u8::from(report.fired)),
                 value(&csv, &column, "fires"),

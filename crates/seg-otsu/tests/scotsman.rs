@@ -28,7 +28,7 @@ fn summary(r: &ImprovedOtsuReport) -> String {
     )
     .unwrap();
     writeln!(s, "edge pixels  = {}", r.edges.count()).unwrap();
-    writeln!(s, "N_x          = {} (limit {})", r.n_x, r.limit).unwrap();
+    writeln!(s, "N_x          = {} (limit {})", r.small_contours, r.limit).unwrap();
     writeln!(s, "fired        = {}", r.fired).unwrap();
     writeln!(
         s,
@@ -53,7 +53,7 @@ fn high_resolution_preset_on_the_scotsman_waterfall() {
     let report =
         improved_otsu(&scotsman(), &ImprovedOtsuParams::preset(Preset::HighResSss)).unwrap();
     assert_eq!(report.otsu.level.grey(), 90.0);
-    assert_eq!(report.n_x, 404);
+    assert_eq!(report.small_contours, 404);
     assert!(report.fired);
     assert!(
         report.refined_on_original > report.otsu.level.value(),

@@ -71,13 +71,13 @@ pub struct Row {
     /// Centroid row (XTF: ping index in the file), 0-based.
     pub centroid_y: f64,
     /// Bounding box: leftmost column, 0-based.
-    pub bbox_x: u32,
+    pub bbox_x: usize,
     /// Bounding box: top row, 0-based.
-    pub bbox_y: u32,
+    pub bbox_y: usize,
     /// Bounding box width, pixels.
-    pub bbox_w: u32,
+    pub bbox_w: usize,
     /// Bounding box height, pixels.
-    pub bbox_h: u32,
+    pub bbox_h: usize,
     /// Whether the region is reported as a detection (the landmark rule: area ≥ 4·x).
     pub landmark: bool,
     /// Threshold level used, in [0, 1].

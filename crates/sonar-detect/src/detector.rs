@@ -64,7 +64,7 @@ impl Detector {
             method,
             preset,
             params,
-            open_area: params.x,
+            open_area: params.small_contour_size,
         }
     }
 
@@ -150,7 +150,7 @@ mod tests {
         let d = Detector::new(Method::Otsu, Preset::Fls)
             .with_open_area(7)
             .unwrap();
-        assert_eq!((d.open_area(), d.params().x), (7, 40));
+        assert_eq!((d.open_area(), d.params().small_contour_size), (7, 40));
         assert_eq!(d.landmark_rule().min_area, 28);
         assert!(
             Detector::new(Method::Otsu, Preset::Fls)

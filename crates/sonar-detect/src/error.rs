@@ -10,12 +10,9 @@ pub enum Error {
     /// Reading or mapping the input failed (the message names the file).
     #[error(transparent)]
     Read(#[from] sonar_io::Error),
-    /// A histogram threshold (Otsu, improved Otsu and the other global methods) failed.
+    /// A threshold (global or local) failed.
     #[error(transparent)]
     Threshold(#[from] seg_otsu::Error),
-    /// A local threshold (Bradley–Roth, Sauvola, Niblack) failed.
-    #[error(transparent)]
-    LocalThreshold(#[from] seg_baselines::Error),
     /// Algorithm 2's morphology rejected its parameters.
     #[error(transparent)]
     Morphology(#[from] edge_morph::Error),

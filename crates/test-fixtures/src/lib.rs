@@ -53,18 +53,20 @@ pub struct MaskDigest {
 /// The golden-mask digests of `fixtures/reference/<kind>_masks.csv`, keyed by
 /// `(input name, mask name)`.
 pub fn mask_digests(kind: &str) -> std::collections::BTreeMap<(String, String), MaskDigest> {
-    let text = String::from_utf8(bytes(&format!("reference/{kind}_masks.csv"))).expect("UTF-8");
-    text.lines()
-        .skip(1)
-        .map(|line| {
-            let f: Vec<&str> = line.split(',').collect();
-            assert_eq!(f.len(), 6, "bad digest line {line:?}");
+    let relative = format!("reference/{kind}_masks.csv");
+    let mut reader =
+        csv::Reader::from_path(path(&relative)).unwrap_or_else(|e| panic!("{relative}: {e}"));
+    reader
+        .records()
+        .map(|record| {
+            let f = record.unwrap_or_else(|e| panic!("{relative}: {e}"));
+            assert_eq!(f.len(), 6, "{relative}: bad digest line {f:?}");
             let num = |s: &str| s.parse::<usize>().expect("a count");
             let digest = MaskDigest {
-                rows: num(f[2]),
-                cols: num(f[3]),
-                count: num(f[4]),
-                fnv1a64: u64::from_str_radix(f[5], 16).expect("hex digest"),
+                rows: num(&f[2]),
+                cols: num(&f[3]),
+                count: num(&f[4]),
+                fnv1a64: u64::from_str_radix(&f[5], 16).expect("hex digest"),
             };
             ((f[0].to_string(), f[1].to_string()), digest)
         })

@@ -28,17 +28,17 @@ pub mod header_type {
 /// Date and time as XTF stores them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
 pub struct XtfTime {
-    /// Year.
+    /// Year, four digits as recorded.
     pub year: u16,
     /// Month 1–12.
     pub month: u8,
     /// Day 1–31.
     pub day: u8,
-    /// Hour.
+    /// Hour 0–23, in the recorder's clock (XTF does not say which zone; usually UTC).
     pub hour: u8,
-    /// Minute.
+    /// Minute 0–59.
     pub minute: u8,
-    /// Second.
+    /// Second 0–59.
     pub second: u8,
     /// Milliseconds (pings store hundredths; converted here).
     pub millisecond: u16,
@@ -90,9 +90,9 @@ impl XtfTime {
 /// The fields of a side-scan ping header (`XTFPINGHEADER`) that a survey user needs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PingHeader {
-    /// Ping time.
+    /// When the ping was transmitted.
     pub time: XtfTime,
-    /// Ping number.
+    /// The recorder's running ping counter (`PingNumber`): not always from 0 or contiguous.
     pub ping_number: u32,
     /// Sound velocity as recorded (Isis stores half the speed, m/s).
     pub sound_velocity: f32,
@@ -187,7 +187,7 @@ pub struct PingChannel<'a> {
 /// A side-scan ping: header and channels.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SonarPing<'a> {
-    /// Ping header.
+    /// Time, counter, navigation and attitude of the ping.
     pub header: PingHeader,
     /// Channels in stored order.
     pub channels: Vec<PingChannel<'a>>,
@@ -196,7 +196,7 @@ pub struct SonarPing<'a> {
 /// An attitude packet (`XTFATTITUDEDATA`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Attitude {
-    /// Fix time.
+    /// When the attitude was measured.
     pub time: XtfTime,
     /// System time tag, ms.
     pub time_tag: u32,
