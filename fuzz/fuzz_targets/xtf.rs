@@ -1,7 +1,9 @@
-//! Coverage-guided fuzzing of the XTF reader and waterfall builder.
+//! Coverage-guided fuzzing of the XTF path as `detect` and `waterfall` drive it: the packet
+//! reader, the waterfalls (with damage), the 8-bit mapping and the slant-range correction.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
+use sonar_io::Gray8Mapping;
 use sonar_io::xtf::{SampleOrder, Waterfalls, XtfReader};
 use std::io::Cursor;
 use std::path::Path;
@@ -14,7 +16,18 @@ fuzz_target!(|data: &[u8]| {
             }
         }
     }
-    if let Ok(reader) = XtfReader::new(Cursor::new(data), Path::new("<fuzz>")) {
-        let _ = Waterfalls::from_reader(reader, SampleOrder::NadirOutward);
+    let Ok(reader) = XtfReader::new(Cursor::new(data), Path::new("<fuzz>")) else {
+        return;
+    };
+    let Ok(waterfalls) = Waterfalls::from_reader(reader, SampleOrder::Stored) else {
+        return;
+    };
+    let altitudes: Vec<f32> = waterfalls.pings.iter().map(|p| p.altitude).collect();
+    for channel in &waterfalls.channels {
+        let _ = channel.image.to_gray8(&Gray8Mapping::default());
+        let _ = channel.image.to_gray8(&Gray8Mapping::MinMax);
+        if let Ok(ground) = channel.to_ground_range(&altitudes) {
+            let _ = ground.image.to_gray8(&Gray8Mapping::default());
+        }
     }
 });

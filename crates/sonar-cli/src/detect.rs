@@ -32,9 +32,49 @@ pub struct DetectOptions {
     /// ARIS: one frame (0-based) instead of all.
     #[arg(long)]
     pub frame: Option<usize>,
-    /// Write a PNG overlay of boxes and centroids per image into this directory.
+    /// Write a PNG overlay of boxes and centroids per image into this directory (created if
+    /// needed); inputs with the same file name get `-2`, `-3`, … appended.
     #[arg(long)]
     pub overlay: Option<PathBuf>,
+    /// Refuse truncated or corrupt recordings. By default every complete ping or frame before
+    /// the damage is used, with a warning that gives the byte offset.
+    #[arg(long)]
+    pub strict: bool,
+    /// The largest image (width × height) decoded; larger ones fail before any pixel memory is
+    /// allocated.
+    #[arg(long, default_value_t = 1 << 28)]
+    pub max_pixels: u64,
+    /// Memory budget for the inputs processed at once, in bytes or with a K, M or G suffix
+    /// (e.g. 8G); an input larger than the budget runs alone [default: half the machine's
+    /// memory].
+    #[arg(long, value_parser = parse_bytes)]
+    pub max_memory: Option<u64>,
+}
+
+/// `8G`, `512M`, `64K` or plain bytes.
+fn parse_bytes(text: &str) -> Result<u64, String> {
+    let (digits, unit) = match text.char_indices().find(|(_, c)| !c.is_ascii_digit()) {
+        Some((i, _)) => text.split_at(i),
+        None => (text, ""),
+    };
+    let shift = match unit.to_ascii_uppercase().trim_end_matches(['B', 'I']) {
+        "" => 0,
+        "K" => 10,
+        "M" => 20,
+        "G" => 30,
+        "T" => 40,
+        _ => {
+            return Err(format!(
+                "`{text}`: expected bytes with an optional K, M, G or T"
+            ));
+        }
+    };
+    let n: u64 = digits
+        .parse()
+        .map_err(|_| format!("`{text}`: expected a whole number of bytes"))?;
+    n.checked_mul(1 << shift)
+        .filter(|&b| b > 0)
+        .ok_or_else(|| format!("`{text}`: must be more than 0 and fit in 64 bits"))
 }
 
 impl DetectOptions {
@@ -53,6 +93,8 @@ impl DetectOptions {
             channels: self.channel,
             slant_correct: self.slant_correct,
             frame: self.frame,
+            strict: self.strict,
+            max_pixels: Some(self.max_pixels),
         }
     }
 }
@@ -93,6 +135,25 @@ pub struct Row {
 }
 
 impl Row {
+    /// The CSV header, in field order (written even when there are no rows).
+    pub const COLUMNS: [&'static str; 15] = [
+        "file",
+        "source",
+        "area",
+        "centroid_x",
+        "centroid_y",
+        "bbox_x",
+        "bbox_y",
+        "bbox_w",
+        "bbox_h",
+        "landmark",
+        "level",
+        "ping",
+        "across_track_m",
+        "latitude",
+        "longitude",
+    ];
+
     fn new(file: &str, source: &str, d: &Detection) -> Self {
         let r = &d.region;
         let (centroid_x, centroid_y) = r.centroid();
@@ -117,26 +178,75 @@ impl Row {
     }
 }
 
-/// Detects regions in one input file: its rows, and an overlay per image when asked.
-pub fn detect_file(path: &Path, options: &DetectOptions) -> Result<Vec<Row>, CliError> {
+/// What `detect` found in one input.
+pub struct Detected {
+    /// One row per region.
+    pub rows: Vec<Row>,
+    /// Said on standard error: damage, pings without ground range, nothing to detect.
+    pub warnings: Vec<String>,
+    /// Images segmented.
+    pub images: usize,
+}
+
+/// Detects regions in one input file: its rows, what to warn about, and an overlay per image
+/// (named `overlay_stem`) when asked.
+pub fn detect_file(
+    path: &Path,
+    options: &DetectOptions,
+    overlay_stem: &str,
+) -> Result<Detected, CliError> {
     let file = path.display().to_string();
-    let detector = options.detector(InputKind::of(path))?;
+    let kind = InputKind::of(path);
+    let detector = options.detector(kind)?;
     let mut rows = Vec::new();
-    detector.detect_file(path, &options.read_options(), |found| {
+    let report = detector.detect_file(path, &options.read_options(), |found| {
         let source = found.source.to_string();
         if let Some(dir) = &options.overlay {
-            write_overlay(dir, path, &source, &found)?;
+            write_overlay(dir, overlay_stem, &source, &found)?;
         }
         rows.extend(found.detections.iter().map(|d| Row::new(&file, &source, d)));
         Ok::<(), CliError>(())
-    })?;
-    Ok(rows)
+    });
+    let report = match report {
+        Ok(report) => report,
+        Err(CliError::Detect(e @ sonar_detect::Error::NothingToDetect { .. })) => {
+            return Ok(Detected {
+                rows,
+                warnings: vec![e.to_string()],
+                images: 0,
+            });
+        }
+        Err(e) => return Err(e),
+    };
+    let mut warnings = Vec::new();
+    if let Some(damage) = &report.damage {
+        let records = if kind == InputKind::Aris {
+            "frames"
+        } else {
+            "pings"
+        };
+        warnings.push(format!(
+            "{}; used the {} complete {records} before byte {} (--strict refuses damaged files)",
+            damage.detail, report.records, damage.offset
+        ));
+    }
+    if report.pings_without_ground_range > 0 {
+        warnings.push(format!(
+            "{file}: {} pings have an altitude beyond their slant range and no ground-range data",
+            report.pings_without_ground_range
+        ));
+    }
+    Ok(Detected {
+        rows,
+        warnings,
+        images: report.images,
+    })
 }
 
 /// `dir/<stem>_<source>.png`: the image with every region's box and centroid.
 fn write_overlay(
     dir: &Path,
-    input: &Path,
+    stem: &str,
     source: &str,
     found: &ImageDetections,
 ) -> Result<(), CliError> {
@@ -147,11 +257,47 @@ fn write_overlay(
         .iter()
         .map(Into::into)
         .collect();
-    let stem = input
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or("input");
     let out = dir.join(format!("{stem}_{}.png", source.replace(' ', "_")));
     sonar_io::save_rgb_png(&sonar_io::draw_overlay(&found.image, &marks), &out)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_header_constant_is_the_serialised_header() {
+        let row = Row {
+            file: "f".into(),
+            source: "image".into(),
+            area: 1,
+            centroid_x: 0.0,
+            centroid_y: 0.0,
+            bbox_x: 0,
+            bbox_y: 0,
+            bbox_w: 1,
+            bbox_h: 1,
+            landmark: false,
+            level: 0.5,
+            ping: None,
+            across_track_m: None,
+            latitude: None,
+            longitude: None,
+        };
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.serialize(&row).unwrap();
+        let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        assert_eq!(text.lines().next().unwrap(), Row::COLUMNS.join(","));
+    }
+
+    #[test]
+    fn byte_sizes_parse_with_suffixes() {
+        assert_eq!(parse_bytes("512"), Ok(512));
+        assert_eq!(parse_bytes("8G"), Ok(8 << 30));
+        assert_eq!(parse_bytes("64k"), Ok(64 << 10));
+        assert_eq!(parse_bytes("2GiB"), Ok(2 << 30));
+        assert!(parse_bytes("0").is_err() && parse_bytes("lots").is_err());
+        assert!(parse_bytes("99999999999T").is_err());
+    }
 }

@@ -30,6 +30,28 @@ pub enum CliError {
         /// The underlying error.
         source: csv::Error,
     },
+    /// An output that cannot or must not be written.
+    #[error("{path}: cannot write the output: it {why}", path = .path.display())]
+    Output {
+        /// The output.
+        path: PathBuf,
+        /// Why.
+        why: &'static str,
+    },
+    /// A picture could not be encoded.
+    #[error("{path}: cannot encode the picture: {detail}", path = .path.display())]
+    Encode {
+        /// The output.
+        path: PathBuf,
+        /// The encoder's message.
+        detail: String,
+    },
+    /// Nothing at all to process.
+    #[error("no input to process: {why}")]
+    NoInput {
+        /// What was given.
+        why: String,
+    },
     /// The input holds nothing the command can use.
     #[error("{path}: {why}", path = .path.display())]
     Nothing {

@@ -197,7 +197,11 @@ fn xtf_waterfall(path: &Path) -> Result<image::GrayImage, CliError> {
         .channels
         .iter()
         .filter(|c| matches!(c.kind, ChannelKind::Port | ChannelKind::Starboard))
-        .map(|c| c.image.to_gray8(&Gray8Mapping::default()))
+        .map(|c| {
+            c.image
+                .to_gray8(&Gray8Mapping::default())
+                .map_err(|e| e.in_file(path))
+        })
         .collect::<Result<_, _>>()?;
     let height = sides
         .iter()

@@ -1,9 +1,11 @@
 //! `sonar-landmarks`: detect landmarks in sonar images and recordings.
 
+mod batch;
 mod choice;
 mod detect;
 mod error;
 mod inspect;
+mod output;
 
 use clap::{Parser, Subcommand};
 
@@ -11,7 +13,7 @@ use clap::{Parser, Subcommand};
 /// the kernel each time and the next stage page-faults them in again. mimalloc keeps them.
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
-use detect::{DetectOptions, Row, detect_file};
+use detect::{DetectOptions, Detected, Row, detect_file};
 use error::CliError;
 use rayon::prelude::*;
 use sim_world::scene::ScenePreset;
@@ -39,8 +41,14 @@ const EXAMPLES: &str = "Examples:
   sonar-landmarks waterfall survey.xtf --out waterfall.png
   sonar-landmarks simulate ship --seed 3 --out scenes/
 
-Exit status: 0 when every input was processed, 1 when any failed (each failure is named on
-standard error and the others are still processed), 2 for usage errors.";
+Each input is processed on its own: a failure (or, should one remain, a crash) costs only that
+input, is listed with its cause at the end, and every other input's rows are still written.
+A truncated or corrupt recording is used up to its damage, with a warning giving the byte
+offset (--strict refuses it). Outputs are written to a temporary file and renamed, and never
+over an input.
+
+Exit status: 0 when every input was processed, 1 when any failed or nothing at all was
+processed, 2 for usage errors.";
 
 #[derive(Subcommand)]
 enum Command {
@@ -69,7 +77,7 @@ enum Command {
     Waterfall {
         /// The file.
         input: PathBuf,
-        /// Output PNG.
+        /// Output picture; the format follows the extension (.png, .jpg, .tif, .pgm).
         #[arg(long)]
         out: PathBuf,
         /// ARIS: frame to draw.
@@ -91,10 +99,11 @@ enum Command {
     },
 }
 
-/// Files named by `inputs`: files as given, directories by their sonar/image files (sorted),
-/// glob patterns expanded. A name that matches nothing is reported as missing.
-fn expand(inputs: &[String]) -> Vec<PathBuf> {
-    let mut out = Vec::new();
+/// Files named by `inputs`: files as given, directories by their sonar and image files
+/// (sorted), glob patterns expanded; with a warning for each directory or pattern that names
+/// nothing. A plain name that does not exist stays, to be reported as missing.
+fn expand(inputs: &[String]) -> (Vec<PathBuf>, Vec<String>) {
+    let (mut out, mut warnings) = (Vec::new(), Vec::new());
     for input in inputs {
         let path = PathBuf::from(input);
         if path.is_dir() {
@@ -104,6 +113,12 @@ fn expand(inputs: &[String]) -> Vec<PathBuf> {
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|p| p.is_file() && sonar_io::InputKind::is_supported(p))
                 .collect();
+            if files.is_empty() {
+                warnings.push(format!(
+                    "{input}: no supported files in this directory (.{})",
+                    sonar_io::SUPPORTED_EXTENSIONS.join(", .")
+                ));
+            }
             files.sort();
             out.extend(files);
         } else if input.contains(['*', '?', '[']) {
@@ -113,14 +128,14 @@ fn expand(inputs: &[String]) -> Vec<PathBuf> {
                 .filter_map(Result::ok)
                 .collect();
             if matched.is_empty() {
-                out.push(path);
+                warnings.push(format!("{input}: the pattern matches no file"));
             }
             out.extend(matched);
         } else {
             out.push(path);
         }
     }
-    out
+    (out, warnings)
 }
 
 fn main() -> ExitCode {
@@ -141,8 +156,9 @@ fn run(command: Command) -> Result<ExitCode, CliError> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Waterfall { input, out, frame } => {
+            output::check_output(&out, std::slice::from_ref(&input))?;
             let image = inspect::waterfall(&input, frame)?;
-            sonar_io::save_gray_png(&image, &out)?;
+            output::save_picture(&image, &out)?;
             eprintln!(
                 "sonar-landmarks: wrote {} ({} × {})",
                 out.display(),
@@ -173,82 +189,117 @@ fn run(command: Command) -> Result<ExitCode, CliError> {
     }
 }
 
-/// `detect`: every input in parallel, a row per region, a line per failed input.
+/// `detect`: every input in parallel within the memory budget, each in isolation; a row per
+/// region, a warning per damaged or empty input, and the failures listed at the end.
 fn detect(
     inputs: &[String],
     options: &DetectOptions,
     json: bool,
     output: Option<&Path>,
 ) -> Result<ExitCode, CliError> {
+    let (files, warnings) = expand(inputs);
+    for w in &warnings {
+        eprintln!("sonar-landmarks: warning: {w}");
+    }
+    if files.is_empty() {
+        return Err(CliError::NoInput {
+            why: format!("{} names no file", inputs.join(" ")),
+        });
+    }
+    if let Some(path) = output {
+        output::check_output(path, &files)?;
+    }
     if let Some(dir) = &options.overlay {
         std::fs::create_dir_all(dir).map_err(|source| CliError::Write {
             path: dir.clone(),
             source,
         })?;
     }
-    let files = expand(inputs);
     let start = std::time::Instant::now();
-    let bar = indicatif::ProgressBar::new(files.len() as u64);
-    if !std::io::stderr().is_terminal() {
-        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
-    }
-    let results: Vec<Result<Vec<Row>, CliError>> = files
-        .par_iter()
-        .map(|f| {
-            let r = detect_file(f, options);
-            bar.inc(1);
-            r
-        })
-        .collect();
-    bar.finish_and_clear();
-    let mut rows = Vec::new();
-    let mut failed = 0;
+    let results = run_batch(&files, options);
+    let (mut rows, mut failures, mut images) = (Vec::new(), Vec::new(), 0);
     for result in results {
         match result {
-            Ok(r) => rows.extend(r),
-            Err(e) => {
-                failed += 1;
-                eprintln!("sonar-landmarks: {e}");
+            Ok(found) => {
+                for w in &found.warnings {
+                    eprintln!("sonar-landmarks: warning: {w}");
+                }
+                images += found.images;
+                rows.extend(found.rows);
             }
+            Err(message) => failures.push(message),
         }
     }
     write_rows(&rows, json, output)?;
     let landmarks = rows.iter().filter(|r| r.landmark).count();
     eprintln!(
-        "sonar-landmarks: {} inputs, {} regions ({landmarks} landmarks), {failed} failed, in {:.2} s",
+        "sonar-landmarks: {} inputs, {images} images, {} regions ({landmarks} landmarks), {} failed, in {:.2} s",
         files.len(),
         rows.len(),
+        failures.len(),
         start.elapsed().as_secs_f64()
     );
-    Ok(if failed == 0 {
+    if !failures.is_empty() {
+        eprintln!("sonar-landmarks: these inputs failed:");
+        for f in &failures {
+            eprintln!("  {f}");
+        }
+    }
+    if images == 0 && failures.is_empty() {
+        eprintln!("sonar-landmarks: nothing was processed");
+    }
+    Ok(if failures.is_empty() && images > 0 {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
     })
 }
 
+/// Each file's detections or its failure message, in input order.
+fn run_batch(files: &[PathBuf], options: &DetectOptions) -> Vec<Result<Detected, String>> {
+    let stems = output::unique_stems(files);
+    let budget = batch::Budget::new(options.max_memory.unwrap_or_else(batch::default_budget));
+    let bar = indicatif::ProgressBar::new(files.len() as u64);
+    if !std::io::stderr().is_terminal() {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    let results = files
+        .par_iter()
+        .zip(&stems)
+        .map(|(file, stem)| {
+            let result = budget.run(batch::estimate(file), || {
+                batch::isolated(file, || detect_file(file, options, stem))
+            });
+            bar.inc(1);
+            result
+        })
+        .collect();
+    bar.finish_and_clear();
+    results
+}
+
 fn write_rows(rows: &[Row], json: bool, output: Option<&Path>) -> Result<(), CliError> {
     let path = output.unwrap_or(Path::new("<stdout>")).to_path_buf();
-    let write_error = |source| CliError::Write {
-        path: path.clone(),
-        source,
-    };
-    let mut sink: Box<dyn std::io::Write> = match output {
-        Some(p) => Box::new(std::fs::File::create(p).map_err(write_error)?),
-        None => Box::new(std::io::stdout().lock()),
-    };
-    if json {
-        serde_json::to_writer_pretty(&mut sink, rows).map_err(|e| write_error(e.into()))?;
-        writeln!(sink).map_err(write_error)
-    } else {
+    output::write_to(output, |sink| {
+        let write_error = |source| CliError::Write {
+            path: path.clone(),
+            source,
+        };
+        if json {
+            serde_json::to_writer_pretty(&mut *sink, rows).map_err(|e| write_error(e.into()))?;
+            return writeln!(sink).map_err(write_error);
+        }
         let csv_error = |source| CliError::Csv {
             path: path.clone(),
             source,
         };
-        let mut writer = csv::Writer::from_writer(sink);
+        let mut writer = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(sink);
+        writer.write_record(Row::COLUMNS).map_err(csv_error)?;
         for row in rows {
             writer.serialize(row).map_err(csv_error)?;
         }
         writer.flush().map_err(write_error)
-    }
+    })
 }

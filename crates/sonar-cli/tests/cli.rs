@@ -372,10 +372,16 @@ fn bad_input_gets_one_line_each_and_the_others_are_still_processed() {
     assert_eq!(o.status.code(), Some(1));
     let err = stderr(&o);
     assert!(err.contains("/no/such/file.png: file not found"), "{err}");
-    assert!(err.contains("no packet magic 0xFACE at byte 5504"), "{err}");
     assert!(err.contains("notes.png: unsupported format"), "{err}");
+    // The damaged recording is used up to its damage, with a warning that says where.
     assert!(
-        err.contains("4 inputs") && err.contains("3 failed"),
+        err.contains("warning: ")
+            && err.contains("no packet magic 0xFACE at byte 5504")
+            && err.contains("used the 1 complete pings before byte 5504"),
+        "{err}"
+    );
+    assert!(
+        err.contains("4 inputs") && err.contains("2 failed"),
         "{err}"
     );
     assert!(
@@ -386,6 +392,15 @@ fn bad_input_gets_one_line_each_and_the_others_are_still_processed() {
         stdout(&o).lines().count() > 1,
         "the good tile is still reported"
     );
+    // --strict: the damaged recording is a failure, and nothing of it is used.
+    let o = run(&["detect", "--strict", corrupt.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.contains("strict reading uses nothing") && err.contains("1 failed"),
+        "{err}"
+    );
+    assert_eq!(stdout(&o).lines().count(), 1, "only the CSV header");
     // Usage errors exit with 2.
     assert_eq!(run(&["detect"]).status.code(), Some(2));
     assert_eq!(

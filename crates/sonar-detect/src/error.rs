@@ -46,7 +46,25 @@ pub enum Error {
         /// How many frames it has.
         frames: usize,
     },
-    /// Segmenting one image of a file failed.
+    /// A recording is damaged and [`crate::ReadOptions::strict`] refuses partial reads.
+    #[error("{detail} (at byte {offset}; strict reading uses nothing of a damaged file)")]
+    Damaged {
+        /// The recording.
+        file: PathBuf,
+        /// Byte offset of the damage.
+        offset: u64,
+        /// What is wrong there (names the file).
+        detail: String,
+    },
+    /// A file holds nothing to segment.
+    #[error("{file}: {why}", file = .file.display())]
+    NothingToDetect {
+        /// The file.
+        file: PathBuf,
+        /// What is missing.
+        why: &'static str,
+    },
+    /// Mapping or segmenting one image of a file failed.
     #[error("{file} ({image}): {cause}", file = .file.display())]
     InImage {
         /// The input file.

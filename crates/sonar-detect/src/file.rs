@@ -6,7 +6,7 @@ use crate::georef::{Geometry, Georef};
 use edge_morph::Region;
 use image::GrayImage;
 use sonar_io::xtf::{ChannelKind, ChannelWaterfall, SampleOrder, Waterfalls, read_waterfalls};
-use sonar_io::{Gray8Mapping, InputKind};
+use sonar_io::{Damage, Gray8Mapping, InputKind, LoadOptions};
 use std::path::Path;
 
 /// Which image of a file a detection comes from.
@@ -97,6 +97,26 @@ pub struct ReadOptions {
     pub slant_correct: bool,
     /// ARIS: one frame (0-based) instead of all.
     pub frame: Option<usize>,
+    /// A truncated or corrupt recording is an error ([`Error::Damaged`]) instead of being used
+    /// up to its damage.
+    pub strict: bool,
+    /// Images: the largest `width × height` decoded (`None`: [`LoadOptions::default`]'s);
+    /// larger ones fail before any pixel memory is allocated.
+    pub max_pixels: Option<u64>,
+}
+
+/// What was read of one file.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct FileReport {
+    /// Images segmented (waterfalls, frames or 1).
+    pub images: usize,
+    /// XTF pings or ARIS frames read (0 for a still image).
+    pub records: usize,
+    /// Where the recording stopped being readable; `records` counts what came before.
+    pub damage: Option<Damage>,
+    /// XTF with slant-range correction: pings left without ground-range data because their
+    /// altitude lies beyond their slant range (absurd or corrupt), in the worst channel.
+    pub pings_without_ground_range: usize,
 }
 
 /// One region of one image, with what the detector decided about it.
@@ -127,7 +147,10 @@ pub struct ImageDetections {
 
 impl Detector {
     /// Segments every selected image of `path` in file order, handing each to `each` as soon as
-    /// it is done (so that only one image is held at a time). The kind of file is
+    /// it is done (so that only one image is held at a time), and says what was read. A
+    /// truncated or corrupt recording is used up to its damage (reported in
+    /// [`FileReport::damage`]) unless [`ReadOptions::strict`]; damage before the first ping or
+    /// frame is an error either way. The kind of file is
     /// [`InputKind::of`]; XTF waterfalls and wide images are mapped to 8 bits by
     /// [`Gray8Mapping::default`].
     ///
@@ -136,11 +159,12 @@ impl Detector {
     /// let tile = test_fixtures::path("reference/inputs/sdvds_left_20240429094643L_sample_1_tile_17.png");
     /// let detector = Detector::new(Method::ImprovedOtsu, Preset::LowResSss);
     /// let mut landmarks = 0;
-    /// detector.detect_file(&tile, &ReadOptions::default(), |found| {
+    /// let report = detector.detect_file(&tile, &ReadOptions::default(), |found| {
     ///     landmarks += found.detections.iter().filter(|d| d.landmark).count();
     ///     Ok::<(), sonar_detect::Error>(())
     /// })?;
     /// assert!(landmarks >= 1);
+    /// assert_eq!((report.images, report.damage), (1, None));
     /// # Ok::<(), sonar_detect::Error>(())
     /// ```
     pub fn detect_file<E: From<Error>>(
@@ -148,42 +172,96 @@ impl Detector {
         path: &Path,
         options: &ReadOptions,
         mut each: impl FnMut(ImageDetections) -> Result<(), E>,
-    ) -> Result<(), E> {
-        match InputKind::of(path) {
+    ) -> Result<FileReport, E> {
+        let report = match InputKind::of(path) {
             InputKind::Xtf => {
                 let waterfalls = read_waterfalls(path, SampleOrder::Stored).map_err(Error::from)?;
+                check_damage(path, &waterfalls.damage, options)?;
+                let (mut images, mut without_ground) = (0, 0);
                 for channel in &waterfalls.channels {
-                    if options.channels.selects(channel.kind) && channel.image.height() > 0 {
-                        each(self.detect_channel(path, &waterfalls, channel, options)?)?;
+                    if options.channels.selects(channel.kind) && !channel.image.samples().is_empty()
+                    {
+                        let (found, unusable) =
+                            self.detect_channel(path, &waterfalls, channel, options)?;
+                        each(found)?;
+                        images += 1;
+                        without_ground = usize::max(without_ground, unusable);
                     }
                 }
-                Ok(())
-            }
-            InputKind::Aris => {
-                let mut reader = sonar_io::aris::ArisReader::open(path).map_err(Error::from)?;
-                let mut frames = 0usize;
-                while let Some(frame) = reader.next_frame() {
-                    let frame = frame.map_err(Error::from)?;
-                    if options.frame.is_none_or(|f| f == frames) {
-                        each(self.detect_image(path, Source::Frame(frames), frame.samples)?)?;
-                    }
-                    frames += 1;
-                }
-                match options.frame.filter(|&f| f >= frames) {
-                    Some(requested) => Err(Error::FrameOutOfRange {
+                if images == 0 {
+                    return Err(Error::NothingToDetect {
                         file: path.to_path_buf(),
-                        requested,
-                        frames,
+                        why: "no selected side-scan channel has samples (a bathymetry-only file, or pings of zero samples)",
                     }
-                    .into()),
-                    None => Ok(()),
+                    .into());
+                }
+                FileReport {
+                    images,
+                    records: waterfalls.pings.len(),
+                    damage: waterfalls.damage,
+                    pings_without_ground_range: without_ground,
                 }
             }
+            InputKind::Aris => self.detect_aris(path, options, &mut each)?,
             InputKind::Image => {
-                let grey =
-                    sonar_io::load_gray8(path, &Gray8Mapping::default()).map_err(Error::from)?;
-                each(self.detect_image(path, Source::Image, grey)?)
+                let load = LoadOptions {
+                    max_pixels: options
+                        .max_pixels
+                        .unwrap_or(LoadOptions::default().max_pixels),
+                };
+                let raster = sonar_io::load_raster_with(path, &load).map_err(Error::from)?;
+                let grey = sonar_io::raster_to_gray8(raster, &Gray8Mapping::default())
+                    .map_err(|e| Error::from(e.in_file(path)))?;
+                each(self.detect_image(path, Source::Image, grey)?)?;
+                FileReport {
+                    images: 1,
+                    ..FileReport::default()
+                }
             }
+        };
+        Ok(report)
+    }
+
+    /// Every frame of an ARIS recording (or the one asked for), up to any damage.
+    fn detect_aris<E: From<Error>>(
+        &self,
+        path: &Path,
+        options: &ReadOptions,
+        each: &mut impl FnMut(ImageDetections) -> Result<(), E>,
+    ) -> Result<FileReport, E> {
+        let mut reader = sonar_io::aris::ArisReader::open(path).map_err(Error::from)?;
+        let mut report = FileReport::default();
+        loop {
+            let at = reader.offset();
+            let Some(frame) = reader.next_frame() else {
+                break;
+            };
+            let frame = match frame {
+                Ok(frame) => frame,
+                Err(e) if report.records == 0 => return Err(Error::from(e).into()),
+                Err(e) => {
+                    report.damage = Some(Damage {
+                        offset: at,
+                        detail: e.to_string(),
+                    });
+                    check_damage(path, &report.damage, options)?;
+                    break;
+                }
+            };
+            if options.frame.is_none_or(|f| f == report.records) {
+                each(self.detect_image(path, Source::Frame(report.records), frame.samples)?)?;
+                report.images += 1;
+            }
+            report.records += 1;
+        }
+        match options.frame.filter(|&f| f >= report.records) {
+            Some(requested) => Err(Error::FrameOutOfRange {
+                file: path.to_path_buf(),
+                requested,
+                frames: report.records,
+            }
+            .into()),
+            None => Ok(report),
         }
     }
 
@@ -220,35 +298,42 @@ impl Detector {
     }
 
     /// One XTF side-scan channel: its 8-bit waterfall (slant or ground range), segmented, each
-    /// detection georeferenced from its ping.
+    /// detection georeferenced from its ping; with the pings that had no ground range.
     fn detect_channel(
         &self,
         file: &Path,
         waterfalls: &Waterfalls,
         channel: &ChannelWaterfall,
         options: &ReadOptions,
-    ) -> Result<ImageDetections> {
+    ) -> Result<(ImageDetections, usize)> {
         let port = channel.kind == ChannelKind::Port;
+        let source = if port {
+            Source::Port
+        } else {
+            Source::Starboard
+        };
         let mapping = Gray8Mapping::default();
-        let (grey, geometry) = if options.slant_correct {
+        let in_image = |cause: sonar_io::Error| Error::InImage {
+            file: file.to_path_buf(),
+            image: source,
+            cause: Box::new(cause.into()),
+        };
+        let (grey, geometry, unusable) = if options.slant_correct {
             let altitudes: Vec<f32> = waterfalls.pings.iter().map(|p| p.altitude).collect();
-            let ground = channel.to_ground_range(&altitudes)?;
+            let ground = channel.to_ground_range(&altitudes).map_err(in_image)?;
             let geometry = Geometry::Ground {
                 port,
                 spacing: ground.spacing,
             };
-            (ground.image.to_gray8(&mapping)?, geometry)
+            let grey = ground.image.to_gray8(&mapping).map_err(in_image)?;
+            (grey, geometry, ground.unusable_rows)
         } else {
             let geometry = Geometry::Slant {
                 port,
                 ranges: channel.slant_range.clone(),
             };
-            (channel.image.to_gray8(&mapping)?, geometry)
-        };
-        let source = if port {
-            Source::Port
-        } else {
-            Source::Starboard
+            let grey = channel.image.to_gray8(&mapping).map_err(in_image)?;
+            (grey, geometry, 0)
         };
         let width = grey.width();
         let mut found = self.detect_image(file, source, grey)?;
@@ -256,6 +341,18 @@ impl Detector {
         for d in &mut found.detections {
             d.georef = geometry.locate(d.region.centroid(), width, &waterfalls.pings, geographic);
         }
-        Ok(found)
+        Ok((found, unusable))
+    }
+}
+
+/// In strict mode, damage is [`Error::Damaged`].
+fn check_damage(path: &Path, damage: &Option<Damage>, options: &ReadOptions) -> Result<()> {
+    match damage {
+        Some(damage) if options.strict => Err(Error::Damaged {
+            file: path.to_path_buf(),
+            offset: damage.offset,
+            detail: damage.detail.clone(),
+        }),
+        _ => Ok(()),
     }
 }

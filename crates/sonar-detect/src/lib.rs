@@ -34,7 +34,7 @@ mod method;
 
 pub use detector::{Detector, LandmarkRule, Segmentation};
 pub use error::{Error, Result};
-pub use file::{Channels, Detection, ImageDetections, ReadOptions, Source};
+pub use file::{Channels, Detection, FileReport, ImageDetections, ReadOptions, Source};
 pub use georef::{Geometry, Georef};
 pub use method::{Method, Thresholded};
 pub use seg_otsu::Preset;

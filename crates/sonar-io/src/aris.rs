@@ -171,6 +171,11 @@ impl<R: Read> ArisReader<R> {
         &self.header
     }
 
+    /// Byte offset of the next frame.
+    pub fn offset(&self) -> u64 {
+        self.offset
+    }
+
     /// The next frame, `None` at the end. A frame cut short is [`Error::Truncated`]; a frame
     /// whose ping mode is unknown or whose size is zero is [`Error::Corrupt`]. Reads never
     /// allocate more than the bytes the source holds.
@@ -226,6 +231,12 @@ impl<R: Read> ArisReader<R> {
             .ok_or_else(|| corrupt(format!("unknown ping mode {}", header.ping_mode)))?;
         if header.samples_per_beam == 0 {
             return Err(corrupt("zero samples per beam".into()));
+        }
+        if !(header.sound_speed.is_finite() && header.sound_speed > 0.0) {
+            return Err(corrupt(format!(
+                "sound speed {} m/s (must be finite and > 0 to place samples in range)",
+                header.sound_speed
+            )));
         }
         let size = beams as usize * header.samples_per_beam as usize;
         let data = read_up_to(&mut self.source, size, &self.origin)?;

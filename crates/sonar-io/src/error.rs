@@ -76,7 +76,7 @@ pub enum Error {
     /// The image declares more pixels than the caller allows.
     #[error(
         "{path}: image of {width} x {height} pixels exceeds the limit of {max_pixels} pixels \
-         (raise LoadOptions::max_pixels if this is intended)",
+         (raise the limit if this is intended: --max-pixels on the command line, LoadOptions::max_pixels in code)",
         path = .path.display()
     )]
     TooLarge {
@@ -119,6 +119,33 @@ pub enum Error {
         /// Pings (rows).
         height: u64,
     },
+    /// An image has no samples at all (zero width or height), so no 8-bit mapping exists.
+    #[error("the image has no samples ({width} x {height}): nothing to map to 8 bits")]
+    NoSamples {
+        /// Its width.
+        width: u32,
+        /// Its height.
+        height: u32,
+    },
+    /// Rows of a waterfall differ so much in length that padding them to the widest would
+    /// take far more memory than the samples the file holds.
+    #[error(
+        "{path}: channel {channel} has {pings} pings of up to {widest} samples but only {present} samples in all; padding it to an image would take {padded} samples",
+        path = .path.display(),
+        padded = *.pings as u128 * *.widest as u128
+    )]
+    RaggedWaterfall {
+        /// The file.
+        path: PathBuf,
+        /// The channel number.
+        channel: u16,
+        /// Its pings (rows).
+        pings: usize,
+        /// Samples in its longest ping.
+        widest: usize,
+        /// Samples in all its pings.
+        present: usize,
+    },
     /// A floating-point sample is NaN or infinite: no 8-bit value means that.
     #[error(
         "sample {index} (row {row}, column {column}) is {value}: only finite samples can be mapped to 8 bits"
@@ -157,6 +184,14 @@ pub enum Error {
     /// A percentile outside (0, 100] was asked for.
     #[error("percentile {0} is outside (0, 100]")]
     InvalidPercentile(f64),
+    /// Mapping a file's samples to 8 bits failed (NaN samples, a constant image, …).
+    #[error("{path}: {source}", path = .path.display())]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// What failed.
+        source: Box<Error>,
+    },
     /// Encoding an output image failed.
     #[error("{path}: cannot write image: {detail}", path = .path.display())]
     Encode {
@@ -167,10 +202,28 @@ pub enum Error {
     },
 }
 
+/// Where a recording stopped being readable (a truncated or corrupt packet or frame), kept
+/// beside what was read before it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Damage {
+    /// Byte offset of the packet or frame that could not be read.
+    pub offset: u64,
+    /// What was wrong there (the error's message, naming the file).
+    pub detail: String,
+}
+
 /// `Result` with this crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
+    /// This error (from in-memory work on data read from `path`) named by that file.
+    pub fn in_file(self, path: &std::path::Path) -> Self {
+        Error::InFile {
+            path: path.into(),
+            source: Box::new(self),
+        }
+    }
+
     /// An I/O failure on `path`, with "not found" as its own variant.
     pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> Self {
         match source.kind() {

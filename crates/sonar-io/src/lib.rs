@@ -24,6 +24,7 @@
 pub mod aris;
 mod error;
 mod fields;
+mod jpeg;
 mod kind;
 mod load;
 mod raster;
@@ -31,7 +32,7 @@ mod to_gray8;
 mod write;
 pub mod xtf;
 
-pub use error::{Error, Result};
+pub use error::{Damage, Error, Result};
 pub use kind::{InputKind, SUPPORTED_EXTENSIONS};
 pub use load::{
     LoadOptions, decode_raster, load_gray8, load_raster, load_raster_with, raster_to_gray8,

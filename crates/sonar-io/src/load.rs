@@ -71,7 +71,8 @@ pub fn load_raster_with(path: impl AsRef<Path>, options: &LoadOptions) -> Result
 
 /// Reads an image file as 8-bit grey: 8-bit data as stored, wider data through `mapping`.
 pub fn load_gray8(path: impl AsRef<Path>, mapping: &Gray8Mapping) -> Result<GrayImage> {
-    raster_to_gray8(load_raster(path)?, mapping)
+    let path = path.as_ref();
+    raster_to_gray8(load_raster(path)?, mapping).map_err(|e| e.in_file(path))
 }
 
 /// 8-bit grey from any raster: 8-bit data as it is, wider data through `mapping`.
@@ -104,7 +105,16 @@ pub fn decode_raster(bytes: &[u8], origin: &Path, options: &LoadOptions) -> Resu
     match format {
         Format::Tiff => cx.decode_tiff(bytes),
         Format::Png => cx.decode_with_image(bytes, ImageFormat::Png),
-        Format::Jpeg => cx.decode_with_image(bytes, ImageFormat::Jpeg),
+        Format::Jpeg => {
+            if let Some(offset) = crate::jpeg::missing_end(bytes) {
+                return Err(Error::Truncated {
+                    path: origin.into(),
+                    offset: offset as u64,
+                    detail: "the JPEG stream ends before its end-of-image marker".into(),
+                });
+            }
+            cx.decode_with_image(bytes, ImageFormat::Jpeg)
+        }
         Format::Pnm => cx.decode_with_image(bytes, ImageFormat::Pnm),
     }
 }

@@ -17,6 +17,10 @@ pub(crate) mod sealed {
     pub trait Sealed: Sized {
         /// Maps every sample through `window`, in order.
         fn map_all(samples: &[Self], window: &crate::to_gray8::Window) -> Vec<u8>;
+
+        /// The `k`-th and `k2`-th smallest of `samples` (`k ≤ k2 < len`, 0-based), without a
+        /// copy of the samples as `f64`.
+        fn order_statistics(samples: &[Self], k: usize, k2: usize) -> (f64, f64);
     }
 }
 

@@ -16,7 +16,8 @@
 //! - [`Gray8Mapping::MinMax`]: `lo = min`, `hi = max` of the samples.
 //! - [`Gray8Mapping::Window`]: the caller's `lo < hi`.
 //!
-//! The result is deterministic and monotone (a ≤ b ⇒ u8(a) ≤ u8(b)). Non-finite f32 samples
+//! The result is deterministic and monotone (a ≤ b ⇒ u8(a) ≤ u8(b)). An image without samples
+//! (a waterfall of zero-sample pings) is [`Error::NoSamples`]; non-finite f32 samples
 //! are rejected with [`Error::NonFiniteSample`]; a window computed from the data that is empty
 //! (constant image; percentile 0) is [`Error::DegenerateWindow`], never a division by zero.
 
@@ -96,6 +97,12 @@ impl<T: WideSample> WideImage<T> {
     /// assert_eq!((w.lo(), w.hi()), (0.0, 400.0));
     /// ```
     pub fn window(&self, mapping: &Gray8Mapping) -> Result<Window> {
+        if self.samples().is_empty() {
+            return Err(Error::NoSamples {
+                width: self.width(),
+                height: self.height(),
+            });
+        }
         check_finite(self)?;
         let degenerate = |mapping, lo, hi| move |_| Error::DegenerateWindow { mapping, lo, hi };
         match *mapping {
@@ -141,11 +148,42 @@ impl crate::raster::sealed::Sealed for u16 {
         let lut: Vec<u8> = (0..=u16::MAX).map(|v| window.map(f64::from(v))).collect();
         samples.iter().map(|&v| lut[usize::from(v)]).collect()
     }
+
+    /// By a histogram of the 65 536 values: exact, O(n), 512 KiB whatever the image size.
+    fn order_statistics(samples: &[u16], k: usize, k2: usize) -> (f64, f64) {
+        let mut counts = vec![0u64; 1 << 16];
+        for &v in samples {
+            counts[usize::from(v)] += 1;
+        }
+        let nth = |rank: usize| {
+            let mut seen = 0u64;
+            let value = counts.iter().position(|&c| {
+                seen += c;
+                seen > rank as u64
+            });
+            value.map_or(f64::from(u16::MAX), |v| v as f64)
+        };
+        (nth(k), nth(k2))
+    }
 }
 
 impl crate::raster::sealed::Sealed for f32 {
     fn map_all(samples: &[f32], window: &Window) -> Vec<u8> {
         samples.iter().map(|&v| window.map(f64::from(v))).collect()
+    }
+
+    /// By selection on an `f32` copy (half the memory of an `f64` one; every `f32` is exact
+    /// in `f64`).
+    fn order_statistics(samples: &[f32], k: usize, k2: usize) -> (f64, f64) {
+        let mut values = samples.to_vec();
+        let (_, kth, upper) = values.select_nth_unstable_by(k, f32::total_cmp);
+        let a = *kth;
+        let b = if k2 == k {
+            a
+        } else {
+            upper.iter().copied().fold(f32::INFINITY, f32::min)
+        };
+        (f64::from(a), f64::from(b))
     }
 }
 
@@ -181,7 +219,7 @@ fn percentile_linear<T: WideSample>(samples: &[T], percentile: f64) -> f64 {
     let below = (virtual_index.floor() as usize).min(n - 1);
     let above = (below + 1).min(n - 1);
     let gamma = virtual_index - below as f64;
-    let (a, b) = order_statistics(samples, below, above);
+    let (a, b) = T::order_statistics(samples, below, above);
     // numpy's _lerp: a + (b − a)·γ, but b − (b − a)·(1 − γ) when γ ≥ 0.5.
     let diff = b - a;
     if gamma >= 0.5 {
@@ -189,19 +227,6 @@ fn percentile_linear<T: WideSample>(samples: &[T], percentile: f64) -> f64 {
     } else {
         a + diff * gamma
     }
-}
-
-/// The `k`-th and `k2`-th smallest samples (`k ≤ k2`, 0-based), in O(n).
-fn order_statistics<T: WideSample>(samples: &[T], k: usize, k2: usize) -> (f64, f64) {
-    let mut values: Vec<f64> = samples.iter().map(|v| v.to_f64()).collect();
-    let (_, kth, upper) = values.select_nth_unstable_by(k, f64::total_cmp);
-    let a = *kth;
-    let b = if k2 == k {
-        a
-    } else {
-        upper.iter().copied().fold(f64::INFINITY, f64::min)
-    };
-    (a, b)
 }
 
 #[cfg(test)]
@@ -216,6 +241,37 @@ mod tests {
         assert_eq!(percentile_linear(&[10u16, 0], 50.0), 5.0);
         assert_eq!(percentile_linear(&[7u16], 99.5), 7.0);
         assert_eq!(percentile_linear(&[3u16, 1, 2], 100.0), 3.0);
+    }
+
+    #[test]
+    fn u16_histogram_order_statistics_equal_sorting() {
+        let v: Vec<u16> = (0..1000u32).map(|i| ((i * 7919) % 65_521) as u16).collect();
+        let mut sorted = v.clone();
+        sorted.sort_unstable();
+        for (k, k2) in [(0, 0), (0, 1), (499, 500), (998, 999), (999, 999)] {
+            let want = (f64::from(sorted[k]), f64::from(sorted[k2]));
+            assert_eq!(
+                <u16 as crate::raster::sealed::Sealed>::order_statistics(&v, k, k2),
+                want
+            );
+        }
+    }
+
+    #[test]
+    fn an_image_without_samples_is_an_error_not_a_panic() {
+        let empty = WideImage::<u16>::from_vec(0, 3, Vec::new()).unwrap();
+        let e = empty.to_gray8(&Gray8Mapping::default()).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::NoSamples {
+                    width: 0,
+                    height: 3
+                }
+            ),
+            "{e}"
+        );
+        assert!(empty.to_gray8(&Gray8Mapping::MinMax).is_err());
     }
 
     #[test]

@@ -246,3 +246,52 @@ fn r2sonic_multibeam_file_skips_unknown_packets() {
     let w = read_waterfalls(path(R2SONIC), SampleOrder::Stored).unwrap();
     assert!(w.pings.is_empty() && w.channels.is_empty());
 }
+
+#[test]
+fn an_absurd_altitude_leaves_its_row_without_data_never_a_panic() {
+    let w = read_waterfalls(path(SCOTSMAN), SampleOrder::Stored).unwrap();
+    let mut altitudes: Vec<f32> = w.pings.iter().map(|p| p.altitude).collect();
+    let sound = w.channels[1].to_ground_range(&altitudes).unwrap();
+    // One flipped exponent bit: 1.8e20 m. And NaN and −∞ (which count as 0).
+    altitudes[0] = 1.8e20;
+    altitudes[5] = f32::NAN;
+    altitudes[6] = f32::NEG_INFINITY;
+    for channel in &w.channels {
+        let ground = channel.to_ground_range(&altitudes).unwrap();
+        assert_eq!(ground.unusable_rows, 1);
+        assert!(
+            !ground.valid[..1024].iter().any(|&v| v),
+            "row 0 has no data"
+        );
+        assert!(ground.valid[5 * 1024..6 * 1024].iter().any(|&v| v));
+    }
+    assert_eq!(sound.unusable_rows, 0);
+}
+
+#[test]
+fn a_damaged_file_keeps_every_complete_ping_before_the_damage() {
+    let bytes = test_fixtures::bytes(SCOTSMAN);
+    let cut = &bytes[..1024 + 10 * 4480 + 123];
+    let reader =
+        sonar_io::xtf::XtfReader::new(std::io::Cursor::new(cut), std::path::Path::new("cut.xtf"))
+            .unwrap();
+    let w = sonar_io::xtf::Waterfalls::from_reader(reader, SampleOrder::Stored).unwrap();
+    assert_eq!(w.pings.len(), 10);
+    let damage = w.damage.expect("the cut is reported");
+    assert_eq!(damage.offset, 1024 + 10 * 4480);
+    assert!(damage.detail.contains("cut.xtf"), "{}", damage.detail);
+    // Damage before the first ping leaves nothing: the error itself.
+    let reader = sonar_io::xtf::XtfReader::new(
+        std::io::Cursor::new(&bytes[..1024 + 100]),
+        std::path::Path::new("c"),
+    )
+    .unwrap();
+    assert!(sonar_io::xtf::Waterfalls::from_reader(reader, SampleOrder::Stored).is_err());
+    // A whole file has no damage.
+    assert_eq!(
+        read_waterfalls(path(SCOTSMAN), SampleOrder::Stored)
+            .unwrap()
+            .damage,
+        None
+    );
+}

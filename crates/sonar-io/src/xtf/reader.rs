@@ -113,6 +113,11 @@ impl<R: Read> XtfReader<R> {
         &self.counts
     }
 
+    /// What names the data in errors (the path, for [`XtfReader::open`]).
+    pub fn origin(&self) -> &Path {
+        &self.origin
+    }
+
     /// Byte offset of the next packet.
     pub fn offset(&self) -> u64 {
         self.offset

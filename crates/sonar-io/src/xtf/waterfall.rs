@@ -3,7 +3,7 @@
 use super::header::{ChannelKind, FileHeader};
 use super::packet::{Packet, PingHeader};
 use super::reader::{PacketCounts, XtfReader};
-use crate::error::{Error, Result};
+use crate::error::{Damage, Error, Result};
 use crate::raster::WideImage;
 use std::path::Path;
 
@@ -47,6 +47,9 @@ pub struct Waterfalls {
     pub channels: Vec<ChannelWaterfall>,
     /// Packet counts by type.
     pub counts: PacketCounts,
+    /// Where the file stopped being readable, if it did: every complete ping before it is in
+    /// the waterfalls. `None` for a file read to its end.
+    pub damage: Option<Damage>,
 }
 
 /// Reads every side-scan ping of an XTF file into per-channel waterfalls.
@@ -71,14 +74,35 @@ impl Waterfalls {
     }
 }
 
+/// Waterfalls padded to more than this many times the samples actually present (plus one
+/// megasample of slack) are refused: a few long pings among many empty ones would otherwise
+/// make gigabytes out of a small file.
+const MAX_PADDING_FACTOR: usize = 8;
+
 fn build<R: std::io::Read>(mut reader: XtfReader<R>, order: SampleOrder) -> Result<Waterfalls> {
     let header = reader.header().clone();
+    let origin = reader.origin().to_path_buf();
     let mut pings = Vec::new();
+    let mut damage = None;
     // Per channel number: rows of samples and slant ranges.
     let mut rows: Vec<(u16, Vec<Vec<u16>>, Vec<f32>)> = Vec::new();
-    while let Some(packet) = reader.next_packet() {
-        let Packet::Sonar(ping) = packet? else {
-            continue;
+    loop {
+        let at = reader.offset();
+        let Some(packet) = reader.next_packet() else {
+            break;
+        };
+        let ping = match packet {
+            Ok(Packet::Sonar(ping)) => ping,
+            Ok(_) => continue,
+            // Damage before the first ping leaves nothing to use: the error itself.
+            Err(e) if pings.is_empty() => return Err(e),
+            Err(e) => {
+                damage = Some(Damage {
+                    offset: at,
+                    detail: e.to_string(),
+                });
+                break;
+            }
         };
         let row_index = pings.len();
         for channel in &ping.channels {
@@ -110,6 +134,7 @@ fn build<R: std::io::Read>(mut reader: XtfReader<R>, order: SampleOrder) -> Resu
             let kind = info.map_or(ChannelKind::Other(u8::MAX), |i| i.kind);
             let reverse = order == SampleOrder::NadirOutward && kind == ChannelKind::Port;
             assemble(
+                &origin,
                 number,
                 kind,
                 info.map(|i| i.name.clone()).unwrap_or_default(),
@@ -125,10 +150,13 @@ fn build<R: std::io::Read>(mut reader: XtfReader<R>, order: SampleOrder) -> Resu
         pings,
         channels,
         counts,
+        damage,
     })
 }
 
+#[allow(clippy::too_many_arguments)] // one call site, every argument a different thing
 fn assemble(
+    origin: &Path,
     channel_number: u16,
     kind: ChannelKind,
     name: String,
@@ -138,6 +166,21 @@ fn assemble(
     reverse: bool,
 ) -> Result<ChannelWaterfall> {
     let width = rows.iter().map(Vec::len).max().unwrap_or(0);
+    let present: usize = rows.iter().map(Vec::len).sum();
+    let padded = width.saturating_mul(rows.len());
+    if padded
+        > present
+            .saturating_mul(MAX_PADDING_FACTOR)
+            .saturating_add(1 << 20)
+    {
+        return Err(Error::RaggedWaterfall {
+            path: origin.to_path_buf(),
+            channel: channel_number,
+            pings: rows.len(),
+            widest: width,
+            present,
+        });
+    }
     let mut padded_rows = 0;
     let mut data = Vec::with_capacity(width * rows.len());
     for mut row in rows {
@@ -181,6 +224,9 @@ pub struct GroundRangeWaterfall {
     pub spacing: Vec<f32>,
     /// Water-column samples (slant range below the altitude) dropped from each row.
     pub water_column: Vec<usize>,
+    /// Rows with no ground-range data at all: an altitude beyond the row's slant range
+    /// (absurd, e.g. a corrupt 1.8e20 m), or no slant range. They stay all invalid.
+    pub unusable_rows: usize,
 }
 
 impl ChannelWaterfall {
@@ -189,7 +235,9 @@ impl ChannelWaterfall {
     /// `h` the ping's altitude. Each row is resampled to `g_j = j · Δr` by linear interpolation
     /// between the two nearest samples; samples with `r < h` (the water column) have no ground
     /// position and are dropped, never invented; cells beyond the last sample are invalid.
-    /// `altitudes` holds one altitude (m) per row; non-finite or negative ones count as 0.
+    /// `altitudes` holds one altitude (m) per row; non-finite or negative ones count as 0, and
+    /// one beyond the row's slant range leaves the row without data
+    /// ([`GroundRangeWaterfall::unusable_rows`]), never a panic.
     pub fn to_ground_range(&self, altitudes: &[f32]) -> Result<GroundRangeWaterfall> {
         let (w, h) = (self.image.width() as usize, self.image.height() as usize);
         if altitudes.len() != h {
@@ -202,6 +250,7 @@ impl ChannelWaterfall {
         let mut data = vec![0u16; w * h];
         let mut valid = vec![false; w * h];
         let (mut spacing, mut water_column) = (Vec::with_capacity(h), Vec::with_capacity(h));
+        let mut unusable_rows = 0;
         for y in 0..h {
             let stored = self.image.row(y as u32).expect("row in range");
             // Work nadir-outward.
@@ -226,20 +275,23 @@ impl ChannelWaterfall {
             } else {
                 0
             });
-            if !(dr > 0.0 && dr.is_finite()) {
+            if !(dr > 0.0 && dr.is_finite()) || alt / dr > (w - 1) as f64 {
+                unusable_rows += 1;
                 continue;
             }
+            let last = (w - 1) as f64;
             for j in 0..w {
                 let g = j as f64 * dr;
                 let index = (g * g + alt * alt).sqrt() / dr;
-                let i0 = index.floor() as usize;
-                if i0 + 1 >= w {
-                    if i0 + 1 == w && index == i0 as f64 {
-                        data[y * w + j] = row[i0];
+                // Compared in f64: a huge index must never reach an integer cast.
+                if index >= last {
+                    if index == last {
+                        data[y * w + j] = row[w - 1];
                         valid[y * w + j] = true;
                     }
                     continue;
                 }
+                let i0 = index.floor() as usize;
                 let t = index - i0 as f64;
                 let v = f64::from(row[i0]) * (1.0 - t) + f64::from(row[i0 + 1]) * t;
                 data[y * w + j] = (v + 0.5).floor() as u16;
@@ -252,6 +304,7 @@ impl ChannelWaterfall {
             valid,
             spacing,
             water_column,
+            unusable_rows,
         })
     }
 }

@@ -1,0 +1,28 @@
+//! Coverage-guided fuzzing of the whole detector on small images: decoding, the 8-bit mapping,
+//! every segmentation method and Algorithm 2. The first byte picks the method and preset.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+use sonar_detect::{Detector, Method, Preset};
+use sonar_io::{Gray8Mapping, LoadOptions, decode_raster, raster_to_gray8};
+use std::path::Path;
+
+fuzz_target!(|data: &[u8]| {
+    let Some((&choice, bytes)) = data.split_first() else {
+        return;
+    };
+    let options = LoadOptions { max_pixels: 1 << 16 };
+    let Ok(raster) = decode_raster(bytes, Path::new("<fuzz>"), &options) else {
+        return;
+    };
+    let Ok(grey) = raster_to_gray8(raster, &Gray8Mapping::default()) else {
+        return;
+    };
+    let method = Method::ALL[usize::from(choice) % Method::ALL.len()];
+    let preset = Preset::ALL[usize::from(choice / 16) % Preset::ALL.len()];
+    if let Ok(s) = Detector::new(method, preset).segment(&grey) {
+        for r in &s.regions.regions {
+            assert!(r.area > 0 && r.max_x < grey.width() as usize && r.max_y < grey.height() as usize);
+        }
+    }
+});
