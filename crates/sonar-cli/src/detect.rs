@@ -4,8 +4,8 @@ use crate::choice;
 use crate::error::CliError;
 use serde::Serialize;
 use sonar_detect::{
-    Channels, Detection, Detector, ImageDetections, InputKind, Method, Preset, ReadOptions,
-    default_preset,
+    Channels, Detection, Detector, ImageDetections, ImprovedOtsuParams, InputKind, Method, Preset,
+    ReadOptions, RuleDecision, default_preset,
 };
 use std::path::{Path, PathBuf};
 
@@ -19,16 +19,35 @@ pub struct DetectOptions {
     /// and Canny threshold). Default: fls for ARIS recordings, high-res-sss otherwise.
     #[arg(long, value_parser = choice::parser::<Preset>())]
     pub preset: Option<Preset>,
-    /// Override the preset's area-opening size x (regions of at least 4·x pixels are
-    /// landmarks).
+    /// Algorithm 2's area-opening size in pixels, overriding the preset's x: smaller regions
+    /// are removed, and regions of at least 4 × this are landmarks.
     #[arg(long)]
+    pub open_area: Option<u64>,
+    /// The old name of --open-area (it sets the opening, not the landmark size).
+    #[arg(long, hide = true)]
     pub min_area: Option<u64>,
+    /// Improved Otsu: refine the threshold when more than this many small edge contours (N_x)
+    /// are found, overriding the preset's limit.
+    #[arg(long)]
+    pub limit: Option<usize>,
+    /// Improved Otsu: Canny's high threshold on the smoothed Otsu binary (low = 0.4 × high),
+    /// overriding the preset's.
+    #[arg(long)]
+    pub canny_high: Option<f64>,
+    /// Improved Otsu: the power-law exponent γ applied before the refined threshold (1 turns
+    /// it off); the paper's 1.415 by default.
+    #[arg(long)]
+    pub gamma: Option<f64>,
     /// XTF: which side-scan channels.
     #[arg(long, value_parser = choice::parser::<Channels>(), default_value = "both")]
     pub channel: Channels,
     /// XTF: resample to flat-seafloor ground range before segmenting.
     #[arg(long)]
     pub slant_correct: bool,
+    /// XTF: keep regions in or touching the water column (nadir to the first bottom return)
+    /// as landmarks; by default they never are.
+    #[arg(long)]
+    pub keep_water_column: bool,
     /// ARIS: one frame (0-based) instead of all.
     #[arg(long)]
     pub frame: Option<usize>,
@@ -81,11 +100,24 @@ impl DetectOptions {
     /// The detector for an input of `kind`.
     fn detector(&self, kind: InputKind) -> Result<Detector, CliError> {
         let preset = self.preset.unwrap_or_else(|| default_preset(kind));
-        let detector = Detector::new(self.method, preset);
-        Ok(match self.min_area {
+        let mut params = ImprovedOtsuParams::preset(preset);
+        params.limit = self.limit.unwrap_or(params.limit);
+        params.canny_high = self.canny_high.unwrap_or(params.canny_high);
+        params.gamma = self.gamma.unwrap_or(params.gamma);
+        let detector = Detector::new(self.method, preset).with_params(params);
+        Ok(match self.open_area.or(self.min_area) {
             Some(x) => detector.with_open_area(x)?,
             None => detector,
         })
+    }
+
+    /// Warnings about the options themselves (deprecated names).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        if self.min_area.is_some() {
+            w.push("--min-area is now --open-area (it sets Algorithm 2's area opening; landmarks are regions of at least 4 × it)".to_string());
+        }
+        w
     }
 
     fn read_options(&self) -> ReadOptions {
@@ -94,6 +126,7 @@ impl DetectOptions {
             slant_correct: self.slant_correct,
             frame: self.frame,
             strict: self.strict,
+            keep_water_column: self.keep_water_column,
             max_pixels: Some(self.max_pixels),
         }
     }
@@ -120,10 +153,33 @@ pub struct Row {
     pub bbox_w: usize,
     /// Bounding box height, pixels.
     pub bbox_h: usize,
-    /// Whether the region is reported as a detection (the landmark rule: area ≥ 4·x).
+    /// Whether the region is reported as a detection (the landmark rule: area ≥ 4·x; XTF:
+    /// and clear of the water column).
     pub landmark: bool,
+    /// XTF: whether the region lies in or touches the water column.
+    pub water_column: bool,
     /// Threshold level used, in [0, 1].
     pub level: f64,
+    /// Segmentation method.
+    pub method: String,
+    /// Parameter preset.
+    pub preset: String,
+    /// Algorithm 2's area opening x, pixels (landmarks have at least 4·x).
+    pub x: u64,
+    /// Improved Otsu: the Otsu level T, in [0, 1].
+    pub t: Option<f64>,
+    /// Improved Otsu: N_x, the small edge contours counted.
+    pub n_x: Option<usize>,
+    /// Improved Otsu: the limit N_x is compared with.
+    pub limit: Option<usize>,
+    /// Improved Otsu: whether N_x > limit, so that T was refined.
+    pub fired: Option<bool>,
+    /// Improved Otsu: T* on the power-law scale J = I^γ, in [0, 1].
+    pub t_star_j: Option<f64>,
+    /// Improved Otsu: T* on the original scale, in [0, 1] (the `level`).
+    pub t_star: Option<f64>,
+    /// Improved Otsu: the power-law exponent γ.
+    pub gamma: Option<f64>,
     /// XTF: ping number of the centroid's row.
     pub ping: Option<u32>,
     /// XTF: across-track ground distance from nadir, m (port negative).
@@ -136,7 +192,7 @@ pub struct Row {
 
 impl Row {
     /// The CSV header, in field order (written even when there are no rows).
-    pub const COLUMNS: [&'static str; 15] = [
+    pub const COLUMNS: [&'static str; 26] = [
         "file",
         "source",
         "area",
@@ -147,15 +203,27 @@ impl Row {
         "bbox_w",
         "bbox_h",
         "landmark",
+        "water_column",
         "level",
+        "method",
+        "preset",
+        "x",
+        "t",
+        "n_x",
+        "limit",
+        "fired",
+        "t_star_j",
+        "t_star",
+        "gamma",
         "ping",
         "across_track_m",
         "latitude",
         "longitude",
     ];
 
-    fn new(file: &str, source: &str, d: &Detection) -> Self {
+    fn new(file: &str, source: &str, d: &Detection, how: &How) -> Self {
         let r = &d.region;
+        let rule = how.rule;
         let (centroid_x, centroid_y) = r.centroid();
         let position = d.georef.and_then(|g| g.position);
         Row {
@@ -169,13 +237,32 @@ impl Row {
             bbox_w: r.width(),
             bbox_h: r.height(),
             landmark: d.landmark,
+            water_column: d.in_water_column,
             level: d.level,
+            method: how.method.to_string(),
+            preset: how.preset.to_string(),
+            x: how.open_area,
+            t: rule.map(|r| r.otsu),
+            n_x: rule.map(|r| r.small_contours),
+            limit: rule.map(|r| r.limit),
+            fired: rule.map(|r| r.fired),
+            t_star_j: rule.map(|r| r.refined_on_power_scale),
+            t_star: rule.map(|r| r.refined_on_original),
+            gamma: rule.map(|r| r.gamma),
             ping: d.georef.map(|g| g.ping),
             across_track_m: d.georef.map(|g| g.across_track_m),
             latitude: position.map(|p| p.0),
             longitude: position.map(|p| p.1),
         }
     }
+}
+
+/// How one image was segmented: the row fields every region of it shares.
+struct How {
+    method: Method,
+    preset: Preset,
+    open_area: u64,
+    rule: Option<RuleDecision>,
 }
 
 /// What `detect` found in one input.
@@ -204,7 +291,18 @@ pub fn detect_file(
         if let Some(dir) = &options.overlay {
             write_overlay(dir, overlay_stem, &source, &found)?;
         }
-        rows.extend(found.detections.iter().map(|d| Row::new(&file, &source, d)));
+        let how = How {
+            method: detector.method(),
+            preset: detector.preset(),
+            open_area: detector.open_area(),
+            rule: found.segmentation.rule,
+        };
+        rows.extend(
+            found
+                .detections
+                .iter()
+                .map(|d| Row::new(&file, &source, d, &how)),
+        );
         Ok::<(), CliError>(())
     });
     let report = match report {
@@ -279,7 +377,18 @@ mod tests {
             bbox_w: 1,
             bbox_h: 1,
             landmark: false,
+            water_column: false,
             level: 0.5,
+            method: "otsu".into(),
+            preset: "fls".into(),
+            x: 40,
+            t: None,
+            n_x: None,
+            limit: None,
+            fired: None,
+            t_star_j: None,
+            t_star: None,
+            gamma: None,
             ping: None,
             across_track_m: None,
             latitude: None,

@@ -38,8 +38,8 @@ const EXAMPLES: &str = "Examples:
   sonar-landmarks detect survey.xtf --channel starboard --overlay out/
   sonar-landmarks detect tiles/ --method max-entropy --preset low-res-sss --json
   sonar-landmarks inspect survey.xtf
-  sonar-landmarks waterfall survey.xtf --out waterfall.png
-  sonar-landmarks simulate ship --seed 3 --out scenes/
+  sonar-landmarks waterfall survey.xtf -o waterfall.png
+  sonar-landmarks simulate ship --seed 3 -o scenes/
 
 Each input is processed on its own: a failure (or, should one remain, a crash) costs only that
 input, is listed with its cause at the end, and every other input's rows are still written.
@@ -50,9 +50,34 @@ over an input.
 Exit status: 0 when every input was processed, 1 when any failed or nothing at all was
 processed, 2 for usage errors.";
 
+/// What each output column means (`detect --help`).
+const COLUMNS: &str = "Columns (CSV header; the same fields in JSON):
+  file, source         the input, and which image of it (image, port, starboard, frame N)
+  area                 region area, pixels
+  centroid_x/_y        centroid, 0-based pixels (XTF: sample and ping index)
+  bbox_x/_y/_w/_h      bounding box: left, top, width, height
+  landmark             reported as a detection: area >= 4 x (XTF: and clear of the water
+                       column, unless --keep-water-column)
+  water_column         XTF: the region lies in or touches the water column
+  level                threshold level used, in [0, 1]
+  method, preset       the segmentation method and the parameter preset
+  x                    Algorithm 2's area opening, pixels (--open-area)
+  t                    improved Otsu: the Otsu level T, in [0, 1]
+  n_x                  improved Otsu: N_x, small edge contours counted
+  limit                improved Otsu: the limit (--limit); the rule fires when n_x > limit
+  fired                improved Otsu: whether the threshold was refined
+  t_star_j, t_star     improved Otsu: T* on the power-law scale J = I^gamma, and on the
+                       original scale (= level)
+  gamma                improved Otsu: the power-law exponent (--gamma)
+  ping                 XTF: ping number of the centroid's row
+  across_track_m       XTF: ground distance from nadir, m (port negative; flat seafloor)
+  latitude, longitude  XTF: centroid position, degrees (flat seafloor, no layback)
+The improved-Otsu columns are empty for other methods.";
+
 #[derive(Subcommand)]
 enum Command {
     /// Detect regions and centroids in every input; write CSV (default) or JSON.
+    #[command(after_help = COLUMNS)]
     Detect {
         /// Files, directories (their sonar and image files) or glob patterns.
         #[arg(required = true)]
@@ -78,8 +103,8 @@ enum Command {
         /// The file.
         input: PathBuf,
         /// Output picture; the format follows the extension (.png, .jpg, .tif, .pgm).
-        #[arg(long)]
-        out: PathBuf,
+        #[arg(short, long, alias = "out")]
+        output: PathBuf,
         /// ARIS: frame to draw.
         #[arg(long, default_value_t = 0)]
         frame: usize,
@@ -94,8 +119,8 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Output directory (created if needed).
-        #[arg(long)]
-        out: PathBuf,
+        #[arg(short, long, alias = "out")]
+        output: PathBuf,
     },
 }
 
@@ -155,7 +180,11 @@ fn run(command: Command) -> Result<ExitCode, CliError> {
             print!("{}", inspect::inspect(&input)?);
             Ok(ExitCode::SUCCESS)
         }
-        Command::Waterfall { input, out, frame } => {
+        Command::Waterfall {
+            input,
+            output: out,
+            frame,
+        } => {
             output::check_output(&out, std::slice::from_ref(&input))?;
             let image = inspect::waterfall(&input, frame)?;
             output::save_picture(&image, &out)?;
@@ -167,7 +196,11 @@ fn run(command: Command) -> Result<ExitCode, CliError> {
             );
             Ok(ExitCode::SUCCESS)
         }
-        Command::Simulate { preset, seed, out } => {
+        Command::Simulate {
+            preset,
+            seed,
+            output: out,
+        } => {
             let scene = preset.generate(seed)?;
             let stem = format!("{}_seed{seed}", preset.name());
             scene.write(&out, &stem)?;
@@ -197,7 +230,8 @@ fn detect(
     json: bool,
     output: Option<&Path>,
 ) -> Result<ExitCode, CliError> {
-    let (files, warnings) = expand(inputs);
+    let (files, mut warnings) = expand(inputs);
+    warnings.extend(options.warnings());
     for w in &warnings {
         eprintln!("sonar-landmarks: warning: {w}");
     }

@@ -155,7 +155,7 @@ fn cases() -> Vec<Case> {
             &[
                 "waterfall",
                 &zero_samples,
-                "--out",
+                "-o",
                 &dir().join("z.png").display().to_string(),
             ],
             1,
@@ -208,7 +208,7 @@ fn cases() -> Vec<Case> {
             &[
                 "waterfall",
                 &nan_sound_speed,
-                "--out",
+                "-o",
                 &dir().join("fan.png").display().to_string(),
             ],
             1,
@@ -300,7 +300,7 @@ fn cases() -> Vec<Case> {
         ),
         case(
             "waterfall into an unknown picture format",
-            &["waterfall", &fixture(SCOTSMAN), "--out", &waterfall_bmp],
+            &["waterfall", &fixture(SCOTSMAN), "-o", &waterfall_bmp],
             1,
             &[&waterfall_bmp, ".png, .jpg"],
         ),
@@ -365,7 +365,7 @@ fn outputs_are_written_whole_in_the_format_asked_for() {
         .args([
             "waterfall",
             &fixture(SCOTSMAN),
-            "--out",
+            "-o",
             jpeg.to_str().unwrap(),
         ])
         .output()

@@ -153,7 +153,7 @@ fn detect_writes_csv_and_overlays() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = stdout(&o);
-    assert!(csv.starts_with("file,source,area,centroid_x,centroid_y,bbox_x,bbox_y,bbox_w,bbox_h,landmark,level,ping,across_track_m,latitude,longitude\n"), "{csv}");
+    assert!(csv.starts_with("file,source,area,centroid_x,centroid_y,bbox_x,bbox_y,bbox_w,bbox_h,landmark,water_column,level,method,preset,x,t,n_x,limit,fired,t_star_j,t_star,gamma,ping,across_track_m,latitude,longitude\n"), "{csv}");
     assert!(csv.lines().count() > 1);
     assert!(out.join("tile_image.png").exists());
     assert!(
@@ -260,7 +260,7 @@ fn waterfall_writes_pictures() {
         run(&[
             "waterfall",
             &p("aris/sample.aris"),
-            "--out",
+            "--output",
             fan.to_str().unwrap(),
             "--frame",
             "5"
@@ -271,7 +271,7 @@ fn waterfall_writes_pictures() {
     let o = run(&[
         "waterfall",
         &p("aris/sample.aris"),
-        "--out",
+        "--output",
         fan.to_str().unwrap(),
         "--frame",
         "9",
@@ -290,7 +290,7 @@ fn simulate_writes_a_scene_that_detect_reads() {
         "body",
         "--seed",
         "2",
-        "--out",
+        "--output",
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -315,7 +315,7 @@ fn simulate_writes_a_scene_that_detect_reads() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!json_rows(&o).is_empty());
-    let o = run(&["simulate", "wreck", "--out", out.to_str().unwrap()]);
+    let o = run(&["simulate", "wreck", "--output", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "unknown preset is a usage error");
     assert!(
         stderr(&o).contains("ship"),
@@ -409,4 +409,97 @@ fn bad_input_gets_one_line_each_and_the_others_are_still_processed() {
             .code(),
         Some(2)
     );
+}
+
+/// `detect` on the Scotsman starboard channel with `extra` options: its JSON rows and stderr.
+fn scotsman_starboard(extra: &[&str]) -> (Vec<serde_json::Value>, String) {
+    let scotsman = p("xtf/scotsman-iver2.xtf");
+    let mut args = vec!["detect", &scotsman, "--channel", "starboard", "--json"];
+    args.extend(extra);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    (json_rows(&o), stderr(&o))
+}
+
+#[test]
+fn every_decision_is_a_column_and_every_knob_a_flag() {
+    let detect = scotsman_starboard;
+    // The Scotsman starboard channel: T = 90/255, N_x = 404 > 300, so the rule fires.
+    let (rows, _) = detect(&[]);
+    let r = &rows[0];
+    assert_eq!(
+        (r["method"].as_str(), r["preset"].as_str()),
+        (Some("improved-otsu"), Some("high-res-sss"))
+    );
+    assert_eq!(
+        (r["x"].as_u64(), r["n_x"].as_u64(), r["limit"].as_u64()),
+        (Some(30), Some(404), Some(300))
+    );
+    assert_eq!(r["fired"], true);
+    assert_eq!(r["t"].as_f64(), Some(90.0 / 255.0));
+    assert_eq!(r["t_star"], r["level"]);
+    assert!(r["t_star_j"].as_f64().unwrap() > r["t"].as_f64().unwrap());
+    assert_eq!(r["gamma"].as_f64(), Some(1.415));
+    // A higher limit keeps the Otsu level; γ = 1 turns the power law off.
+    let (rows, _) = detect(&["--limit", "1000", "--gamma", "1"]);
+    assert_eq!(
+        (rows[0]["fired"].as_bool(), rows[0]["limit"].as_u64()),
+        (Some(false), Some(1000))
+    );
+    assert_eq!(rows[0]["level"].as_f64(), Some(90.0 / 255.0));
+    // --open-area sets x; the old --min-area still works, with a warning.
+    let (rows, _) = detect(&["--open-area", "12"]);
+    assert!(rows.iter().all(|r| r["x"] == 12));
+    let (rows, err) = detect(&["--min-area", "12"]);
+    assert!(
+        rows.iter().all(|r| r["x"] == 12) && err.contains("--open-area"),
+        "{err}"
+    );
+    // Other methods leave the improved-Otsu columns empty.
+    let (rows, _) = detect(&["--method", "max-entropy"]);
+    assert!(rows[0]["n_x"].is_null() && rows[0]["method"] == "max-entropy");
+    // --canny-high and the help that explains the columns.
+    let (rows, _) = detect(&["--canny-high", "0.5"]);
+    assert_ne!(rows[0]["n_x"].as_u64(), Some(404));
+    let help = stdout(&run(&["detect", "--help"]));
+    for needle in [
+        "--limit",
+        "--canny-high",
+        "--gamma",
+        "--open-area",
+        "t_star_j",
+        "Columns",
+    ] {
+        assert!(help.contains(needle), "{needle}");
+    }
+    assert!(!help.contains("--min-area"));
+}
+
+#[test]
+fn the_bottom_line_at_nadir_is_not_a_landmark() {
+    let rows = |extra: &[&str]| scotsman_starboard(extra).0;
+    // The first region is a 9 × 461 px stripe along the nadir edge: the first bottom return.
+    let default = rows(&[]);
+    let stripe = &default[0];
+    assert_eq!(
+        (stripe["bbox_w"].as_u64(), stripe["bbox_h"].as_u64()),
+        (Some(9), Some(461))
+    );
+    assert_eq!(
+        (
+            stripe["water_column"].as_bool(),
+            stripe["landmark"].as_bool()
+        ),
+        (Some(true), Some(false))
+    );
+    // The wreck is far from nadir and stays a landmark.
+    let wreck = default.iter().max_by_key(|r| r["area"].as_u64()).unwrap();
+    assert_eq!(
+        (wreck["water_column"].as_bool(), wreck["landmark"].as_bool()),
+        (Some(false), Some(true))
+    );
+    // --keep-water-column restores the paper's rule.
+    let kept = rows(&["--keep-water-column"]);
+    assert_eq!(kept[0]["landmark"], true);
+    assert_eq!(kept.len(), default.len());
 }

@@ -1,7 +1,7 @@
 //! One image in, regions and landmarks out.
 
 use crate::error::{Error, Result};
-use crate::method::Method;
+use crate::method::{Method, RuleDecision};
 use edge_morph::{Algorithm2Output, Algorithm2Params, Region, landmark_centroids};
 use image::GrayImage;
 use seg_otsu::{ImprovedOtsuParams, Preset};
@@ -53,19 +53,27 @@ pub struct Detector {
     method: Method,
     preset: Preset,
     params: ImprovedOtsuParams,
-    open_area: u64,
+    /// Algorithm 2's area opening when it is not the improved Otsu's `small_contour_size`.
+    open_area: Option<u64>,
 }
 
 impl Detector {
     /// `method` with `preset`'s constants; the area opening is the preset's `x`.
     pub fn new(method: Method, preset: Preset) -> Self {
-        let params = ImprovedOtsuParams::preset(preset);
         Self {
             method,
             preset,
-            params,
-            open_area: params.small_contour_size,
+            params: ImprovedOtsuParams::preset(preset),
+            open_area: None,
         }
+    }
+
+    /// The same detector with the improved Otsu's constants replaced (the CLI's `--limit`,
+    /// `--canny-high`, `--gamma`); the area opening follows their `small_contour_size` unless
+    /// [`Detector::with_open_area`] sets it. Checked when an image is segmented.
+    pub fn with_params(mut self, params: ImprovedOtsuParams) -> Self {
+        self.params = params;
+        self
     }
 
     /// The same detector with Algorithm 2's area-opening size set to `open_area` pixels
@@ -79,7 +87,7 @@ impl Detector {
                 why: "must be at least 1 pixel",
             });
         }
-        self.open_area = open_area;
+        self.open_area = Some(open_area);
         Ok(self)
     }
 
@@ -100,12 +108,12 @@ impl Detector {
 
     /// Algorithm 2's area-opening size, pixels (the paper's `x` unless overridden).
     pub fn open_area(&self) -> u64 {
-        self.open_area
+        self.open_area.unwrap_or(self.params.small_contour_size)
     }
 
     /// The landmark rule for this detector's area opening.
     pub fn landmark_rule(&self) -> LandmarkRule {
-        LandmarkRule::for_open_area(self.open_area)
+        LandmarkRule::for_open_area(self.open_area())
     }
 
     /// Thresholds `image` with the method, then runs Algorithm 2 on the binary.
@@ -113,10 +121,11 @@ impl Detector {
         let thresholded = self.method.threshold(image, &self.params)?;
         let regions = landmark_centroids(
             thresholded.binary.view(),
-            &Algorithm2Params::with_min_area(self.open_area),
+            &Algorithm2Params::with_min_area(self.open_area()),
         )?;
         Ok(Segmentation {
             level: thresholded.level,
+            rule: thresholded.rule,
             regions,
             landmark_rule: self.landmark_rule(),
         })
@@ -128,6 +137,8 @@ impl Detector {
 pub struct Segmentation {
     /// Threshold level used, in [0, 1].
     pub level: f64,
+    /// The improved Otsu's decision ([`Method::ImprovedOtsu`] only).
+    pub rule: Option<RuleDecision>,
     /// Every intermediate of Algorithm 2 and its regions.
     pub regions: Algorithm2Output,
     /// Which regions are landmarks.

@@ -100,6 +100,9 @@ pub struct ReadOptions {
     /// A truncated or corrupt recording is an error ([`Error::Damaged`]) instead of being used
     /// up to its damage.
     pub strict: bool,
+    /// XTF: keep regions in or touching the water column as landmarks (off: they are never
+    /// landmarks, see [`Detection::in_water_column`]).
+    pub keep_water_column: bool,
     /// Images: the largest `width × height` decoded (`None`: [`LoadOptions::default`]'s);
     /// larger ones fail before any pixel memory is allocated.
     pub max_pixels: Option<u64>,
@@ -124,8 +127,12 @@ pub struct FileReport {
 pub struct Detection {
     /// The region (area, box, centroid sums).
     pub region: Region,
-    /// Whether it passes the landmark rule.
+    /// Whether it is reported as a detection: it passes the landmark rule and (XTF) lies
+    /// clear of the water column.
     pub landmark: bool,
+    /// XTF: whether it touches nadir or lies wholly in the water column (nearer than the first
+    /// bottom return), where the paper's rule would report the ring-down or the bottom line.
+    pub in_water_column: bool,
     /// The threshold level of its image, in [0, 1].
     pub level: f64,
     /// XTF: its ping and position.
@@ -285,6 +292,7 @@ impl Detector {
             .map(|region| Detection {
                 region: *region,
                 landmark: segmentation.is_landmark(region),
+                in_water_column: false,
                 level: segmentation.level,
                 georef: None,
             })
@@ -338,8 +346,11 @@ impl Detector {
         let width = grey.width();
         let mut found = self.detect_image(file, source, grey)?;
         let geographic = waterfalls.header.geographic_navigation();
+        let water = WaterColumn::of(&geometry, width, &waterfalls.pings);
         for d in &mut found.detections {
             d.georef = geometry.locate(d.region.centroid(), width, &waterfalls.pings, geographic);
+            d.in_water_column = water.touches(&d.region);
+            d.landmark &= options.keep_water_column || !d.in_water_column;
         }
         Ok((found, unusable))
     }
@@ -354,5 +365,72 @@ fn check_damage(path: &Path, damage: &Option<Damage>, options: &ReadOptions) -> 
             detail: damage.detail.clone(),
         }),
         _ => Ok(()),
+    }
+}
+
+/// Per ping, how many columns from nadir the water column spans in a waterfall: in slant range
+/// the samples nearer than the altitude (the first bottom return, `⌈h / Δr⌉`); in ground range
+/// none (they were dropped), so only column 0, the first bottom return itself, counts. An
+/// unknown altitude (0, NaN) gives no water column, and only the nadir test applies.
+struct WaterColumn {
+    /// Whether nadir is the last column (a port slant-range waterfall) rather than the first.
+    nadir_last: bool,
+    width: usize,
+    /// Columns from nadir that are water, per ping.
+    columns: Vec<usize>,
+}
+
+impl WaterColumn {
+    fn of(geometry: &Geometry, width: u32, pings: &[sonar_io::xtf::PingHeader]) -> Self {
+        let width = width as usize;
+        match geometry {
+            // Stored order: port runs from far range to nadir, starboard from nadir out.
+            Geometry::Slant { port, ranges } => Self {
+                nadir_last: *port,
+                width,
+                columns: pings
+                    .iter()
+                    .zip(ranges)
+                    .map(|(ping, &range)| {
+                        let dr = f64::from(range) / width.max(1) as f64;
+                        let h = f64::from(ping.altitude);
+                        if dr > 0.0 && h.is_finite() && h > 0.0 {
+                            ((h / dr).ceil() as usize).min(width)
+                        } else {
+                            0
+                        }
+                    })
+                    .collect(),
+            },
+            // Ground range starts at the first bottom return (column 0 on both sides): the
+            // water column was dropped.
+            Geometry::Ground { .. } => Self {
+                nadir_last: false,
+                width,
+                columns: vec![0; pings.len()],
+            },
+        }
+    }
+
+    /// Whether `region` touches nadir (the first column: the ring-down and surface line in
+    /// slant range, the first bottom return in ground range), or lies wholly in the water
+    /// column, every column of it nearer than the first bottom return of every ping it spans.
+    /// A region that reaches past the bottom return (a wreck standing proud of the seabed,
+    /// whose top returns before the seabed below the sonar) is kept.
+    fn touches(&self, region: &Region) -> bool {
+        let (near, far) = if self.nadir_last {
+            (
+                self.width.saturating_sub(1 + region.max_x),
+                self.width.saturating_sub(1 + region.min_x),
+            )
+        } else {
+            (region.min_x, region.max_x)
+        };
+        if near == 0 {
+            return true;
+        }
+        let rows = region.min_y..=region.max_y.min(self.columns.len().saturating_sub(1));
+        let shallowest = self.columns.get(rows).and_then(|c| c.iter().min().copied());
+        shallowest.is_some_and(|water| far < water)
     }
 }

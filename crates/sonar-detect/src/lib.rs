@@ -36,8 +36,8 @@ pub use detector::{Detector, LandmarkRule, Segmentation};
 pub use error::{Error, Result};
 pub use file::{Channels, Detection, FileReport, ImageDetections, ReadOptions, Source};
 pub use georef::{Geometry, Georef};
-pub use method::{Method, Thresholded};
-pub use seg_otsu::Preset;
+pub use method::{Method, RuleDecision, Thresholded};
+pub use seg_otsu::{ImprovedOtsuParams, Preset};
 pub use sonar_io::InputKind;
 
 /// The preset for a kind of input when none is chosen: forward-looking sonar for ARIS

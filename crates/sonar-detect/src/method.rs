@@ -117,6 +117,7 @@ impl Method {
             Ok(Thresholded {
                 binary: level.binarize(image),
                 level: level.value(),
+                rule: None,
             })
         };
         let local = |m: &dyn LocalThreshold| -> Result<Thresholded> {
@@ -124,12 +125,22 @@ impl Method {
             Ok(Thresholded {
                 binary: surface.mask(image),
                 level: surface.mean_level(),
+                rule: None,
             })
         };
         match self {
             Method::ImprovedOtsu => {
                 let report = seg_otsu::improved_otsu(image, params)?;
                 Ok(Thresholded {
+                    rule: Some(RuleDecision {
+                        otsu: report.otsu.level.value(),
+                        small_contours: report.small_contours,
+                        limit: report.limit,
+                        fired: report.fired,
+                        refined_on_power_scale: report.refined.value(),
+                        refined_on_original: report.refined_on_original,
+                        gamma: params.gamma,
+                    }),
                     binary: report.binary,
                     level: report.refined_on_original,
                 })
@@ -179,6 +190,27 @@ pub struct Thresholded {
     pub binary: Mask,
     /// The threshold level in [0, 1].
     pub level: f64,
+    /// The improved Otsu's decision ([`Method::ImprovedOtsu`] only).
+    pub rule: Option<RuleDecision>,
+}
+
+/// How the improved Otsu decided, for users who want to see why it did or did not refine.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RuleDecision {
+    /// `T`, traditional Otsu, in [0, 1].
+    pub otsu: f64,
+    /// `N_x`: edge contours smaller than the preset's `x`.
+    pub small_contours: usize,
+    /// The limit `N_x` was compared with.
+    pub limit: usize,
+    /// Whether `N_x > limit`, so that the threshold was refined.
+    pub fired: bool,
+    /// `T*` on the power-law scale `J = I^γ` (equal to `T` when the rule did not fire).
+    pub refined_on_power_scale: f64,
+    /// `T*` on the original scale, `(T*)^(1/γ)`.
+    pub refined_on_original: f64,
+    /// The power-law exponent `γ`.
+    pub gamma: f64,
 }
 
 #[cfg(test)]
