@@ -184,7 +184,7 @@ pub struct Row {
     pub ping: Option<u32>,
     /// XTF: across-track ground distance from nadir, m (port negative).
     pub across_track_m: Option<f64>,
-    /// XTF: centroid latitude, degrees (flat seafloor, no layback).
+    /// XTF: centroid latitude, degrees (flat seafloor, after the towfish layback).
     pub latitude: Option<f64>,
     /// XTF: centroid longitude, degrees.
     pub longitude: Option<f64>,

@@ -4,6 +4,7 @@ mod batch;
 mod choice;
 mod detect;
 mod error;
+mod formats;
 mod inspect;
 mod output;
 
@@ -13,7 +14,7 @@ use clap::{Parser, Subcommand};
 /// the kernel each time and the next stage page-faults them in again. mimalloc keeps them.
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
-use detect::{DetectOptions, Detected, Row, detect_file};
+use detect::{DetectOptions, Detected, detect_file};
 use error::CliError;
 use rayon::prelude::*;
 use sim_world::scene::ScenePreset;
@@ -71,7 +72,7 @@ const COLUMNS: &str = "Columns (CSV header; the same fields in JSON):
   gamma                improved Otsu: the power-law exponent (--gamma)
   ping                 XTF: ping number of the centroid's row
   across_track_m       XTF: ground distance from nadir, m (port negative; flat seafloor)
-  latitude, longitude  XTF: centroid position, degrees (flat seafloor, no layback)
+  latitude, longitude  XTF: centroid position, degrees (flat seafloor, after the layback)
 The improved-Otsu columns are empty for other methods.";
 
 #[derive(Subcommand)]
@@ -84,8 +85,12 @@ enum Command {
         inputs: Vec<String>,
         #[command(flatten)]
         options: DetectOptions,
-        /// Write JSON instead of CSV.
-        #[arg(long)]
+        /// Output format [default: from the -o extension (.csv, .json, .geojson, .kml), else
+        /// csv].
+        #[arg(long, value_enum)]
+        format: Option<formats::Format>,
+        /// Short for --format json.
+        #[arg(long, conflicts_with = "format")]
         json: bool,
         /// Write to this file instead of standard output.
         #[arg(long, short)]
@@ -216,9 +221,20 @@ fn run(command: Command) -> Result<ExitCode, CliError> {
         Command::Detect {
             inputs,
             options,
+            format,
             json,
             output,
-        } => detect(&inputs, &options, json, output.as_deref()),
+        } => {
+            let format = match (json, format) {
+                (true, _) => formats::Format::Json,
+                (false, Some(f)) => f,
+                (false, None) => output
+                    .as_deref()
+                    .and_then(formats::Format::of_path)
+                    .unwrap_or(formats::Format::Csv),
+            };
+            detect(&inputs, &options, format, output.as_deref())
+        }
     }
 }
 
@@ -227,7 +243,7 @@ fn run(command: Command) -> Result<ExitCode, CliError> {
 fn detect(
     inputs: &[String],
     options: &DetectOptions,
-    json: bool,
+    format: formats::Format,
     output: Option<&Path>,
 ) -> Result<ExitCode, CliError> {
     let (files, mut warnings) = expand(inputs);
@@ -264,7 +280,8 @@ fn detect(
             Err(message) => failures.push(message),
         }
     }
-    write_rows(&rows, json, output)?;
+    let path = output.unwrap_or(Path::new("<stdout>"));
+    output::write_to(output, |sink| format.write(&rows, sink, path))?;
     let landmarks = rows.iter().filter(|r| r.landmark).count();
     eprintln!(
         "sonar-landmarks: {} inputs, {images} images, {} regions ({landmarks} landmarks), {} failed, in {:.2} s",
@@ -310,30 +327,4 @@ fn run_batch(files: &[PathBuf], options: &DetectOptions) -> Vec<Result<Detected,
         .collect();
     bar.finish_and_clear();
     results
-}
-
-fn write_rows(rows: &[Row], json: bool, output: Option<&Path>) -> Result<(), CliError> {
-    let path = output.unwrap_or(Path::new("<stdout>")).to_path_buf();
-    output::write_to(output, |sink| {
-        let write_error = |source| CliError::Write {
-            path: path.clone(),
-            source,
-        };
-        if json {
-            serde_json::to_writer_pretty(&mut *sink, rows).map_err(|e| write_error(e.into()))?;
-            return writeln!(sink).map_err(write_error);
-        }
-        let csv_error = |source| CliError::Csv {
-            path: path.clone(),
-            source,
-        };
-        let mut writer = csv::WriterBuilder::new()
-            .has_headers(false)
-            .from_writer(sink);
-        writer.write_record(Row::COLUMNS).map_err(csv_error)?;
-        for row in rows {
-            writer.serialize(row).map_err(csv_error)?;
-        }
-        writer.flush().map_err(write_error)
-    })
 }

@@ -503,3 +503,60 @@ fn the_bottom_line_at_nadir_is_not_a_landmark() {
     assert_eq!(kept[0]["landmark"], true);
     assert_eq!(kept.len(), default.len());
 }
+
+#[test]
+fn geojson_and_kml_place_the_wreck_where_the_survey_was() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-gis");
+    std::fs::create_dir_all(&dir).unwrap();
+    let (geo, kml) = (dir.join("hits.geojson"), dir.join("hits.kml"));
+    for out in [&geo, &kml] {
+        let o = run(&[
+            "detect",
+            &p("xtf/scotsman-iver2.xtf"),
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    // A real reader: RFC 7946 FeatureCollection of points, WGS 84 longitude then latitude.
+    let text = std::fs::read_to_string(&geo).unwrap();
+    let parsed: geojson::GeoJson = text.parse().expect("valid GeoJSON");
+    let geojson::GeoJson::FeatureCollection(collection) = parsed else {
+        panic!("a FeatureCollection")
+    };
+    let csv = run(&["detect", &p("xtf/scotsman-iver2.xtf")]);
+    assert_eq!(
+        collection.features.len(),
+        stdout(&csv).lines().count() - 1,
+        "one feature per row"
+    );
+    for feature in &collection.features {
+        let Some(geojson::Geometry {
+            value: geojson::GeometryValue::Point { coordinates: c },
+            ..
+        }) = &feature.geometry
+        else {
+            panic!("every XTF row has a position")
+        };
+        assert!(
+            (c[0] + 68.8281).abs() < 0.002 && (c[1] - 48.4457).abs() < 0.002,
+            "{c:?}"
+        );
+        let props = feature.properties.as_ref().unwrap();
+        assert!(props.contains_key("landmark") && props.contains_key("n_x"));
+    }
+    assert!(text.contains("flat seafloor"));
+    // KML: a placemark per row, coordinates longitude,latitude.
+    let kml = std::fs::read_to_string(&kml).unwrap();
+    assert!(kml.starts_with("<?xml") && kml.trim_end().ends_with("</kml>"));
+    assert_eq!(
+        kml.matches("<Placemark>").count(),
+        collection.features.len()
+    );
+    assert!(kml.contains("<coordinates>-68.82") && kml.contains("flat seafloor"));
+    // --format wins over the extension; --json is short for --format json.
+    let o = run(&["detect", &p("sdvds/tile.png"), "--format", "geojson"]);
+    assert!(
+        stdout(&o).contains("\"FeatureCollection\"") && stdout(&o).contains("\"geometry\": null")
+    );
+}

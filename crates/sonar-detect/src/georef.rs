@@ -1,8 +1,8 @@
 //! From a waterfall pixel to a ping, an across-track distance and a position on the Earth.
 //!
 //! Flat-seafloor approximation: ground range `√(r² − h²)` from the ping's altitude, across the
-//! heading (port to the left), no towfish layback; positions on a sphere of the mean Earth
-//! radius. Good to metres near nadir-to-mid-range on a flat bottom, not a survey-grade solution.
+//! heading (port to the left), after the towfish layback astern of the recorded position;
+//! positions on a sphere of the mean Earth radius. Good to metres near nadir-to-mid-range on a flat bottom, not a survey-grade solution.
 
 use sonar_io::xtf::PingHeader;
 
@@ -80,13 +80,90 @@ impl Geometry {
     }
 }
 
-/// The point `across` metres to starboard of the ping's position (port negative).
+/// The point `across` metres to starboard of the ping's position (port negative), after moving
+/// that position astern by the ping's layback (XTF `Layback`, metres from the recorded position
+/// back to the towfish; 0, negative or non-finite: none).
 fn offset_position(ping: &PingHeader, across: f64) -> (f64, f64) {
     // Starboard is 90° clockwise from the heading (degrees from north).
-    let bearing = (f64::from(ping.heading) + 90.0).to_radians();
-    let (north, east) = (across * bearing.cos(), across * bearing.sin());
+    let heading = f64::from(ping.heading).to_radians();
+    let bearing = heading + std::f64::consts::FRAC_PI_2;
+    let layback = f64::from(ping.layback);
+    let astern = if layback.is_finite() && layback > 0.0 {
+        layback
+    } else {
+        0.0
+    };
+    let north = across * bearing.cos() - astern * heading.cos();
+    let east = across * bearing.sin() - astern * heading.sin();
     let lat = ping.sensor_y + (north / EARTH_RADIUS).to_degrees();
     let lon =
         ping.sensor_x + (east / (EARTH_RADIUS * ping.sensor_y.to_radians().cos())).to_degrees();
     (lat, lon)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ping(heading: f32, layback: f32) -> PingHeader {
+        PingHeader {
+            time: Default::default(),
+            ping_number: 7,
+            sound_velocity: 1500.0,
+            sensor_x: -68.8,
+            sensor_y: 48.4,
+            sensor_speed: 2.0,
+            sensor_depth: 0.0,
+            altitude: 3.0,
+            pitch: 0.0,
+            roll: 0.0,
+            heading,
+            layback,
+        }
+    }
+
+    /// Metres north and east of the ping's recorded position.
+    fn offset(p: &PingHeader, across: f64) -> (f64, f64) {
+        let (lat, lon) = offset_position(p, across);
+        let north = (lat - p.sensor_y).to_radians() * EARTH_RADIUS;
+        let east = (lon - p.sensor_x).to_radians() * EARTH_RADIUS * p.sensor_y.to_radians().cos();
+        (north, east)
+    }
+
+    #[test]
+    fn starboard_is_right_of_the_heading_and_the_layback_astern() {
+        // Heading north: starboard is east; a 10 m layback puts the fish 10 m south.
+        let (n, e) = offset(&ping(0.0, 0.0), 4.0);
+        assert!(n.abs() < 1e-6 && (e - 4.0).abs() < 1e-6, "{n} {e}");
+        let (n, e) = offset(&ping(0.0, 10.0), 4.0);
+        assert!((n + 10.0).abs() < 1e-6 && (e - 4.0).abs() < 1e-6, "{n} {e}");
+        // Heading east: starboard is south, astern is west.
+        let (n, e) = offset(&ping(90.0, 10.0), 4.0);
+        assert!((n + 4.0).abs() < 1e-6 && (e + 10.0).abs() < 1e-6, "{n} {e}");
+        // A corrupt layback is ignored.
+        assert_eq!(
+            offset(&ping(0.0, f32::NAN), 4.0),
+            offset(&ping(0.0, 0.0), 4.0)
+        );
+    }
+
+    #[test]
+    fn slant_range_becomes_ground_range_from_nadir() {
+        let pings = [ping(0.0, 0.0)];
+        // Starboard, 100 columns over 10 m: column 50 is 5 m slant, 4 m ground at 3 m altitude.
+        let geometry = Geometry::Slant {
+            port: false,
+            ranges: vec![10.0],
+        };
+        let g = geometry.locate((50.0, 0.0), 100, &pings, true).unwrap();
+        assert!((g.across_track_m - 4.0).abs() < 1e-9 && g.ping == 7);
+        // Port counts from the last column and is negative.
+        let port = Geometry::Slant {
+            port: true,
+            ranges: vec![10.0],
+        };
+        let g = port.locate((49.0, 0.0), 100, &pings, false).unwrap();
+        assert!((g.across_track_m + 4.0).abs() < 1e-9 && g.position.is_none());
+        assert!(geometry.locate((1.0, 0.0), 100, &[], true).is_none());
+    }
 }
