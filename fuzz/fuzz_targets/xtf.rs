@@ -1,10 +1,11 @@
 //! Coverage-guided fuzzing of the XTF path as `detect` and `waterfall` drive it: the packet
-//! reader, the waterfalls (with damage), the 8-bit mapping and the slant-range correction.
+//! reader, whole-line waterfalls (with damage) and along-track windows, the 8-bit mapping and
+//! the slant-range correction.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 use sonar_io::Gray8Mapping;
-use sonar_io::xtf::{SampleOrder, Waterfalls, XtfReader};
+use sonar_io::xtf::{PingWindows, SampleOrder, Waterfalls, WindowSpec, XtfReader};
 use std::io::Cursor;
 use std::path::Path;
 
@@ -13,6 +14,15 @@ fuzz_target!(|data: &[u8]| {
         while let Some(packet) = reader.next_packet() {
             if packet.is_err() {
                 break;
+            }
+        }
+    }
+    if let Ok(reader) = XtfReader::new(Cursor::new(data), Path::new("<fuzz>")) {
+        let spec = WindowSpec { size: 3, overlap: 1 };
+        if let Ok(windows) = PingWindows::new(reader, SampleOrder::Stored, spec) {
+            for window in windows {
+                let Ok(window) = window else { break };
+                assert!(!window.pings.is_empty() && window.pings.len() <= 3);
             }
         }
     }

@@ -56,6 +56,14 @@ pub fn default_budget() -> u64 {
         .unwrap_or(4 << 30)
 }
 
+/// This process's peak resident memory so far (`VmHWM`), where the system says (Linux).
+pub fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
 /// A rough peak-memory estimate for detecting in `path`: decoded pixels × [`BYTES_PER_PIXEL`]
 /// for images whose header says their size, else the file size × that (a recording's samples
 /// are at most a few bytes each, and each becomes one 8-bit pixel).

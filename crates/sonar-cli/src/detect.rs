@@ -44,6 +44,15 @@ pub struct DetectOptions {
     /// XTF: resample to flat-seafloor ground range before segmenting.
     #[arg(long)]
     pub slant_correct: bool,
+    /// XTF: segment lines in along-track windows of this many pings, each with its own 8-bit
+    /// mapping and threshold, holding one window in memory; 0 segments the whole line as one
+    /// image (the paper's way, memory growing with the line).
+    #[arg(long, default_value_t = 1024)]
+    pub window_pings: usize,
+    /// XTF: pings shared by consecutive windows; an object in the overlap is reported once,
+    /// by the window whose core holds its centroid. Make it longer than the largest target.
+    #[arg(long, default_value_t = 256)]
+    pub window_overlap: usize,
     /// XTF: keep regions in or touching the water column (nadir to the first bottom return)
     /// as landmarks; by default they never are.
     #[arg(long)]
@@ -127,6 +136,10 @@ impl DetectOptions {
             frame: self.frame,
             strict: self.strict,
             keep_water_column: self.keep_water_column,
+            window: (self.window_pings > 0).then_some(sonar_detect::WindowSpec {
+                size: self.window_pings,
+                overlap: self.window_overlap,
+            }),
             max_pixels: Some(self.max_pixels),
         }
     }
@@ -273,14 +286,18 @@ pub struct Detected {
     pub warnings: Vec<String>,
     /// Images segmented.
     pub images: usize,
+    /// XTF pings or ARIS frames read.
+    pub records: usize,
 }
 
 /// Detects regions in one input file: its rows, what to warn about, and an overlay per image
-/// (named `overlay_stem`) when asked.
+/// (named `overlay_stem`) when asked; `progress` hears of the rows (XTF pings) done after each
+/// image.
 pub fn detect_file(
     path: &Path,
     options: &DetectOptions,
     overlay_stem: &str,
+    progress: &(dyn Fn(&Path, usize) + Sync),
 ) -> Result<Detected, CliError> {
     let file = path.display().to_string();
     let kind = InputKind::of(path);
@@ -288,6 +305,7 @@ pub fn detect_file(
     let mut rows = Vec::new();
     let report = detector.detect_file(path, &options.read_options(), |found| {
         let source = found.source.to_string();
+        progress(path, found.first_row + found.image.height() as usize);
         if let Some(dir) = &options.overlay {
             write_overlay(dir, overlay_stem, &source, &found)?;
         }
@@ -312,6 +330,7 @@ pub fn detect_file(
                 rows,
                 warnings: vec![e.to_string()],
                 images: 0,
+                records: 0,
             });
         }
         Err(e) => return Err(e),
@@ -338,6 +357,7 @@ pub fn detect_file(
         rows,
         warnings,
         images: report.images,
+        records: report.records,
     })
 }
 
@@ -355,7 +375,12 @@ fn write_overlay(
         .iter()
         .map(Into::into)
         .collect();
-    let out = dir.join(format!("{stem}_{}.png", source.replace(' ', "_")));
+    let window = if found.first_row > 0 {
+        format!("_ping{}", found.first_row)
+    } else {
+        String::new()
+    };
+    let out = dir.join(format!("{stem}_{}{window}.png", source.replace(' ', "_")));
     sonar_io::save_rgb_png(&sonar_io::draw_overlay(&found.image, &marks), &out)?;
     Ok(())
 }

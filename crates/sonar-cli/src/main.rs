@@ -267,7 +267,7 @@ fn detect(
     }
     let start = std::time::Instant::now();
     let results = run_batch(&files, options);
-    let (mut rows, mut failures, mut images) = (Vec::new(), Vec::new(), 0);
+    let (mut rows, mut failures, mut images, mut records) = (Vec::new(), Vec::new(), 0, 0);
     for result in results {
         match result {
             Ok(found) => {
@@ -275,6 +275,7 @@ fn detect(
                     eprintln!("sonar-landmarks: warning: {w}");
                 }
                 images += found.images;
+                records += found.records;
                 rows.extend(found.rows);
             }
             Err(message) => failures.push(message),
@@ -283,12 +284,23 @@ fn detect(
     let path = output.unwrap_or(Path::new("<stdout>"));
     output::write_to(output, |sink| format.write(&rows, sink, path))?;
     let landmarks = rows.iter().filter(|r| r.landmark).count();
+    let seconds = start.elapsed().as_secs_f64();
+    let rate = if records > 0 {
+        format!(
+            ", {records} pings or frames at {:.0}/s",
+            records as f64 / seconds
+        )
+    } else {
+        String::new()
+    };
+    let memory = batch::peak_memory_bytes().map_or(String::new(), |b| {
+        format!(", peak memory {:.0} MiB", b as f64 / f64::from(1 << 20))
+    });
     eprintln!(
-        "sonar-landmarks: {} inputs, {images} images, {} regions ({landmarks} landmarks), {} failed, in {:.2} s",
+        "sonar-landmarks: {} inputs, {images} images, {} regions ({landmarks} landmarks), {} failed, in {seconds:.2} s{rate}{memory}",
         files.len(),
         rows.len(),
         failures.len(),
-        start.elapsed().as_secs_f64()
     );
     if !failures.is_empty() {
         eprintln!("sonar-landmarks: these inputs failed:");
@@ -314,12 +326,24 @@ fn run_batch(files: &[PathBuf], options: &DetectOptions) -> Vec<Result<Detected,
     if !std::io::stderr().is_terminal() {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} inputs {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    // Long XTF lines come in windows: say how far into the line the last window reached.
+    let progress = |file: &Path, rows: usize| {
+        let name = file
+            .file_name()
+            .map(|n| n.to_string_lossy())
+            .unwrap_or_default();
+        bar.set_message(format!("{name}: {rows} pings or rows done"));
+    };
     let results = files
         .par_iter()
         .zip(&stems)
         .map(|(file, stem)| {
             let result = budget.run(batch::estimate(file), || {
-                batch::isolated(file, || detect_file(file, options, stem))
+                batch::isolated(file, || detect_file(file, options, stem, &progress))
             });
             bar.inc(1);
             result

@@ -5,7 +5,10 @@ use crate::error::{Error, Result};
 use crate::georef::{Geometry, Georef};
 use edge_morph::Region;
 use image::GrayImage;
-use sonar_io::xtf::{ChannelKind, ChannelWaterfall, SampleOrder, Waterfalls, read_waterfalls};
+use sonar_io::xtf::{
+    ChannelKind, ChannelWaterfall, FileHeader, PingHeader, PingWindows, SampleOrder, WindowSpec,
+    read_waterfalls,
+};
 use sonar_io::{Damage, Gray8Mapping, InputKind, LoadOptions};
 use std::path::Path;
 
@@ -103,6 +106,9 @@ pub struct ReadOptions {
     /// XTF: keep regions in or touching the water column as landmarks (off: they are never
     /// landmarks, see [`Detection::in_water_column`]).
     pub keep_water_column: bool,
+    /// XTF: segment in along-track windows of this many pings with this overlap, holding one
+    /// window in memory at a time (`None`: the whole line as one image).
+    pub window: Option<WindowSpec>,
     /// Images: the largest `width × height` decoded (`None`: [`LoadOptions::default`]'s);
     /// larger ones fail before any pixel memory is allocated.
     pub max_pixels: Option<u64>,
@@ -148,8 +154,11 @@ pub struct ImageDetections {
     pub image: GrayImage,
     /// Its segmentation.
     pub segmentation: Segmentation,
-    /// One detection per region, in Algorithm 2's order.
+    /// One detection per region, in Algorithm 2's order, in file coordinates (XTF: rows are
+    /// pings of the file). With along-track windows, only the window's own detections.
     pub detections: Vec<Detection>,
+    /// The file row (XTF ping) of the image's row 0: 0 unless read in windows.
+    pub first_row: usize,
 }
 
 impl Detector {
@@ -181,34 +190,10 @@ impl Detector {
         mut each: impl FnMut(ImageDetections) -> Result<(), E>,
     ) -> Result<FileReport, E> {
         let report = match InputKind::of(path) {
-            InputKind::Xtf => {
-                let waterfalls = read_waterfalls(path, SampleOrder::Stored).map_err(Error::from)?;
-                check_damage(path, &waterfalls.damage, options)?;
-                let (mut images, mut without_ground) = (0, 0);
-                for channel in &waterfalls.channels {
-                    if options.channels.selects(channel.kind) && !channel.image.samples().is_empty()
-                    {
-                        let (found, unusable) =
-                            self.detect_channel(path, &waterfalls, channel, options)?;
-                        each(found)?;
-                        images += 1;
-                        without_ground = usize::max(without_ground, unusable);
-                    }
-                }
-                if images == 0 {
-                    return Err(Error::NothingToDetect {
-                        file: path.to_path_buf(),
-                        why: "no selected side-scan channel has samples (a bathymetry-only file, or pings of zero samples)",
-                    }
-                    .into());
-                }
-                FileReport {
-                    images,
-                    records: waterfalls.pings.len(),
-                    damage: waterfalls.damage,
-                    pings_without_ground_range: without_ground,
-                }
-            }
+            InputKind::Xtf => match options.window {
+                Some(spec) => self.detect_xtf_windows(path, options, spec, &mut each)?,
+                None => self.detect_xtf(path, options, &mut each)?,
+            },
             InputKind::Aris => self.detect_aris(path, options, &mut each)?,
             InputKind::Image => {
                 let load = LoadOptions {
@@ -227,6 +212,104 @@ impl Detector {
             }
         };
         Ok(report)
+    }
+
+    /// Every selected channel of a whole XTF line, each one image.
+    fn detect_xtf<E: From<Error>>(
+        &self,
+        path: &Path,
+        options: &ReadOptions,
+        each: &mut impl FnMut(ImageDetections) -> Result<(), E>,
+    ) -> Result<FileReport, E> {
+        let waterfalls = read_waterfalls(path, SampleOrder::Stored).map_err(Error::from)?;
+        check_damage(path, &waterfalls.damage, options)?;
+        let window = Window {
+            header: &waterfalls.header,
+            pings: &waterfalls.pings,
+            first_ping: 0,
+            core: 0..usize::MAX,
+        };
+        let mut report = FileReport {
+            records: waterfalls.pings.len(),
+            damage: waterfalls.damage.clone(),
+            ..FileReport::default()
+        };
+        self.detect_channels(
+            path,
+            &window,
+            &waterfalls.channels,
+            options,
+            &mut report,
+            each,
+        )?;
+        no_side_scan(path, &report)?;
+        Ok(report)
+    }
+
+    /// An XTF line of any length in along-track windows: each window segmented on its own, a
+    /// detection kept by the window whose core (the window less half the overlap at each
+    /// inner end) holds its centroid, so that an object in an overlap is reported once.
+    fn detect_xtf_windows<E: From<Error>>(
+        &self,
+        path: &Path,
+        options: &ReadOptions,
+        spec: WindowSpec,
+        each: &mut impl FnMut(ImageDetections) -> Result<(), E>,
+    ) -> Result<FileReport, E> {
+        let reader = sonar_io::xtf::XtfReader::open(path).map_err(Error::from)?;
+        let mut windows =
+            PingWindows::new(reader, SampleOrder::Stored, spec).map_err(Error::from)?;
+        let header = windows.header().clone();
+        let mut report = FileReport::default();
+        let half = spec.overlap / 2;
+        for window in windows.by_ref() {
+            let w = window.map_err(Error::from)?;
+            let end = w.first_ping + w.pings.len();
+            let start = if w.first_ping == 0 {
+                0
+            } else {
+                w.first_ping + half
+            };
+            let core = start..if w.last {
+                usize::MAX
+            } else {
+                end - (spec.overlap - half)
+            };
+            let view = Window {
+                header: &header,
+                pings: &w.pings,
+                first_ping: w.first_ping,
+                core,
+            };
+            self.detect_channels(path, &view, &w.channels, options, &mut report, each)?;
+            report.records = end;
+        }
+        report.damage = windows.damage().cloned();
+        check_damage(path, &report.damage, options)?;
+        no_side_scan(path, &report)?;
+        Ok(report)
+    }
+
+    /// Every selected channel with samples of one window (or a whole line).
+    fn detect_channels<E: From<Error>>(
+        &self,
+        path: &Path,
+        window: &Window<'_>,
+        channels: &[ChannelWaterfall],
+        options: &ReadOptions,
+        report: &mut FileReport,
+        each: &mut impl FnMut(ImageDetections) -> Result<(), E>,
+    ) -> Result<(), E> {
+        for channel in channels {
+            if options.channels.selects(channel.kind) && !channel.image.samples().is_empty() {
+                let (found, unusable) = self.detect_channel(path, window, channel, options)?;
+                each(found)?;
+                report.images += 1;
+                report.pings_without_ground_range =
+                    usize::max(report.pings_without_ground_range, unusable);
+            }
+        }
+        Ok(())
     }
 
     /// Every frame of an ARIS recording (or the one asked for), up to any damage.
@@ -302,6 +385,7 @@ impl Detector {
             image,
             segmentation,
             detections,
+            first_row: 0,
         })
     }
 
@@ -310,10 +394,11 @@ impl Detector {
     fn detect_channel(
         &self,
         file: &Path,
-        waterfalls: &Waterfalls,
+        window: &Window<'_>,
         channel: &ChannelWaterfall,
         options: &ReadOptions,
     ) -> Result<(ImageDetections, usize)> {
+        let pings = window.pings;
         let port = channel.kind == ChannelKind::Port;
         let source = if port {
             Source::Port
@@ -327,7 +412,7 @@ impl Detector {
             cause: Box::new(cause.into()),
         };
         let (grey, geometry, unusable) = if options.slant_correct {
-            let altitudes: Vec<f32> = waterfalls.pings.iter().map(|p| p.altitude).collect();
+            let altitudes: Vec<f32> = pings.iter().map(|p| p.altitude).collect();
             let ground = channel.to_ground_range(&altitudes).map_err(in_image)?;
             let geometry = Geometry::Ground {
                 port,
@@ -345,15 +430,52 @@ impl Detector {
         };
         let width = grey.width();
         let mut found = self.detect_image(file, source, grey)?;
-        let geographic = waterfalls.header.geographic_navigation();
-        let water = WaterColumn::of(&geometry, width, &waterfalls.pings);
+        found.first_row = window.first_ping;
+        let geographic = window.header.geographic_navigation();
+        let water = WaterColumn::of(&geometry, width, pings);
         for d in &mut found.detections {
-            d.georef = geometry.locate(d.region.centroid(), width, &waterfalls.pings, geographic);
+            d.georef = geometry.locate(d.region.centroid(), width, pings, geographic);
             d.in_water_column = water.touches(&d.region);
             d.landmark &= options.keep_water_column || !d.in_water_column;
+            shift_rows(&mut d.region, window.first_ping);
         }
+        found.detections.retain(|d| {
+            window
+                .core
+                .contains(&(d.region.centroid().1.round() as usize))
+        });
         Ok((found, unusable))
     }
+}
+
+/// The pings an XTF image covers: a whole line, or one along-track window of it.
+struct Window<'a> {
+    header: &'a FileHeader,
+    /// One per image row.
+    pings: &'a [PingHeader],
+    /// The file's index of `pings[0]`.
+    first_ping: usize,
+    /// File pings whose detections this window reports.
+    core: std::ops::Range<usize>,
+}
+
+/// Moves a region `by` rows down (window rows to file pings).
+fn shift_rows(region: &mut Region, by: usize) {
+    region.min_y += by;
+    region.max_y += by;
+    region.sum_y += by as u64 * region.area;
+    region.first_pixel_column_major.1 += by;
+}
+
+/// [`Error::NothingToDetect`] when no side-scan channel had samples.
+fn no_side_scan(path: &Path, report: &FileReport) -> Result<()> {
+    if report.images == 0 {
+        return Err(Error::NothingToDetect {
+            file: path.to_path_buf(),
+            why: "no selected side-scan channel has samples (a bathymetry-only file, or pings of zero samples)",
+        });
+    }
+    Ok(())
 }
 
 /// In strict mode, damage is [`Error::Damaged`].

@@ -39,6 +39,7 @@ pub use georef::{Geometry, Georef};
 pub use method::{Method, RuleDecision, Thresholded};
 pub use seg_otsu::{ImprovedOtsuParams, Preset};
 pub use sonar_io::InputKind;
+pub use sonar_io::xtf::WindowSpec;
 
 /// The preset for a kind of input when none is chosen: forward-looking sonar for ARIS
 /// recordings, high-resolution side-scan for XTF recordings and images.

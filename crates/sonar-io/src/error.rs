@@ -146,6 +146,16 @@ pub enum Error {
         /// Samples in all its pings.
         present: usize,
     },
+    /// Along-track windows must be longer than their overlap.
+    #[error(
+        "a window of {size} pings cannot overlap the next by {overlap}: the size must exceed the overlap"
+    )]
+    InvalidWindowSpec {
+        /// Pings per window.
+        size: usize,
+        /// Pings shared by consecutive windows.
+        overlap: usize,
+    },
     /// A floating-point sample is NaN or infinite: no 8-bit value means that.
     #[error(
         "sample {index} (row {row}, column {column}) is {value}: only finite samples can be mapped to 8 bits"

@@ -295,3 +295,60 @@ fn a_damaged_file_keeps_every_complete_ping_before_the_damage() {
         None
     );
 }
+
+/// The Scotsman line in windows of `size` pings sharing `overlap`.
+fn scotsman_windows(size: usize, overlap: usize) -> Vec<sonar_io::xtf::PingWindow> {
+    let spec = sonar_io::xtf::WindowSpec { size, overlap };
+    let reader = XtfReader::open(path(SCOTSMAN)).unwrap();
+    sonar_io::xtf::PingWindows::new(reader, SampleOrder::Stored, spec)
+        .unwrap()
+        .collect::<Result<_, _>>()
+        .unwrap()
+}
+
+#[test]
+fn windows_stream_the_line_with_their_overlap_and_the_same_samples() {
+    use sonar_io::xtf::{PingWindows, WindowSpec};
+    let whole = read_waterfalls(path(SCOTSMAN), SampleOrder::Stored).unwrap();
+    let windows = scotsman_windows(200, 50);
+    let starts: Vec<(usize, usize, bool)> = windows
+        .iter()
+        .map(|w| (w.first_ping, w.pings.len(), w.last))
+        .collect();
+    assert_eq!(
+        starts,
+        [(0, 200, false), (150, 200, false), (300, 161, true)]
+    );
+    for w in &windows {
+        for (c, channel) in w.channels.iter().enumerate() {
+            for (row, y) in (w.first_ping..w.first_ping + w.pings.len()).enumerate() {
+                assert_eq!(
+                    channel.image.row(row as u32),
+                    whole.channels[c].image.row(y as u32),
+                    "window at {}, channel {c}, ping {y}",
+                    w.first_ping
+                );
+            }
+        }
+        assert_eq!(w.pings[0], whole.pings[w.first_ping]);
+    }
+    // A window longer than the line is the whole line.
+    let one = scotsman_windows(1000, 100);
+    assert_eq!(one.len(), 1);
+    assert_eq!(
+        (one[0].channels.clone(), one[0].last),
+        (whole.channels.clone(), true)
+    );
+    let bad = WindowSpec {
+        size: 10,
+        overlap: 10,
+    };
+    assert!(
+        PingWindows::new(
+            XtfReader::open(path(SCOTSMAN)).unwrap(),
+            SampleOrder::Stored,
+            bad
+        )
+        .is_err()
+    );
+}

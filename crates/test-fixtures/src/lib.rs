@@ -161,3 +161,36 @@ pub fn csv_value(relative: &str, key: &str, column: &str) -> String {
         .find(|r| &r[0] == key);
     row.unwrap_or_else(|| panic!("{relative}: no row {key}"))[col].to_string()
 }
+
+/// A long XTF line made of the Scotsman line `repeats` times, as a survey line of
+/// `repeats × 461` pings: each copy's ping numbers continue the last, its times are an hour
+/// later, and its positions 0.001° (about 111 m) further north.
+pub fn long_scotsman_line(repeats: usize) -> Vec<u8> {
+    const HEADER: usize = 1024;
+    let file = bytes("xtf/scotsman-iver2.xtf");
+    let (header, pings) = file.split_at(HEADER);
+    let packet_len = |p: &[u8]| u32::from_le_bytes([p[10], p[11], p[12], p[13]]) as usize;
+    let mut out = Vec::with_capacity(HEADER + repeats * pings.len());
+    out.extend_from_slice(header);
+    let mut number = 0u32;
+    for copy in 0..repeats {
+        let mut rest = pings;
+        while rest.len() >= 14 {
+            let (packet, tail) = rest.split_at(packet_len(rest).min(rest.len()));
+            rest = tail;
+            let mut packet = packet.to_vec();
+            let (hour, day) = (usize::from(packet[18]) + copy, usize::from(packet[17]));
+            packet[18] = (hour % 24) as u8;
+            packet[17] = (day + hour / 24) as u8;
+            packet[28..32].copy_from_slice(&number.to_le_bytes());
+            let lat = f64::from_le_bytes(packet[160..168].try_into().expect("8 bytes"));
+            if lat != 0.0 {
+                let moved = lat + 0.001 * copy as f64;
+                packet[160..168].copy_from_slice(&moved.to_le_bytes());
+            }
+            number += 1;
+            out.extend(packet);
+        }
+    }
+    out
+}

@@ -7,6 +7,8 @@
 //! - [`read_waterfalls`] builds one `u16` waterfall per sonar channel (rows = pings, columns =
 //!   samples), in stored or nadir-outward order, ready for [`crate::WideImage::to_gray8`] and so
 //!   for every segmenter of the workspace.
+//! - [`PingWindows`] streams a line of any length as along-track windows of a fixed number of
+//!   pings with an overlap, so memory holds one window.
 //! - [`ChannelWaterfall::to_ground_range`] is the flat-seafloor slant-range correction.
 //!
 //! Written from the format's public specification (Triton Imaging, Rev. 41); no Rust crate
@@ -23,5 +25,6 @@ pub use packet::{
 };
 pub use reader::{PacketCounts, XtfReader};
 pub use waterfall::{
-    ChannelWaterfall, GroundRangeWaterfall, SampleOrder, Waterfalls, read_waterfalls,
+    ChannelWaterfall, GroundRangeWaterfall, PingWindow, PingWindows, SampleOrder, Waterfalls,
+    WindowSpec, read_waterfalls,
 };

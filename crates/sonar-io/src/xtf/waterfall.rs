@@ -5,6 +5,7 @@ use super::packet::{Packet, PingHeader};
 use super::reader::{PacketCounts, XtfReader};
 use crate::error::{Damage, Error, Result};
 use crate::raster::WideImage;
+use std::collections::VecDeque;
 use std::path::Path;
 
 /// Column order of a waterfall.
@@ -79,79 +80,259 @@ impl Waterfalls {
 /// make gigabytes out of a small file.
 const MAX_PADDING_FACTOR: usize = 8;
 
-fn build<R: std::io::Read>(mut reader: XtfReader<R>, order: SampleOrder) -> Result<Waterfalls> {
-    let header = reader.header().clone();
-    let origin = reader.origin().to_path_buf();
-    let mut pings = Vec::new();
-    let mut damage = None;
-    // Per channel number: rows of samples and slant ranges.
-    let mut rows: Vec<(u16, Vec<Vec<u16>>, Vec<f32>)> = Vec::new();
-    loop {
+/// One side-scan ping as read: its header and each channel's samples and slant range.
+struct BufferedPing {
+    header: PingHeader,
+    channels: Vec<(u16, Vec<u16>, f32)>,
+}
+
+/// Reads pings into `buffer` until it holds `until` of them or the data ends (`Ok(false)`).
+/// Damage after `already` + buffered pings > 0 is recorded in `damage` and ends the data;
+/// damage before any ping at all is the error itself.
+fn read_pings<R: std::io::Read>(
+    reader: &mut XtfReader<R>,
+    buffer: &mut VecDeque<BufferedPing>,
+    until: usize,
+    already: usize,
+    damage: &mut Option<Damage>,
+) -> Result<bool> {
+    while buffer.len() < until {
         let at = reader.offset();
         let Some(packet) = reader.next_packet() else {
-            break;
+            return Ok(false);
         };
         let ping = match packet {
             Ok(Packet::Sonar(ping)) => ping,
             Ok(_) => continue,
-            // Damage before the first ping leaves nothing to use: the error itself.
-            Err(e) if pings.is_empty() => return Err(e),
+            Err(e) if already + buffer.len() == 0 => return Err(e),
             Err(e) => {
-                damage = Some(Damage {
+                *damage = Some(Damage {
                     offset: at,
                     detail: e.to_string(),
                 });
-                break;
+                return Ok(false);
             }
         };
-        let row_index = pings.len();
-        for channel in &ping.channels {
-            let slot = match rows.iter().position(|(n, ..)| *n == channel.channel_number) {
-                Some(i) => i,
-                None => {
-                    rows.push((channel.channel_number, Vec::new(), Vec::new()));
-                    rows.len() - 1
-                }
-            };
-            let (_, samples, ranges) = &mut rows[slot];
-            // A channel missing from earlier pings gets empty rows there.
-            samples.resize_with(row_index, Vec::new);
-            ranges.resize(row_index, 0.0);
-            let mut row = Vec::with_capacity(channel.samples.len());
-            channel.samples.extend_u16(&mut row);
-            samples.push(row);
-            ranges.push(channel.slant_range);
-        }
-        pings.push(ping.header);
+        let channels = ping
+            .channels
+            .iter()
+            .map(|c| {
+                let mut row = Vec::with_capacity(c.samples.len());
+                c.samples.extend_u16(&mut row);
+                (c.channel_number, row, c.slant_range)
+            })
+            .collect();
+        buffer.push_back(BufferedPing {
+            header: ping.header,
+            channels,
+        });
     }
-    let counts = reader.counts().clone();
-    let channels = rows
+    Ok(true)
+}
+
+/// One waterfall per channel that occurs in `pings` (in order of first appearance); a channel
+/// missing from a ping gets an empty (zero-padded) row there. The samples are copied once,
+/// straight into each waterfall.
+fn channels_of(
+    origin: &Path,
+    header: &FileHeader,
+    pings: &VecDeque<BufferedPing>,
+    order: SampleOrder,
+) -> Result<Vec<ChannelWaterfall>> {
+    let mut numbers: Vec<u16> = Vec::new();
+    for ping in pings.iter() {
+        for (n, ..) in &ping.channels {
+            if !numbers.contains(n) {
+                numbers.push(*n);
+            }
+        }
+    }
+    numbers
         .into_iter()
-        .map(|(number, mut samples, mut ranges)| {
-            samples.resize_with(pings.len(), Vec::new);
-            ranges.resize(pings.len(), 0.0);
+        .map(|number| {
+            let (rows, ranges): (Vec<&[u16]>, Vec<f32>) = pings
+                .iter()
+                .map(|ping| {
+                    ping.channels
+                        .iter()
+                        .find(|(n, ..)| *n == number)
+                        .map_or((&[][..], 0.0), |(_, row, range)| (row.as_slice(), *range))
+                })
+                .unzip();
             let info = header.channels.get(usize::from(number));
             let kind = info.map_or(ChannelKind::Other(u8::MAX), |i| i.kind);
             let reverse = order == SampleOrder::NadirOutward && kind == ChannelKind::Port;
             assemble(
-                &origin,
+                origin,
                 number,
                 kind,
                 info.map(|i| i.name.clone()).unwrap_or_default(),
-                samples,
+                &rows,
                 ranges,
                 order,
                 reverse,
             )
         })
-        .collect::<Result<Vec<_>>>()?;
+        .collect()
+}
+
+fn build<R: std::io::Read>(mut reader: XtfReader<R>, order: SampleOrder) -> Result<Waterfalls> {
+    let header = reader.header().clone();
+    let origin = reader.origin().to_path_buf();
+    let (mut buffer, mut damage) = (VecDeque::new(), None);
+    read_pings(&mut reader, &mut buffer, usize::MAX, 0, &mut damage)?;
+    let channels = channels_of(&origin, &header, &buffer, order)?;
     Ok(Waterfalls {
         header,
-        pings,
+        pings: buffer.into_iter().map(|p| p.header).collect(),
         channels,
-        counts,
+        counts: reader.counts().clone(),
         damage,
     })
+}
+
+/// Along-track windows of a line: `size` pings each, consecutive windows sharing `overlap`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct WindowSpec {
+    /// Pings per window (> `overlap`).
+    pub size: usize,
+    /// Pings shared by consecutive windows.
+    pub overlap: usize,
+}
+
+/// The pings of one window and their waterfalls.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PingWindow {
+    /// Index in the file of the window's first ping (its row 0).
+    pub first_ping: usize,
+    /// Ping headers, one per row.
+    pub pings: Vec<PingHeader>,
+    /// One waterfall per channel that occurs in these pings.
+    pub channels: Vec<ChannelWaterfall>,
+    /// Whether it is the line's last window.
+    pub last: bool,
+}
+
+/// Streams a line as [`PingWindow`]s: memory holds one window whatever the line's length.
+/// Damage ends the stream after the last complete window ([`PingWindows::damage`]).
+///
+/// ```no_run
+/// use sonar_io::xtf::{PingWindows, SampleOrder, WindowSpec, XtfReader};
+/// let reader = XtfReader::open("line.xtf")?;
+/// let spec = WindowSpec { size: 1024, overlap: 256 };
+/// for window in PingWindows::new(reader, SampleOrder::Stored, spec)? {
+///     let window = window?;
+///     println!("pings {}..{}", window.first_ping, window.first_ping + window.pings.len());
+/// }
+/// # Ok::<(), sonar_io::Error>(())
+/// ```
+pub struct PingWindows<R> {
+    reader: XtfReader<R>,
+    order: SampleOrder,
+    spec: WindowSpec,
+    buffer: VecDeque<BufferedPing>,
+    first_ping: usize,
+    damage: Option<Damage>,
+    done: bool,
+}
+
+impl<R: std::io::Read> PingWindows<R> {
+    /// Windows of `spec` over `reader`'s pings; `spec.size` must exceed `spec.overlap`.
+    pub fn new(reader: XtfReader<R>, order: SampleOrder, spec: WindowSpec) -> Result<Self> {
+        if spec.size <= spec.overlap {
+            return Err(Error::InvalidWindowSpec {
+                size: spec.size,
+                overlap: spec.overlap,
+            });
+        }
+        Ok(Self {
+            reader,
+            order,
+            spec,
+            buffer: VecDeque::new(),
+            first_ping: 0,
+            damage: None,
+            done: false,
+        })
+    }
+
+    /// The file header.
+    pub fn header(&self) -> &FileHeader {
+        self.reader.header()
+    }
+
+    /// Where the line stopped being readable, once the stream has reached it.
+    pub fn damage(&self) -> Option<&Damage> {
+        self.damage.as_ref()
+    }
+
+    fn next_window(&mut self) -> Result<Option<PingWindow>> {
+        let more = read_pings(
+            &mut self.reader,
+            &mut self.buffer,
+            self.spec.size,
+            self.first_ping,
+            &mut self.damage,
+        )?;
+        // A last window of only the previous window's overlap adds nothing.
+        if self.buffer.is_empty()
+            || (!more && self.first_ping > 0 && self.buffer.len() <= self.spec.overlap)
+        {
+            return Ok(None);
+        }
+        let origin = self.reader.origin().to_path_buf();
+        let header = self.reader.header().clone();
+        let channels = channels_of(&origin, &header, &self.buffer, self.order)?;
+        let pings = self.buffer.iter().map(|p| p.header.clone()).collect();
+        let last = !more || self.reader_is_exhausted()?;
+        let window = PingWindow {
+            first_ping: self.first_ping,
+            pings,
+            channels,
+            last,
+        };
+        let step = self.spec.size - self.spec.overlap;
+        self.buffer.drain(..step.min(self.buffer.len()));
+        self.first_ping += step;
+        if last {
+            self.done = true;
+        }
+        Ok(Some(window))
+    }
+
+    /// Whether no ping follows the buffered ones (reads ahead by at most one ping).
+    fn reader_is_exhausted(&mut self) -> Result<bool> {
+        let wanted = self.buffer.len() + 1;
+        let more = read_pings(
+            &mut self.reader,
+            &mut self.buffer,
+            wanted,
+            self.first_ping,
+            &mut self.damage,
+        )?;
+        Ok(!more)
+    }
+}
+
+impl<R: std::io::Read> Iterator for PingWindows<R> {
+    type Item = Result<PingWindow>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done {
+            return None;
+        }
+        match self.next_window() {
+            Ok(Some(w)) => Some(Ok(w)),
+            Ok(None) => {
+                self.done = true;
+                None
+            }
+            Err(e) => {
+                self.done = true;
+                Some(Err(e))
+            }
+        }
+    }
 }
 
 #[allow(clippy::too_many_arguments)] // one call site, every argument a different thing
@@ -160,13 +341,13 @@ fn assemble(
     channel_number: u16,
     kind: ChannelKind,
     name: String,
-    rows: Vec<Vec<u16>>,
+    rows: &[&[u16]],
     slant_range: Vec<f32>,
     order: SampleOrder,
     reverse: bool,
 ) -> Result<ChannelWaterfall> {
-    let width = rows.iter().map(Vec::len).max().unwrap_or(0);
-    let present: usize = rows.iter().map(Vec::len).sum();
+    let width = rows.iter().map(|r| r.len()).max().unwrap_or(0);
+    let present: usize = rows.iter().map(|r| r.len()).sum();
     let padded = width.saturating_mul(rows.len());
     if padded
         > present
@@ -183,14 +364,14 @@ fn assemble(
     }
     let mut padded_rows = 0;
     let mut data = Vec::with_capacity(width * rows.len());
-    for mut row in rows {
-        if reverse {
-            row.reverse();
-        }
+    for row in rows {
         padded_rows += usize::from(row.len() < width);
-        let len = row.len();
-        data.extend(row);
-        data.extend(std::iter::repeat_n(0, width - len));
+        if reverse {
+            data.extend(row.iter().rev());
+        } else {
+            data.extend_from_slice(row);
+        }
+        data.extend(std::iter::repeat_n(0, width - row.len()));
     }
     let height = slant_range.len();
     let too_large = || Error::WaterfallTooLarge {
