@@ -14,3 +14,6 @@ for format in geojson kml; do
   echo "== $format"
   ogrinfo -ro -al -so "$out/detections.$format"
 done
+cargo run --quiet --release -p sonar-cli -- waterfall "$input" --georef --detections -o "$out/mosaic.png"
+echo "== mosaic (PNG and world file)"
+gdalinfo "$out/mosaic.png" | grep -E "Driver|Size is|Origin|Pixel Size|Upper Left|Lower Right"

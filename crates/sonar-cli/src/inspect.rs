@@ -220,3 +220,81 @@ fn xtf_waterfall(path: &Path) -> Result<image::GrayImage, CliError> {
     }
     Ok(out)
 }
+
+/// `waterfall --georef`: the line's mosaic at `out`, its world file beside it, and with
+/// `detections` the landmarks `detect` reports marked on it.
+pub fn write_mosaic(
+    path: &Path,
+    out: &Path,
+    resolution: Option<f64>,
+    detections: bool,
+) -> Result<(), CliError> {
+    if InputKind::of(path) != InputKind::Xtf {
+        return Err(CliError::Nothing {
+            path: path.to_path_buf(),
+            why: "--georef needs an XTF line with navigation",
+        });
+    }
+    let world = crate::output::world_file_path(out)?;
+    let waterfalls = read_waterfalls(path, SampleOrder::Stored)?;
+    let m = sonar_detect::mosaic(&waterfalls, resolution).map_err(|e| match e {
+        sonar_detect::Error::InvalidParameter { .. } => CliError::Nothing {
+            path: path.to_path_buf(),
+            why: "cannot be placed as a mosaic (no latitude/longitude, or too fine a resolution)",
+        },
+        other => other.into(),
+    })?;
+    let picture: image::DynamicImage = if detections {
+        let marks = landmark_marks(path, &m)?;
+        sonar_io::draw_overlay(&m.image, &marks).into()
+    } else {
+        m.image.clone().into()
+    };
+    crate::output::save_picture(&picture, out)?;
+    crate::output::write_atomically(&world, |sink| {
+        sink.write_all(m.world_file().as_bytes())
+            .map_err(|source| CliError::Write {
+                path: world.clone(),
+                source,
+            })
+    })?;
+    eprintln!(
+        "sonar-landmarks: wrote {} ({} × {} at {:.3} m per pixel) and {}; ground range assumes a flat seafloor",
+        out.display(),
+        m.image.width(),
+        m.image.height(),
+        m.resolution_m,
+        world.display()
+    );
+    Ok(())
+}
+
+/// A small box and cross at each landmark `detect` reports on `path`, in mosaic pixels.
+fn landmark_marks(
+    path: &Path,
+    m: &sonar_detect::Mosaic,
+) -> Result<Vec<sonar_io::Annotation>, CliError> {
+    let detector = sonar_detect::Detector::new(
+        sonar_detect::Method::ImprovedOtsu,
+        sonar_detect::default_preset(InputKind::Xtf),
+    );
+    let mut marks = Vec::new();
+    detector.detect_file(path, &sonar_detect::ReadOptions::default(), |found| {
+        for d in found.detections.iter().filter(|d| d.landmark) {
+            let Some((lat, lon)) = d.georef.and_then(|g| g.position) else {
+                continue;
+            };
+            if let Some((x, y)) = m.pixel_of(lat, lon) {
+                marks.push(sonar_io::Annotation {
+                    left: x.saturating_sub(4),
+                    top: y.saturating_sub(4),
+                    width: 9,
+                    height: 9,
+                    centroid: (f64::from(x), f64::from(y)),
+                });
+            }
+        }
+        Ok::<(), CliError>(())
+    })?;
+    Ok(marks)
+}

@@ -113,6 +113,19 @@ enum Command {
         /// ARIS: frame to draw.
         #[arg(long, default_value_t = 0)]
         frame: usize,
+        /// XTF: a north-up mosaic of the line on the Earth (flat-seafloor ground range placed
+        /// from the ping navigation), with a world file beside the picture (.pgw, .jgw, .tfw)
+        /// so that GIS tools place it.
+        #[arg(long)]
+        georef: bool,
+        /// With --georef: metres per pixel [default: the coarser of the across-track sample
+        /// spacing and the distance between pings].
+        #[arg(long, requires = "georef")]
+        resolution: Option<f64>,
+        /// With --georef: mark the landmarks that `detect` reports (default options) on the
+        /// mosaic, in colour.
+        #[arg(long, requires = "georef")]
+        detections: bool,
     },
     /// Write a synthetic sonar scene with exact ground truth: the 8-bit image, the part label
     /// image, the shadow mask, the parts as CSV and an overlay with the parts outlined.
@@ -188,11 +201,24 @@ fn run(command: Command) -> Result<ExitCode, CliError> {
         Command::Waterfall {
             input,
             output: out,
+            georef: true,
+            resolution,
+            detections,
+            ..
+        } => {
+            output::check_output(&out, std::slice::from_ref(&input))?;
+            inspect::write_mosaic(&input, &out, resolution, detections)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Waterfall {
+            input,
+            output: out,
             frame,
+            ..
         } => {
             output::check_output(&out, std::slice::from_ref(&input))?;
             let image = inspect::waterfall(&input, frame)?;
-            output::save_picture(&image, &out)?;
+            output::save_picture(&image.clone().into(), &out)?;
             eprintln!(
                 "sonar-landmarks: wrote {} ({} × {})",
                 out.display(),

@@ -97,25 +97,33 @@ pub fn write_to(
     }
 }
 
-/// Saves a grey picture in the format its extension names (PNG, JPEG, TIFF or PGM), or refuses.
-pub fn save_picture(image: &image::GrayImage, path: &Path) -> Result<(), CliError> {
-    let format = match path
+/// The picture format `path`'s extension names, and its world file's extension.
+fn picture_format(path: &Path) -> Result<(image::ImageFormat, &'static str), CliError> {
+    match path
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase)
         .as_deref()
     {
-        Some("png") => image::ImageFormat::Png,
-        Some("jpg" | "jpeg") => image::ImageFormat::Jpeg,
-        Some("tif" | "tiff") => image::ImageFormat::Tiff,
-        Some("pgm") => image::ImageFormat::Pnm,
-        _ => {
-            return Err(CliError::Output {
-                path: path.to_path_buf(),
-                why: "has no picture extension this tool writes (.png, .jpg, .tif, .pgm)",
-            });
-        }
-    };
+        Some("png") => Ok((image::ImageFormat::Png, "pgw")),
+        Some("jpg" | "jpeg") => Ok((image::ImageFormat::Jpeg, "jgw")),
+        Some("tif" | "tiff") => Ok((image::ImageFormat::Tiff, "tfw")),
+        Some("pgm") => Ok((image::ImageFormat::Pnm, "wld")),
+        _ => Err(CliError::Output {
+            path: path.to_path_buf(),
+            why: "has no picture extension this tool writes (.png, .jpg, .tif, .pgm)",
+        }),
+    }
+}
+
+/// The world file that goes with the picture `path` (`mosaic.png` → `mosaic.pgw`).
+pub fn world_file_path(path: &Path) -> Result<std::path::PathBuf, CliError> {
+    Ok(path.with_extension(picture_format(path)?.1))
+}
+
+/// Saves a picture in the format its extension names (PNG, JPEG, TIFF or PGM), or refuses.
+pub fn save_picture(image: &image::DynamicImage, path: &Path) -> Result<(), CliError> {
+    let (format, _) = picture_format(path)?;
     write_atomically(path, |sink| {
         let mut buffer = std::io::Cursor::new(Vec::new());
         image

@@ -560,3 +560,65 @@ fn geojson_and_kml_place_the_wreck_where_the_survey_was() {
         stdout(&o).contains("\"FeatureCollection\"") && stdout(&o).contains("\"geometry\": null")
     );
 }
+
+#[test]
+fn a_georeferenced_mosaic_puts_the_wreck_where_detect_places_it() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-mosaic");
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("mosaic.png");
+    let o = run(&[
+        "waterfall",
+        &p("xtf/scotsman-iver2.xtf"),
+        "--georef",
+        "--detections",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("flat seafloor"));
+    // The world file: x pixel size, two zero rotations, negative y size, top-left centre.
+    let world: Vec<f64> = std::fs::read_to_string(dir.join("mosaic.pgw"))
+        .unwrap()
+        .lines()
+        .map(|l| l.parse().unwrap())
+        .collect();
+    assert_eq!(world.len(), 6);
+    assert!(world[0] > 0.0 && world[1] == 0.0 && world[2] == 0.0 && world[3] < 0.0);
+    let mosaic = image::open(&png).unwrap().to_rgb8();
+    // The wreck's landmark, as detect georeferences it, falls on the mosaic where data is.
+    let (rows, _) = scotsman_starboard(&[]);
+    let wreck = rows.iter().max_by_key(|r| r["area"].as_u64()).unwrap();
+    let (lat, lon) = (
+        wreck["latitude"].as_f64().unwrap(),
+        wreck["longitude"].as_f64().unwrap(),
+    );
+    let column = ((lon - world[4]) / world[0]).round() as u32;
+    let row = ((lat - world[5]) / world[3]).round() as u32;
+    assert!(
+        column < mosaic.width() && row < mosaic.height(),
+        "({column}, {row})"
+    );
+    // Marked in colour (the detection's box), on a mosaic that is mostly grey data.
+    let around = (row.saturating_sub(5)..row + 6)
+        .flat_map(|y| (column.saturating_sub(5)..column + 6).map(move |x| (x, y)))
+        .filter(|&(x, y)| x < mosaic.width() && y < mosaic.height())
+        .any(|(x, y)| {
+            let px = mosaic.get_pixel(x, y).0;
+            px[0] != px[1] || px[1] != px[2]
+        });
+    assert!(around, "no mark near the wreck at ({column}, {row})");
+    // Not for images, nor for files without side-scan.
+    let o = run(&[
+        "waterfall",
+        &p("sdvds/tile.png"),
+        "--georef",
+        "-o",
+        dir.join("x.png").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--georef needs an XTF line"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -7,7 +7,7 @@
 use sonar_io::xtf::PingHeader;
 
 /// Mean Earth radius (IUGG), m.
-const EARTH_RADIUS: f64 = 6_371_008.8;
+pub(crate) const EARTH_RADIUS: f64 = 6_371_008.8;
 
 /// Where a detection lies, from its ping's navigation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -83,7 +83,7 @@ impl Geometry {
 /// The point `across` metres to starboard of the ping's position (port negative), after moving
 /// that position astern by the ping's layback (XTF `Layback`, metres from the recorded position
 /// back to the towfish; 0, negative or non-finite: none).
-fn offset_position(ping: &PingHeader, across: f64) -> (f64, f64) {
+pub(crate) fn offset_position(ping: &PingHeader, across: f64) -> (f64, f64) {
     // Starboard is 90° clockwise from the heading (degrees from north).
     let heading = f64::from(ping.heading).to_radians();
     let bearing = heading + std::f64::consts::FRAC_PI_2;

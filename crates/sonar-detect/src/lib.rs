@@ -10,6 +10,7 @@
 //! - [`LandmarkRule`]: the paper's rule that a region of at least `4·x` pixels is a landmark.
 //! - [`Detector::detect_file`]: every image of an XTF (port and starboard waterfalls), ARIS
 //!   (frames) or image file, with [`Georef`] positions for XTF detections ([`Geometry`]).
+//! - [`mosaic`]: a north-up picture of a side-scan line on the Earth, with its world file.
 //! - [`default_preset`]: the preset for each kind of input.
 //!
 //! Every failure is an [`Error`] that names the file and, for files of several images, the
@@ -31,12 +32,14 @@ mod error;
 mod file;
 mod georef;
 mod method;
+mod mosaic;
 
 pub use detector::{Detector, LandmarkRule, Segmentation};
 pub use error::{Error, Result};
 pub use file::{Channels, Detection, FileReport, ImageDetections, ReadOptions, Source};
 pub use georef::{Geometry, Georef};
 pub use method::{Method, RuleDecision, Thresholded};
+pub use mosaic::{Mosaic, mosaic};
 pub use seg_otsu::{ImprovedOtsuParams, Preset};
 pub use sonar_io::InputKind;
 pub use sonar_io::xtf::WindowSpec;

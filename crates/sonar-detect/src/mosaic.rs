@@ -1,0 +1,221 @@
+//! A north-up picture of a side-scan line on the Earth: every ground-range sample placed at its
+//! position, with a world file so that GIS tools put the picture where the survey was.
+
+use crate::error::{Error, Result};
+use crate::georef::{EARTH_RADIUS, offset_position};
+use image::GrayImage;
+use sonar_io::Gray8Mapping;
+use sonar_io::xtf::{ChannelKind, Waterfalls};
+
+/// The largest mosaic, in pixels (a quarter gigapixel): a finer resolution is an error.
+const MAX_PIXELS: u64 = 1 << 28;
+
+/// A mosaic and where it lies: a grid of `degrees_per_pixel` in longitude and latitude whose
+/// top-left pixel centre is at `top_left`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mosaic {
+    /// North up, east right; 0 where no sample fell.
+    pub image: GrayImage,
+    /// `(longitude, latitude)` of the top-left pixel's centre, degrees (WGS 84).
+    pub top_left: (f64, f64),
+    /// `(longitude, latitude)` degrees per pixel (latitude decreasing downward).
+    pub degrees_per_pixel: (f64, f64),
+    /// The ground size of a pixel, metres.
+    pub resolution_m: f64,
+}
+
+impl Mosaic {
+    /// The six lines of an ESRI world file (`.pgw`, `.jgw`, `.tfw`): the pixel size in x, two
+    /// rotations (0), the negative pixel size in y, and the top-left pixel centre.
+    pub fn world_file(&self) -> String {
+        let (lon, lat) = self.top_left;
+        let (dx, dy) = self.degrees_per_pixel;
+        format!("{dx:.12}\n0\n0\n{:.12}\n{lon:.12}\n{lat:.12}\n", -dy)
+    }
+
+    /// The pixel `(column, row)` of a position, if it lies on the mosaic.
+    pub fn pixel_of(&self, latitude: f64, longitude: f64) -> Option<(u32, u32)> {
+        let (lon0, lat0) = self.top_left;
+        let (dx, dy) = self.degrees_per_pixel;
+        let column = ((longitude - lon0) / dx).round();
+        let row = ((lat0 - latitude) / dy).round();
+        let inside = |v: f64, n: u32| v >= 0.0 && v < f64::from(n);
+        (inside(column, self.image.width()) && inside(row, self.image.height()))
+            .then_some((column as u32, row as u32))
+    }
+}
+
+/// Places both side-scan channels of `waterfalls`, resampled to flat-seafloor ground range,
+/// on a north-up grid of `resolution_m` metres (`None`: the coarser of the median across-track
+/// spacing and the median distance between consecutive pings, so that pings leave no gaps).
+/// Each pixel keeps the brightest sample that falls in it; thin gaps between pings are filled
+/// from their neighbours. Pings without a position (no fix,
+/// or navigation in projected metres) are left out; a line with none is an error.
+pub fn mosaic(waterfalls: &Waterfalls, resolution_m: Option<f64>) -> Result<Mosaic> {
+    let no_position = || Error::InvalidParameter {
+        name: "navigation",
+        value: 0.0,
+        why: "no ping has a latitude and longitude to place the mosaic with",
+    };
+    if !waterfalls.header.geographic_navigation() {
+        return Err(no_position());
+    }
+    let altitudes: Vec<f32> = waterfalls.pings.iter().map(|p| p.altitude).collect();
+    let mut sides = Vec::new();
+    for channel in &waterfalls.channels {
+        let sign = match channel.kind {
+            ChannelKind::Port => -1.0,
+            ChannelKind::Starboard => 1.0,
+            _ => continue,
+        };
+        if channel.image.samples().is_empty() {
+            continue;
+        }
+        let ground = channel.to_ground_range(&altitudes)?;
+        let grey = ground.image.to_gray8(&Gray8Mapping::default())?;
+        sides.push((sign, ground, grey));
+    }
+    let fixed: Vec<usize> = (0..waterfalls.pings.len())
+        .filter(|&y| {
+            let p = &waterfalls.pings[y];
+            p.sensor_x != 0.0
+                && p.sensor_y != 0.0
+                && p.sensor_x.is_finite()
+                && p.sensor_y.is_finite()
+        })
+        .collect();
+    if fixed.is_empty() || sides.is_empty() {
+        return Err(no_position());
+    }
+    let resolution = match resolution_m {
+        Some(r) if r.is_finite() && r > 0.0 => r,
+        Some(r) => {
+            return Err(Error::InvalidParameter {
+                name: "mosaic resolution (m)",
+                value: r,
+                why: "must be finite and > 0",
+            });
+        }
+        None => default_resolution(waterfalls, &fixed, &sides),
+    };
+    // Every placed sample: (latitude, longitude, value).
+    let mut samples = Vec::new();
+    for &y in &fixed {
+        let ping = &waterfalls.pings[y];
+        for (sign, ground, grey) in &sides {
+            let (w, spacing) = (grey.width() as usize, f64::from(ground.spacing[y]));
+            let row = &grey.as_raw()[y * w..(y + 1) * w];
+            for (j, &v) in row.iter().enumerate() {
+                if ground.valid[y * w + j] {
+                    let (lat, lon) = offset_position(ping, sign * (j as f64 + 0.5) * spacing);
+                    samples.push((lat, lon, v));
+                }
+            }
+        }
+    }
+    let (mut south, mut north, mut west, mut east) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(lat, lon, _) in &samples {
+        (south, north, west, east) = (south.min(lat), north.max(lat), west.min(lon), east.max(lon));
+    }
+    let mid_lat = 0.5 * (south + north);
+    let dy = (resolution / EARTH_RADIUS).to_degrees();
+    let dx = dy / mid_lat.to_radians().cos();
+    let width = ((east - west) / dx).floor() as u64 + 1;
+    let height = ((north - south) / dy).floor() as u64 + 1;
+    if width.saturating_mul(height) > MAX_PIXELS {
+        return Err(Error::InvalidParameter {
+            name: "mosaic resolution (m)",
+            value: resolution,
+            why: "gives a mosaic of more than 2^28 pixels; choose a coarser one",
+        });
+    }
+    let (w, h) = (width as usize, height as usize);
+    let (mut pixels, mut covered) = (vec![0u8; w * h], vec![false; w * h]);
+    for (lat, lon, v) in samples {
+        let column = ((lon - west) / dx).round().min((w - 1) as f64) as usize;
+        let row = ((north - lat) / dy).round().min((h - 1) as f64) as usize;
+        let i = row * w + column;
+        pixels[i] = pixels[i].max(v);
+        covered[i] = true;
+    }
+    for _ in 0..GAP_FILL_PASSES {
+        fill_gaps(&mut pixels, &mut covered, w, h);
+    }
+    let image = GrayImage::from_raw(width as u32, height as u32, pixels).expect("w × h pixels");
+    Ok(Mosaic {
+        image,
+        top_left: (west, north),
+        degrees_per_pixel: (dx, dy),
+        resolution_m: resolution,
+    })
+}
+
+/// Passes of [`fill_gaps`]: enough for the one- and two-pixel gaps between pings that fan
+/// out as the heading changes.
+const GAP_FILL_PASSES: usize = 2;
+
+/// Gives every empty pixel with at least three covered neighbours (of eight) their mean: the
+/// thin gaps between pings close, the swath's outer edge does not grow.
+fn fill_gaps(pixels: &mut [u8], covered: &mut [bool], w: usize, h: usize) {
+    let mut filled = Vec::new();
+    for y in 1..h.saturating_sub(1) {
+        for x in 1..w.saturating_sub(1) {
+            let i = y * w + x;
+            if covered[i] {
+                continue;
+            }
+            let (mut sum, mut n) = (0u32, 0u32);
+            for j in [
+                i - w - 1,
+                i - w,
+                i - w + 1,
+                i - 1,
+                i + 1,
+                i + w - 1,
+                i + w,
+                i + w + 1,
+            ] {
+                if covered[j] {
+                    sum += u32::from(pixels[j]);
+                    n += 1;
+                }
+            }
+            if n >= 3 {
+                filled.push((i, ((sum + n / 2) / n) as u8));
+            }
+        }
+    }
+    for (i, v) in filled {
+        pixels[i] = v;
+        covered[i] = true;
+    }
+}
+
+/// The coarser of the median across-track spacing and the median distance between
+/// consecutive fixed pings.
+fn default_resolution(
+    waterfalls: &Waterfalls,
+    fixed: &[usize],
+    sides: &[(f64, sonar_io::xtf::GroundRangeWaterfall, GrayImage)],
+) -> f64 {
+    let median = |mut v: Vec<f64>| {
+        v.retain(|x| x.is_finite() && *x > 0.0);
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied()
+    };
+    let across = median(sides[0].1.spacing.iter().map(|&s| f64::from(s)).collect());
+    let along = median(
+        fixed
+            .windows(2)
+            .map(|pair| {
+                let (a, b) = (&waterfalls.pings[pair[0]], &waterfalls.pings[pair[1]]);
+                let north = (b.sensor_y - a.sensor_y).to_radians() * EARTH_RADIUS;
+                let east = (b.sensor_x - a.sensor_x).to_radians()
+                    * EARTH_RADIUS
+                    * a.sensor_y.to_radians().cos();
+                north.hypot(east)
+            })
+            .collect(),
+    );
+    across.unwrap_or(1.0).max(along.unwrap_or(0.0))
+}
