@@ -37,6 +37,9 @@ enum Task {
     /// Time our pipeline against OpenCV and scikit-image on the same images, single thread, and
     /// regenerate docs/PERFORMANCE.md's peer section (build with --release).
     BenchPeers(BenchPeersArgs),
+    /// Score segmentation methods side by side on images with ground-truth masks (spec §8
+    /// counting rule): TP, FN, FP, TN, PPV, recall and F1 per method, and a per-image CSV.
+    Evaluate(EvaluateArgs),
     /// Our side of bench-peers on one image, as JSON on standard output (run by bench-peers).
     #[command(hide = true)]
     BenchPeersWorker {
@@ -61,6 +64,36 @@ struct ReproduceArgs {
 }
 
 #[derive(Args)]
+struct EvaluateArgs {
+    /// Folder of images (PNG, TIFF, …).
+    #[arg(long)]
+    images: PathBuf,
+    /// Folder of masks: `NAME.png` or `NAME_mask.png` for each image `NAME.*`.
+    #[arg(long)]
+    masks: PathBuf,
+    /// Parameter preset (high-res-sss, low-res-sss, fls).
+    #[arg(long, value_parser = |s: &str| s.parse::<sonar_detect::Preset>())]
+    preset: sonar_detect::Preset,
+    /// A method to score (repeat for several) [default: improved-otsu and max-entropy].
+    #[arg(long, value_parser = |s: &str| s.parse::<sonar_detect::Method>())]
+    method: Vec<sonar_detect::Method>,
+    /// Improved Otsu: override the preset's limit on N_x (0 always refines).
+    #[arg(long)]
+    limit: Option<usize>,
+    /// A class id not to count as a part (repeat for several), e.g. a tank wall.
+    #[arg(long)]
+    ignore_class: Vec<u8>,
+    /// How masks become parts: binary (each 8-connected component) or classes (each class
+    /// value) [default: binary when a mask holds one non-zero value, 255 or 1].
+    #[arg(long, value_parser = ["binary", "classes"])]
+    mask_kind: Option<String>,
+    /// Output directory for evaluation.csv and evaluation_per_image.csv [default:
+    /// target/evaluate].
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Args)]
 struct BenchPeersArgs {
     /// Images to time, with the high-resolution side-scan preset [default: synthetic ship
     /// mosaics of 0.5, 1, 8 and 40 Mpx].
@@ -82,6 +115,7 @@ fn main() -> ExitCode {
     let (name, result) = match cli.task {
         Task::ReproducePaper(args) => ("reproduce-paper", reproduce_paper(&args)),
         Task::BenchPeers(args) => ("bench-peers", bench_peers(&args)),
+        Task::Evaluate(args) => ("evaluate", evaluate(&args)),
         Task::BenchPeersWorker { image, repeats } => {
             ("bench-peers-worker", bench_peers_worker(&image, repeats))
         }
@@ -360,6 +394,40 @@ them (`sim_world::scene`, seed 1, with exact part-level ground truth) and on rea
 data (the Scotsman wreck XTF with its labelled hit; ten SDVDs mannequin side-scan tiles with \
 masks). Where a number cannot be compared, the table's note says so. Everything but the timings \
 is deterministic and pinned by snapshot tests (`cargo test -p xtask`).\n\n";
+
+fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
+    use xtask::evaluate::{MaskKind, evaluate, load};
+    let kind = match args.mask_kind.as_deref() {
+        Some("binary") => Some(MaskKind::Binary),
+        Some(_) => Some(MaskKind::Classes),
+        None => None,
+    };
+    let methods = if args.method.is_empty() {
+        vec![
+            sonar_detect::Method::ImprovedOtsu,
+            sonar_detect::Method::MaxEntropy,
+        ]
+    } else {
+        args.method.clone()
+    };
+    // Everything is loaded and checked before anything is scored or written.
+    let inputs = load(&args.images, &args.masks, kind, &args.ignore_class)?;
+    let scores = evaluate(&inputs, args.preset, args.limit, &methods)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| target_dir().join("evaluate"));
+    std::fs::create_dir_all(&out)?;
+    scores.summary.write_csv(&out)?;
+    scores.per_image.write_csv(&out)?;
+    print!("{}", scores.summary.markdown());
+    eprintln!(
+        "wrote {} and {}",
+        out.join("evaluation.csv").display(),
+        out.join("evaluation_per_image.csv").display()
+    );
+    Ok(())
+}
 
 fn bench_peers_worker(image: &Path, repeats: usize) -> Result<(), BoxError> {
     let m = peers::measure_ours(image, repeats)?;

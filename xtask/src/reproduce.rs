@@ -195,6 +195,18 @@ impl Counts {
         })
     }
 
+    /// Recall = TP / (TP + FN); `None` when there is no real object.
+    pub fn recall(&self) -> Option<f64> {
+        let real = self.true_positives + self.false_negatives;
+        (real > 0).then(|| f64::from(self.true_positives) / f64::from(real))
+    }
+
+    /// F1, the harmonic mean of PPV and recall; `None` when either is undefined or both 0.
+    pub fn f1(&self) -> Option<f64> {
+        let (p, r) = (self.ppv_value()?, self.recall()?);
+        (p + r > 0.0).then(|| 2.0 * p * r / (p + r))
+    }
+
     /// PPV = TP / (TP + FP).
     pub fn ppv(&self) -> String {
         Self::ratio(

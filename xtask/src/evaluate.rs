@@ -1,0 +1,286 @@
+//! `evaluate`: every requested method scored side by side on a folder of images with
+//! ground-truth masks, by the counting rule of spec §8 (`crate::reproduce::classify`).
+//!
+//! A part is one 8-connected component of a binary mask (values 0 and one other), or one class
+//! value of a class mask (0 background, 1, 2, … classes); `--ignore-class` drops classes (e.g.
+//! a tank wall) from the truth. A centroid is a real object when it lies on a part (the first
+//! per part), detected as object when its region passes the landmark rule; parts no centroid
+//! lies on are false negatives, also in an image with no detections.
+
+use crate::reproduce::{Counts, Truth, classify};
+use crate::table::Table;
+use edge_morph::{Connectivity, Mask, MaskView, label};
+use image::GrayImage;
+use sonar_detect::{Detector, Method, Preset};
+use std::path::{Path, PathBuf};
+
+type BoxError = Box<dyn std::error::Error>;
+
+/// One image and its ground truth.
+pub struct Scored {
+    /// The image file's name.
+    pub name: String,
+    /// The 8-bit image.
+    pub image: GrayImage,
+    /// Its parts.
+    pub parts: Vec<Mask>,
+}
+
+/// How a mask's values become parts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MaskKind {
+    /// Values 0 and one other: each 8-connected component is a part.
+    Binary,
+    /// Class ids: each class value present is a part.
+    Classes,
+}
+
+impl MaskKind {
+    /// Binary when the mask holds at most one non-zero value and it is 255 (or 1), else classes.
+    pub fn of(mask: &GrayImage) -> Self {
+        let mut seen = [false; 256];
+        for &v in mask.as_raw() {
+            seen[usize::from(v)] = true;
+        }
+        let values: Vec<usize> = (1..256).filter(|&v| seen[v]).collect();
+        match values[..] {
+            [] | [255] | [1] => MaskKind::Binary,
+            _ => MaskKind::Classes,
+        }
+    }
+}
+
+/// The parts of `mask`, read as `kind` (`None`: [`MaskKind::of`]), with `ignore`d classes left
+/// out.
+pub fn parts_of(mask: &GrayImage, kind: Option<MaskKind>, ignore: &[u8]) -> Vec<Mask> {
+    let (w, h) = (mask.width() as usize, mask.height() as usize);
+    match kind.unwrap_or_else(|| MaskKind::of(mask)) {
+        MaskKind::Binary => {
+            let labels = label(MaskView::from_gray(mask), Connectivity::Eight);
+            (1..=labels.regions.len() as u32)
+                .map(|k| Mask::from_fn(w, h, |x, y| labels.labels[y * w + x] == k))
+                .collect()
+        }
+        MaskKind::Classes => {
+            let mut present = [false; 256];
+            for &v in mask.as_raw() {
+                present[usize::from(v)] = true;
+            }
+            (1..=255u8)
+                .filter(|&c| present[usize::from(c)] && !ignore.contains(&c))
+                .map(|c| Mask::from_fn(w, h, |x, y| mask.get_pixel(x as u32, y as u32).0[0] == c))
+                .collect()
+        }
+    }
+}
+
+/// Loads every image of `images` with its mask from `masks` (`name.png` or `name_mask.png`),
+/// checking all of them before anything is scored: a missing mask, a size mismatch or a mask
+/// that is not 8-bit grey is one error naming the file.
+pub fn load(
+    images: &Path,
+    masks: &Path,
+    kind: Option<MaskKind>,
+    ignore: &[u8],
+) -> Result<Vec<Scored>, BoxError> {
+    let mut names: Vec<PathBuf> = std::fs::read_dir(images)
+        .map_err(|e| format!("{}: {e}", images.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && sonar_io::InputKind::is_supported(p))
+        .filter(|p| {
+            !p.file_stem()
+                .and_then(|s| s.to_str())
+                .is_some_and(|s| s.ends_with("_mask"))
+        })
+        .collect();
+    names.sort();
+    if names.is_empty() {
+        return Err(format!("{}: no images", images.display()).into());
+    }
+    names
+        .iter()
+        .map(|path| {
+            let stem = path
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .unwrap_or_default();
+            let mask_path = [format!("{stem}.png"), format!("{stem}_mask.png")]
+                .iter()
+                .map(|n| masks.join(n))
+                .find(|p| p.is_file())
+                .ok_or_else(|| {
+                    format!(
+                        "{}: no mask {stem}.png or {stem}_mask.png in {}",
+                        path.display(),
+                        masks.display()
+                    )
+                })?;
+            let image = sonar_io::load_gray8(path, &sonar_io::Gray8Mapping::default())?;
+            let mask = grey_mask(&mask_path)?;
+            if mask.dimensions() != image.dimensions() {
+                return Err(format!(
+                    "{}: mask is {} x {}, the image is {} x {}",
+                    mask_path.display(),
+                    mask.width(),
+                    mask.height(),
+                    image.width(),
+                    image.height()
+                )
+                .into());
+            }
+            Ok(Scored {
+                name: path
+                    .file_name()
+                    .and_then(|n| n.to_str())
+                    .unwrap_or_default()
+                    .to_string(),
+                parts: parts_of(&mask, kind, ignore),
+                image,
+            })
+        })
+        .collect()
+}
+
+/// A mask as 8-bit values: grey as stored, or colour whose every pixel is grey (R = G = B, as
+/// masks are often saved); colour classes, 16-bit or float masks are an error naming the file.
+fn grey_mask(path: &Path) -> Result<GrayImage, BoxError> {
+    let decoded = image::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let unexpected = |what: &str| -> BoxError {
+        format!(
+            "{}: a mask must be 8-bit grey (binary, or class ids); this one is {what}",
+            path.display()
+        )
+        .into()
+    };
+    match decoded {
+        image::DynamicImage::ImageLuma8(mask) => Ok(mask),
+        image::DynamicImage::ImageLumaA8(_)
+        | image::DynamicImage::ImageRgb8(_)
+        | image::DynamicImage::ImageRgba8(_) => {
+            let rgb = decoded.to_rgb8();
+            if rgb.pixels().all(|p| p.0[0] == p.0[1] && p.0[1] == p.0[2]) {
+                Ok(decoded.to_luma8())
+            } else {
+                Err(unexpected("in colour, with pixels that are not grey"))
+            }
+        }
+        other => Err(unexpected(&format!("{:?}", other.color()))),
+    }
+}
+
+/// The scores: one summary row per method, and one row per image and method.
+pub struct Evaluation {
+    /// TP, FN, FP, TN, PPV, recall and F1 per method.
+    pub summary: Table,
+    /// The same per image.
+    pub per_image: Table,
+}
+
+/// Scores `methods` with `preset` (and the improved Otsu's `limit`, when given) on `inputs`.
+pub fn evaluate(
+    inputs: &[Scored],
+    preset: Preset,
+    limit: Option<usize>,
+    methods: &[Method],
+) -> Result<Evaluation, BoxError> {
+    const COLUMNS: [&str; 10] = [
+        "method",
+        "images",
+        "TP",
+        "FN",
+        "FP",
+        "TN",
+        "PPV",
+        "recall",
+        "F1",
+        "rule fired",
+    ];
+    let mut summary = Table::new(
+        "evaluation",
+        &format!("Detection scores, preset {preset}"),
+        &COLUMNS,
+    );
+    let mut per_image = Table::new(
+        "evaluation_per_image",
+        "Detection scores per image",
+        &["image", "parts", "method", "TP", "FN", "FP", "TN"],
+    );
+    for &method in methods {
+        let mut params = sonar_detect::ImprovedOtsuParams::preset(preset);
+        params.limit = limit.unwrap_or(params.limit);
+        let detector = Detector::new(method, preset).with_params(params);
+        let (mut total, mut fired) = (Counts::default(), 0);
+        for input in inputs {
+            let s = detector.segment(&input.image)?;
+            fired += usize::from(s.rule.is_some_and(|r| r.fired));
+            let truth = Truth::Parts(input.parts.clone());
+            let c = Counts::of(
+                &classify(&s.regions, &truth, &s.landmark_rule),
+                truth.parts(),
+            );
+            total.add(&c);
+            per_image.row(vec![
+                input.name.clone(),
+                input.parts.len().to_string(),
+                method.to_string(),
+                c.true_positives.to_string(),
+                c.false_negatives.to_string(),
+                c.false_positives.to_string(),
+                c.true_negatives.to_string(),
+            ]);
+        }
+        summary.row(vec![
+            method.to_string(),
+            inputs.len().to_string(),
+            total.true_positives.to_string(),
+            total.false_negatives.to_string(),
+            total.false_positives.to_string(),
+            total.true_negatives.to_string(),
+            fraction(total.ppv_value()),
+            fraction(total.recall()),
+            fraction(total.f1()),
+            if method == Method::ImprovedOtsu {
+                format!("{fired} of {}", inputs.len())
+            } else {
+                "—".into()
+            },
+        ]);
+    }
+    summary.comment = format!(
+        "{} images, {} parts. Counting rule of spec §8: a centroid on a part is a real object (the first per part), a region of at least 4·x pixels is detected as object; parts without a centroid are FN. \"rule fired\": images where the improved Otsu's N_x exceeded its limit, so that it refined Otsu's threshold.",
+        inputs.len(),
+        inputs.iter().map(|i| i.parts.len()).sum::<usize>()
+    );
+    Ok(Evaluation { summary, per_image })
+}
+
+fn fraction(v: Option<f64>) -> String {
+    v.map_or("—".into(), |v| format!("{v:.3}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn binary_masks_split_into_components_and_class_masks_into_classes() {
+        let binary = GrayImage::from_fn(10, 4, |x, _| {
+            image::Luma([if x == 1 || x == 7 { 255 } else { 0 }])
+        });
+        assert_eq!(MaskKind::of(&binary), MaskKind::Binary);
+        assert_eq!(parts_of(&binary, None, &[]).len(), 2);
+        // Two objects of class 3 and a wall of class 11: two parts, one with the wall ignored.
+        let classes = GrayImage::from_fn(10, 4, |x, _| {
+            image::Luma([match x {
+                1 | 7 => 3,
+                9 => 11,
+                _ => 0,
+            }])
+        });
+        assert_eq!(MaskKind::of(&classes), MaskKind::Classes);
+        assert_eq!(parts_of(&classes, None, &[]).len(), 2);
+        assert_eq!(parts_of(&classes, None, &[11]).len(), 1);
+        // One class read as classes is one part, however many components it has.
+        assert_eq!(parts_of(&binary, Some(MaskKind::Classes), &[]).len(), 1);
+    }
+}

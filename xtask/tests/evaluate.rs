@@ -1,0 +1,106 @@
+//! `xtask evaluate` on the bundled SDVDs mannequin tiles, pinned by a snapshot, and its bad
+//! inputs: one error naming the file, before anything is scored.
+
+use std::path::{Path, PathBuf};
+use xtask::evaluate::{evaluate, load};
+
+/// A fresh folder pair `images/`, `masks/` under the test's temporary directory.
+fn folders(name: &str) -> (PathBuf, PathBuf) {
+    let root = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&root);
+    let (images, masks) = (root.join("images"), root.join("masks"));
+    std::fs::create_dir_all(&images).unwrap();
+    std::fs::create_dir_all(&masks).unwrap();
+    (images, masks)
+}
+
+/// The ten SDVDs tiles of `fixtures/reference/inputs`, copied as images and `_mask` masks.
+fn sdvds_tiles(name: &str) -> (PathBuf, PathBuf) {
+    let (images, masks) = folders(name);
+    let dir = xtask::fixtures_dir().join("reference/inputs");
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let file = path.file_name().unwrap().to_str().unwrap().to_string();
+        if let Some(tile) = file.strip_prefix("sdvds_") {
+            let to = if tile.ends_with("_mask.png") {
+                &masks
+            } else {
+                &images
+            };
+            std::fs::copy(&path, to.join(tile)).unwrap();
+        }
+    }
+    (images, masks)
+}
+
+#[test]
+fn the_mannequin_tiles_scored_side_by_side() {
+    let (images, masks) = sdvds_tiles("evaluate-sdvds");
+    let inputs = load(&images, &masks, None, &[]).unwrap();
+    assert_eq!(inputs.len(), 10);
+    assert!(
+        inputs.iter().all(|i| i.parts.len() == 1),
+        "one mannequin per tile"
+    );
+    let methods = ["improved-otsu", "max-entropy", "otsu"].map(|m| m.parse().unwrap());
+    let scores = evaluate(&inputs, "low-res-sss".parse().unwrap(), None, &methods).unwrap();
+    // The same counts as reproduce-paper's "all 10 mannequin tiles" rows (docs/reproduction.md).
+    assert_eq!(scores.summary.rows[0][2..6], ["7", "3", "41", "23"]);
+    assert_eq!(scores.summary.rows[1][2..6], ["9", "1", "45", "17"]);
+    assert_eq!(scores.per_image.rows.len(), 30);
+    insta::assert_snapshot!("evaluation_sdvds", scores.summary.markdown());
+}
+
+fn error_of(images: &Path, masks: &Path) -> String {
+    match load(images, masks, None, &[]) {
+        Ok(_) => panic!("loaded"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn bad_inputs_are_one_line_naming_the_file() {
+    let (images, masks) = sdvds_tiles("evaluate-bad");
+    let first = std::fs::read_dir(&masks)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    // A missing mask.
+    let kept = first.with_extension("kept");
+    std::fs::rename(&first, &kept).unwrap();
+    let e = error_of(&images, &masks);
+    let stem = first
+        .file_stem()
+        .unwrap()
+        .to_str()
+        .unwrap()
+        .trim_end_matches("_mask")
+        .to_string();
+    assert!(e.contains(&stem) && e.contains("no mask"), "{e}");
+    // A mask of another size.
+    image::GrayImage::new(5, 5).save(&first).unwrap();
+    let e = error_of(&images, &masks);
+    assert!(
+        e.contains(first.to_str().unwrap()) && e.contains("mask is 5 x 5"),
+        "{e}"
+    );
+    // A colour mask with pixels that are not grey (a grey one saved as RGB is fine).
+    image::RgbImage::from_pixel(256, 256, image::Rgb([0, 0, 0]))
+        .save(&first)
+        .unwrap();
+    assert!(load(&images, &masks, None, &[]).is_ok());
+    image::RgbImage::from_pixel(256, 256, image::Rgb([200, 0, 0]))
+        .save(&first)
+        .unwrap();
+    let e = error_of(&images, &masks);
+    assert!(
+        e.contains(first.to_str().unwrap()) && e.contains("8-bit grey"),
+        "{e}"
+    );
+    // No images at all.
+    let (empty, _) = folders("evaluate-empty");
+    assert!(error_of(&empty, &masks).contains("no images"));
+    std::fs::rename(&kept, &first).unwrap();
+}
