@@ -120,6 +120,17 @@ impl DetectOptions {
         })
     }
 
+    /// Refuses option values that cannot work together, before any input is read.
+    pub fn validate(&self) -> Result<(), CliError> {
+        if self.window_pings > 0 && self.window_overlap >= self.window_pings {
+            return Err(CliError::Options(format!(
+                "--window-overlap {} must be less than --window-pings {}",
+                self.window_overlap, self.window_pings
+            )));
+        }
+        Ok(())
+    }
+
     /// Warnings about the options themselves (deprecated names).
     pub fn warnings(&self) -> Vec<String> {
         let mut w = Vec::new();

@@ -46,6 +46,9 @@ pub enum CliError {
         /// The encoder's message.
         detail: String,
     },
+    /// Options that cannot work together.
+    #[error("{0}")]
+    Options(String),
     /// Nothing at all to process.
     #[error("no input to process: {why}")]
     NoInput {

@@ -77,7 +77,7 @@ The improved-Otsu columns are empty for other methods.";
 
 #[derive(Subcommand)]
 enum Command {
-    /// Detect regions and centroids in every input; write CSV (default) or JSON.
+    /// Detect regions and centroids in every input; write CSV (default), JSON, GeoJSON or KML.
     #[command(after_help = COLUMNS)]
     Detect {
         /// Files, directories (their sonar and image files) or glob patterns.
@@ -272,6 +272,7 @@ fn detect(
     format: formats::Format,
     output: Option<&Path>,
 ) -> Result<ExitCode, CliError> {
+    options.validate()?;
     let (files, mut warnings) = expand(inputs);
     warnings.extend(options.warnings());
     for w in &warnings {

@@ -281,6 +281,19 @@ fn cases() -> Vec<Case> {
             &[&empty_dir, "no supported files", "no input to process"],
         ),
         case(
+            "windows that overlap more than their length",
+            &[
+                "detect",
+                &fixture(SCOTSMAN),
+                "--window-pings",
+                "100",
+                "--window-overlap",
+                "100",
+            ],
+            1,
+            &["--window-overlap 100 must be less than --window-pings 100"],
+        ),
+        case(
             "-o into a missing directory",
             &["detect", &fixture("sdvds/tile.png"), "-o", &missing_out],
             1,

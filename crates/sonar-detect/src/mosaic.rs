@@ -219,3 +219,54 @@ fn default_resolution(
     );
     across.unwrap_or(1.0).max(along.unwrap_or(0.0))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sonar_io::xtf::{SampleOrder, read_waterfalls};
+
+    fn scotsman() -> Waterfalls {
+        read_waterfalls(
+            test_fixtures::path("xtf/scotsman-iver2.xtf"),
+            SampleOrder::Stored,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn the_grid_and_its_world_file_agree() {
+        let m = mosaic(&scotsman(), Some(0.5)).unwrap();
+        assert_eq!(m.resolution_m, 0.5);
+        let (lon, lat) = m.top_left;
+        assert_eq!(m.pixel_of(lat, lon), Some((0, 0)));
+        let (dx, dy) = m.degrees_per_pixel;
+        let (w, h) = m.image.dimensions();
+        let last = (lat - f64::from(h - 1) * dy, lon + f64::from(w - 1) * dx);
+        assert_eq!(m.pixel_of(last.0, last.1), Some((w - 1, h - 1)));
+        assert_eq!(m.pixel_of(lat + 1.0, lon), None);
+        // 0.5 m is 0.5 / R radians of latitude; the longitude step is wider by 1 / cos(lat).
+        assert!((dy.to_radians() * EARTH_RADIUS - 0.5).abs() < 1e-9);
+        assert!((dx / dy - 1.0 / 48.4457f64.to_radians().cos()).abs() < 1e-3);
+        let world: Vec<f64> = m.world_file().lines().map(|l| l.parse().unwrap()).collect();
+        assert_eq!(world.len(), 6);
+        assert!((world[0] - dx).abs() < 1e-12 && (world[3] + dy).abs() < 1e-12);
+        assert!((world[4] - lon).abs() < 1e-9 && (world[5] - lat).abs() < 1e-9);
+        // Most of the swath is covered: the gaps between pings were filled.
+        let covered = m.image.as_raw().iter().filter(|&&v| v > 0).count();
+        assert!(
+            covered * 2 > m.image.as_raw().len() / 2,
+            "{covered} of {}",
+            m.image.as_raw().len()
+        );
+    }
+
+    #[test]
+    fn lines_that_cannot_be_placed_are_errors() {
+        let mut w = scotsman();
+        assert!(mosaic(&w, Some(0.0)).is_err());
+        assert!(mosaic(&w, Some(f64::NAN)).is_err());
+        assert!(mosaic(&w, Some(1e-6)).is_err(), "more than 2^28 pixels");
+        w.header.nav_units = 0; // projected metres: no latitude and longitude to place it by
+        assert!(mosaic(&w, None).is_err());
+    }
+}
