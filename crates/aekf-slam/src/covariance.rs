@@ -64,22 +64,6 @@ impl Covariance {
         self.dim = new_dim;
     }
 
-    /// Copies the upper triangle onto the lower, in square tiles so that both the rows read and
-    /// the columns written stay in cache.
-    pub fn mirror_upper(&mut self) {
-        const TILE: usize = 32;
-        let (n, s) = (self.dim, self.stride);
-        for bi in (0..n).step_by(TILE) {
-            for bj in (bi..n).step_by(TILE) {
-                for i in bi..(bi + TILE).min(n) {
-                    for j in bj.max(i + 1)..(bj + TILE).min(n) {
-                        self.data[j * s + i] = self.data[i * s + j];
-                    }
-                }
-            }
-        }
-    }
-
     /// The dense `dim × dim` matrix (for tests and inspection).
     pub fn to_matrix(&self) -> nalgebra::DMatrix<f64> {
         nalgebra::DMatrix::from_fn(self.dim, self.dim, |i, j| self.get(i, j))

@@ -181,19 +181,15 @@ pub(crate) fn apply(
     match form {
         CovarianceUpdate::Joseph => joseph_form(p, w1, b, l, s),
         CovarianceUpdate::Downdate => {
-            // The upper triangle only, then mirrored: P is exactly symmetric before, and
-            // entry (j, i) would take the same subtractions of the same products (wⱼwᵢ = wᵢwⱼ
-            // in IEEE arithmetic), so the result is bit-identical at half the products.
             for i in 0..p.dim() {
-                let pr = &mut p.row_mut(i)[i..];
+                let pr = p.row_mut(i);
                 for wa in columns() {
                     let wi = wa[i];
-                    for (pij, &wj) in pr.iter_mut().zip(&wa[i..]) {
+                    for (pij, &wj) in pr.iter_mut().zip(wa) {
                         *pij -= wi * wj;
                     }
                 }
             }
-            p.mirror_upper();
         }
     }
 }
