@@ -343,7 +343,7 @@ impl Counts {
 }
 
 /// The paper's five methods, in its order (Tables 1–3).
-const TIMED_METHODS: [Method; 5] = [
+pub const TIMED_METHODS: [Method; 5] = [
     Method::Otsu,
     Method::Local,
     Method::Iterative,
