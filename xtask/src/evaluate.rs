@@ -176,11 +176,20 @@ pub struct Evaluation {
     pub per_image: Table,
 }
 
-/// Scores `methods` with `preset` (and the improved Otsu's `limit`, when given) on `inputs`.
+/// What a detector is set to, beyond its method and preset.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Settings {
+    /// The improved Otsu's limit on N_x, replacing the preset's.
+    pub limit: Option<usize>,
+    /// Reject regions less contrasted than this ([`sonar_detect::Detector::with_min_contrast`]).
+    pub min_contrast: Option<f64>,
+}
+
+/// Scores `methods` with `preset` and `settings` on `inputs`.
 pub fn evaluate(
     inputs: &[Scored],
     preset: Preset,
-    limit: Option<usize>,
+    settings: Settings,
     methods: &[Method],
 ) -> Result<Evaluation, BoxError> {
     const COLUMNS: [&str; 10] = [
@@ -207,15 +216,18 @@ pub fn evaluate(
     );
     for &method in methods {
         let mut params = sonar_detect::ImprovedOtsuParams::preset(preset);
-        params.limit = limit.unwrap_or(params.limit);
-        let detector = Detector::new(method, preset).with_params(params);
+        params.limit = settings.limit.unwrap_or(params.limit);
+        let mut detector = Detector::new(method, preset).with_params(params);
+        if let Some(min) = settings.min_contrast {
+            detector = detector.with_min_contrast(min)?;
+        }
         let (mut total, mut fired) = (Counts::default(), 0);
         for input in inputs {
             let s = detector.segment(&input.image)?;
             fired += usize::from(s.rule.is_some_and(|r| r.fired));
             let truth = Truth::Parts(input.parts.clone());
             let c = Counts::of(
-                &classify(&s.regions, &truth, &s.landmark_rule),
+                &classify(&s.regions, &truth, |k| s.is_detection(k)),
                 truth.parts(),
             );
             total.add(&c);

@@ -80,6 +80,10 @@ struct EvaluateArgs {
     /// Improved Otsu: override the preset's limit on N_x (0 always refines).
     #[arg(long)]
     limit: Option<usize>,
+    /// Reject regions whose local contrast (against the seabed around them, in units of its
+    /// spread) is below this.
+    #[arg(long)]
+    min_contrast: Option<f64>,
     /// A class id not to count as a part (repeat for several), e.g. a tank wall.
     #[arg(long)]
     ignore_class: Vec<u8>,
@@ -412,7 +416,11 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
     };
     // Everything is loaded and checked before anything is scored or written.
     let inputs = load(&args.images, &args.masks, kind, &args.ignore_class)?;
-    let scores = evaluate(&inputs, args.preset, args.limit, &methods)?;
+    let settings = xtask::evaluate::Settings {
+        limit: args.limit,
+        min_contrast: args.min_contrast,
+    };
+    let scores = evaluate(&inputs, args.preset, settings, &methods)?;
     let out = args
         .out
         .clone()

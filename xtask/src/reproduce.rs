@@ -258,8 +258,12 @@ pub fn reproduce(input: &Input) -> Result<InputReport, Box<dyn std::error::Error
     let on_max_entropy = landmark_centroids(max_entropy.binarize(&input.image).view(), &alg2)?;
     let rule = LandmarkRule::for_open_area(params.small_contour_size);
     let classified = [
-        classify(&on_improved, &input.truth, &rule),
-        classify(&on_max_entropy, &input.truth, &rule),
+        classify(&on_improved, &input.truth, |k| {
+            rule.accepts(&on_improved.regions[k])
+        }),
+        classify(&on_max_entropy, &input.truth, |k| {
+            rule.accepts(&on_max_entropy.regions[k])
+        }),
     ];
     let counts = [
         Counts::of(&classified[0], input.truth.parts()),
@@ -295,7 +299,13 @@ pub struct Classified {
 }
 
 /// The counting rule of the module docs, region by region.
-pub fn classify(out: &Algorithm2Output, truth: &Truth, rule: &LandmarkRule) -> Vec<Classified> {
+/// The counting rule of the module docs, region by region; `detected(k)` says whether region
+/// `k` is detected as object (the landmark rule, or a detector's own decision).
+pub fn classify(
+    out: &Algorithm2Output,
+    truth: &Truth,
+    detected: impl Fn(usize) -> bool,
+) -> Vec<Classified> {
     let mut part_taken = vec![false; truth.parts()];
     out.regions
         .iter()
@@ -318,7 +328,7 @@ pub fn classify(out: &Algorithm2Output, truth: &Truth, rule: &LandmarkRule) -> V
             Classified {
                 region,
                 part,
-                detected: rule.accepts(r),
+                detected: detected(region),
             }
         })
         .collect()

@@ -43,12 +43,30 @@ fn the_mannequin_tiles_scored_side_by_side() {
         "one mannequin per tile"
     );
     let methods = ["improved-otsu", "max-entropy", "otsu"].map(|m| m.parse().unwrap());
-    let scores = evaluate(&inputs, "low-res-sss".parse().unwrap(), None, &methods).unwrap();
+    let scores = evaluate(
+        &inputs,
+        "low-res-sss".parse().unwrap(),
+        Default::default(),
+        &methods,
+    )
+    .unwrap();
     // The same counts as reproduce-paper's "all 10 mannequin tiles" rows (docs/reproduction.md).
     assert_eq!(scores.summary.rows[0][2..6], ["7", "3", "41", "23"]);
     assert_eq!(scores.summary.rows[1][2..6], ["9", "1", "45", "17"]);
     assert_eq!(scores.per_image.rows.len(), 30);
     insta::assert_snapshot!("evaluation_sdvds", scores.summary.markdown());
+    // Rejecting regions with a local contrast below 1 keeps every true positive and drops
+    // more than half the false ones (docs/DETECTION.md's ablation).
+    let settings = xtask::evaluate::Settings {
+        min_contrast: Some(1.0),
+        ..Default::default()
+    };
+    let contrasted = evaluate(&inputs, "low-res-sss".parse().unwrap(), settings, &methods).unwrap();
+    for (plain, filtered) in scores.summary.rows.iter().zip(&contrasted.summary.rows) {
+        assert_eq!(plain[2], filtered[2], "{}: true positives kept", plain[0]);
+        let (before, after): (u32, u32) = (plain[4].parse().unwrap(), filtered[4].parse().unwrap());
+        assert!(after * 2 < before, "{}: FP {before} → {after}", plain[0]);
+    }
 }
 
 fn error_of(images: &Path, masks: &Path) -> String {

@@ -38,6 +38,11 @@ pub struct DetectOptions {
     /// it off); the paper's 1.415 by default.
     #[arg(long)]
     pub gamma: Option<f64>,
+    /// Beyond the paper: report only regions at least this much brighter than the seabed
+    /// around them, in units of its speckle spread (local contrast; 1 doubles the PPV on the
+    /// SDVDs tiles at the same recall, docs/DETECTION.md). Off by default.
+    #[arg(long)]
+    pub min_contrast: Option<f64>,
     /// XTF: which side-scan channels.
     #[arg(long, value_parser = choice::parser::<Channels>(), default_value = "both")]
     pub channel: Channels,
@@ -113,11 +118,14 @@ impl DetectOptions {
         params.limit = self.limit.unwrap_or(params.limit);
         params.canny_high = self.canny_high.unwrap_or(params.canny_high);
         params.gamma = self.gamma.unwrap_or(params.gamma);
-        let detector = Detector::new(self.method, preset).with_params(params);
-        Ok(match self.open_area.or(self.min_area) {
-            Some(x) => detector.with_open_area(x)?,
-            None => detector,
-        })
+        let mut detector = Detector::new(self.method, preset).with_params(params);
+        if let Some(x) = self.open_area.or(self.min_area) {
+            detector = detector.with_open_area(x)?;
+        }
+        if let Some(min) = self.min_contrast {
+            detector = detector.with_min_contrast(min)?;
+        }
+        Ok(detector)
     }
 
     /// Refuses option values that cannot work together, before any input is read.

@@ -55,6 +55,8 @@ pub struct Detector {
     params: ImprovedOtsuParams,
     /// Algorithm 2's area opening when it is not the improved Otsu's `small_contour_size`.
     open_area: Option<u64>,
+    /// Regions less contrasted than this against their surroundings are not detections.
+    min_contrast: Option<f64>,
 }
 
 impl Detector {
@@ -65,6 +67,7 @@ impl Detector {
             preset,
             params: ImprovedOtsuParams::preset(preset),
             open_area: None,
+            min_contrast: None,
         }
     }
 
@@ -88,6 +91,23 @@ impl Detector {
             });
         }
         self.open_area = Some(open_area);
+        Ok(self)
+    }
+
+    /// The same detector reporting only regions whose [`local_contrast`] (against a ring of
+    /// [`CONTRAST_RING`] pixels of seabed, in units of its spread) is at least `min_contrast`:
+    /// sonar-aware false-alarm rejection beyond the paper. Off by default.
+    ///
+    /// [`local_contrast`]: crate::local_contrast
+    pub fn with_min_contrast(mut self, min_contrast: f64) -> Result<Self> {
+        if !min_contrast.is_finite() {
+            return Err(Error::InvalidParameter {
+                name: "minimum contrast",
+                value: min_contrast,
+                why: "must be finite",
+            });
+        }
+        self.min_contrast = Some(min_contrast);
         Ok(self)
     }
 
@@ -123,11 +143,16 @@ impl Detector {
             thresholded.binary.view(),
             &Algorithm2Params::with_min_area(self.open_area()),
         )?;
+        let contrast = self
+            .min_contrast
+            .map(|_| crate::contrast::local_contrast(image, &regions.filled, CONTRAST_RING));
         Ok(Segmentation {
             level: thresholded.level,
             rule: thresholded.rule,
             regions,
             landmark_rule: self.landmark_rule(),
+            contrast,
+            min_contrast: self.min_contrast,
         })
     }
 }
@@ -143,12 +168,34 @@ pub struct Segmentation {
     pub regions: Algorithm2Output,
     /// Which regions are landmarks.
     pub landmark_rule: LandmarkRule,
+    /// Each region's local contrast, when the detector rejects by it.
+    pub contrast: Option<Vec<f64>>,
+    /// The detector's minimum contrast, if any.
+    pub min_contrast: Option<f64>,
 }
+
+/// Pixels of seabed around a region's box that [`crate::local_contrast`] compares it with.
+pub const CONTRAST_RING: usize = 8;
 
 impl Segmentation {
     /// Whether `region` passes the landmark rule.
     pub fn is_landmark(&self, region: &Region) -> bool {
         self.landmark_rule.accepts(region)
+    }
+
+    /// Whether region `k` is reported as a detection: it passes the landmark rule and, when
+    /// the detector rejects by contrast, stands out of its surroundings enough.
+    pub fn is_detection(&self, k: usize) -> bool {
+        let passes = self
+            .regions
+            .regions
+            .get(k)
+            .is_some_and(|r| self.is_landmark(r));
+        let contrasted = match (&self.contrast, self.min_contrast) {
+            (Some(c), Some(min)) => c.get(k).is_some_and(|&v| v >= min),
+            _ => true,
+        };
+        passes && contrasted
     }
 }
 

@@ -372,9 +372,10 @@ impl Detector {
             .regions
             .regions
             .iter()
-            .map(|region| Detection {
+            .enumerate()
+            .map(|(k, region)| Detection {
                 region: *region,
-                landmark: segmentation.is_landmark(region),
+                landmark: segmentation.is_detection(k),
                 in_water_column: false,
                 level: segmentation.level,
                 georef: None,

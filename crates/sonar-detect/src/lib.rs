@@ -27,6 +27,7 @@
 //! # Ok::<(), sonar_detect::Error>(())
 //! ```
 
+mod contrast;
 mod detector;
 mod error;
 mod file;
@@ -34,6 +35,7 @@ mod georef;
 mod method;
 mod mosaic;
 
+pub use contrast::local_contrast;
 pub use detector::{Detector, LandmarkRule, Segmentation};
 pub use error::{Error, Result};
 pub use file::{Channels, Detection, FileReport, ImageDetections, ReadOptions, Source};
