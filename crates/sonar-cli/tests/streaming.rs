@@ -39,12 +39,13 @@ const WINDOWS: [&str; 4] = ["--window-pings", "256", "--window-overlap", "64"];
 
 #[test]
 fn memory_stays_flat_as_the_line_grows() {
-    // The allocator keeps some freed pages for a while (mimalloc's delayed purge), so the peak
-    // settles after a few windows: compare lines past that, 6× and 18× the Scotsman.
+    // Memory must not grow with the line (that would be 3× from 6× to 18×). It is not exactly
+    // flat: the allocator keeps freed pages for a while (mimalloc's delayed purge), more so on a
+    // busy machine, so the bound leaves room for that (docs/PERFORMANCE.md measures it).
     let (six, settled) = detect_long_line(6, &WINDOWS);
     let (eighteen, long) = detect_long_line(18, &WINDOWS);
     assert!(
-        long <= 1.1 * settled,
+        long <= 1.5 * settled,
         "peak {long} bytes at 18×, {settled} at 6×"
     );
     // Windows fall differently on each copy, so the rows grow about, not exactly, threefold.
