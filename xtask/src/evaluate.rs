@@ -183,6 +183,8 @@ pub struct Settings {
     pub limit: Option<usize>,
     /// Reject regions less contrasted than this ([`sonar_detect::Detector::with_min_contrast`]).
     pub min_contrast: Option<f64>,
+    /// Reject regions without a shadow this dark ([`sonar_detect::Detector::with_min_shadow`]).
+    pub min_shadow: Option<(sonar_detect::ShadowDirection, f64)>,
 }
 
 /// Scores `methods` with `preset` and `settings` on `inputs`.
@@ -220,6 +222,9 @@ pub fn evaluate(
         let mut detector = Detector::new(method, preset).with_params(params);
         if let Some(min) = settings.min_contrast {
             detector = detector.with_min_contrast(min)?;
+        }
+        if let Some((direction, min)) = settings.min_shadow {
+            detector = detector.with_min_shadow(direction, min)?;
         }
         let (mut total, mut fired) = (Counts::default(), 0);
         for input in inputs {

@@ -84,6 +84,13 @@ struct EvaluateArgs {
     /// spread) is below this.
     #[arg(long)]
     min_contrast: Option<f64>,
+    /// Reject regions not followed by a shadow this many spreads darker than the seabed.
+    #[arg(long, requires = "shadow_direction")]
+    min_shadow: Option<f64>,
+    /// Where shadows fall: right, left (side-scan, away from nadir) or up (a fan, apex at the
+    /// bottom).
+    #[arg(long, value_parser = ["right", "left", "up"])]
+    shadow_direction: Option<String>,
     /// A class id not to count as a part (repeat for several), e.g. a tank wall.
     #[arg(long)]
     ignore_class: Vec<u8>,
@@ -416,9 +423,15 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
     };
     // Everything is loaded and checked before anything is scored or written.
     let inputs = load(&args.images, &args.masks, kind, &args.ignore_class)?;
+    let direction = match args.shadow_direction.as_deref() {
+        Some("right") => sonar_detect::ShadowDirection::Right,
+        Some("left") => sonar_detect::ShadowDirection::Left,
+        _ => sonar_detect::ShadowDirection::Up,
+    };
     let settings = xtask::evaluate::Settings {
         limit: args.limit,
         min_contrast: args.min_contrast,
+        min_shadow: args.min_shadow.map(|k| (direction, k)),
     };
     let scores = evaluate(&inputs, args.preset, settings, &methods)?;
     let out = args

@@ -57,6 +57,8 @@ pub struct Detector {
     open_area: Option<u64>,
     /// Regions less contrasted than this against their surroundings are not detections.
     min_contrast: Option<f64>,
+    /// Regions whose shadow (in this direction) is less dark than this are not detections.
+    min_shadow: Option<(crate::ShadowDirection, f64)>,
 }
 
 impl Detector {
@@ -68,6 +70,7 @@ impl Detector {
             params: ImprovedOtsuParams::preset(preset),
             open_area: None,
             min_contrast: None,
+            min_shadow: None,
         }
     }
 
@@ -111,6 +114,26 @@ impl Detector {
         Ok(self)
     }
 
+    /// The same detector reporting only regions followed, in `direction` (away from the sonar),
+    /// by a strip of [`SHADOW_LENGTH`] pixels at least `min_shadow` spreads darker than the
+    /// seabed around them ([`crate::shadow_contrast`]): an object standing on the seabed casts
+    /// an acoustic shadow. Off by default.
+    pub fn with_min_shadow(
+        mut self,
+        direction: crate::ShadowDirection,
+        min_shadow: f64,
+    ) -> Result<Self> {
+        if !min_shadow.is_finite() {
+            return Err(Error::InvalidParameter {
+                name: "minimum shadow contrast",
+                value: min_shadow,
+                why: "must be finite",
+            });
+        }
+        self.min_shadow = Some((direction, min_shadow));
+        Ok(self)
+    }
+
     /// The segmentation method.
     pub fn method(&self) -> Method {
         self.method
@@ -146,6 +169,11 @@ impl Detector {
         let contrast = self
             .min_contrast
             .map(|_| crate::contrast::local_contrast(image, &regions.filled, CONTRAST_RING));
+        let shadow = self.min_shadow.map(|(direction, min)| {
+            let scores =
+                crate::contrast::shadow_contrast(image, &regions.filled, direction, SHADOW_LENGTH);
+            (scores, min)
+        });
         Ok(Segmentation {
             level: thresholded.level,
             rule: thresholded.rule,
@@ -153,6 +181,7 @@ impl Detector {
             landmark_rule: self.landmark_rule(),
             contrast,
             min_contrast: self.min_contrast,
+            shadow,
         })
     }
 }
@@ -172,7 +201,12 @@ pub struct Segmentation {
     pub contrast: Option<Vec<f64>>,
     /// The detector's minimum contrast, if any.
     pub min_contrast: Option<f64>,
+    /// Each region's shadow contrast and the detector's minimum, when it rejects by shadow.
+    pub shadow: Option<(Vec<f64>, f64)>,
 }
+
+/// Pixels beyond a region that [`crate::shadow_contrast`] looks for its shadow in.
+pub const SHADOW_LENGTH: usize = 12;
 
 /// Pixels of seabed around a region's box that [`crate::local_contrast`] compares it with.
 pub const CONTRAST_RING: usize = 8;
@@ -195,7 +229,11 @@ impl Segmentation {
             (Some(c), Some(min)) => c.get(k).is_some_and(|&v| v >= min),
             _ => true,
         };
-        passes && contrasted
+        let shadowed = match &self.shadow {
+            Some((scores, min)) => scores.get(k).is_some_and(|v| v >= min),
+            None => true,
+        };
+        passes && contrasted && shadowed
     }
 }
 

@@ -35,7 +35,7 @@ mod georef;
 mod method;
 mod mosaic;
 
-pub use contrast::local_contrast;
+pub use contrast::{ShadowDirection, local_contrast, shadow_contrast};
 pub use detector::{Detector, LandmarkRule, Segmentation};
 pub use error::{Error, Result};
 pub use file::{Channels, Detection, FileReport, ImageDetections, ReadOptions, Source};
