@@ -11,6 +11,7 @@ use crate::reproduce::{Counts, Truth, classify};
 use crate::table::Table;
 use edge_morph::{Connectivity, Mask, MaskView, label};
 use image::GrayImage;
+use seg_otsu::Histogram;
 use sonar_detect::{Detector, Method, Preset};
 use std::path::{Path, PathBuf};
 
@@ -38,12 +39,12 @@ pub enum MaskKind {
 impl MaskKind {
     /// Binary when the mask holds at most one non-zero value and it is 255 (or 1), else classes.
     pub fn of(mask: &GrayImage) -> Self {
-        let mut seen = [false; 256];
-        for &v in mask.as_raw() {
-            seen[usize::from(v)] = true;
-        }
-        let values: Vec<usize> = (1..256).filter(|&v| seen[v]).collect();
-        match values[..] {
+        Self::of_values(&Histogram::of(mask))
+    }
+
+    fn of_values(values: &Histogram) -> Self {
+        let present: Vec<usize> = (1..256).filter(|&v| values.counts()[v] > 0).collect();
+        match present[..] {
             [] | [255] | [1] => MaskKind::Binary,
             _ => MaskKind::Classes,
         }
@@ -54,7 +55,8 @@ impl MaskKind {
 /// out.
 pub fn parts_of(mask: &GrayImage, kind: Option<MaskKind>, ignore: &[u8]) -> Vec<Mask> {
     let (w, h) = (mask.width() as usize, mask.height() as usize);
-    match kind.unwrap_or_else(|| MaskKind::of(mask)) {
+    let values = Histogram::of(mask);
+    match kind.unwrap_or_else(|| MaskKind::of_values(&values)) {
         MaskKind::Binary => {
             let labels = label(MaskView::from_gray(mask), Connectivity::Eight);
             (1..=labels.regions.len() as u32)
@@ -62,13 +64,10 @@ pub fn parts_of(mask: &GrayImage, kind: Option<MaskKind>, ignore: &[u8]) -> Vec<
                 .collect()
         }
         MaskKind::Classes => {
-            let mut present = [false; 256];
-            for &v in mask.as_raw() {
-                present[usize::from(v)] = true;
-            }
+            let raw = mask.as_raw();
             (1..=255u8)
-                .filter(|&c| present[usize::from(c)] && !ignore.contains(&c))
-                .map(|c| Mask::from_fn(w, h, |x, y| mask.get_pixel(x as u32, y as u32).0[0] == c))
+                .filter(|&c| values.count(c) > 0 && !ignore.contains(&c))
+                .map(|c| Mask::from_fn(w, h, |x, y| raw[y * w + x] == c))
                 .collect()
         }
     }

@@ -92,13 +92,6 @@ impl Associator {
 
     /// Checks the parameters [`Slam::observe`] would otherwise misread.
     fn validate(&self) -> Result<()> {
-        let invalid = |name, value, requirement| {
-            Err(Error::InvalidAssociator {
-                name,
-                value,
-                requirement,
-            })
-        };
         let gates = match *self {
             Associator::NearestNeighbour(gates) => gates,
             Associator::JointCompatibility {
@@ -118,13 +111,6 @@ impl Gates {
     /// Both gates positive (not NaN; the new-landmark gate may be infinite: never start one),
     /// and a landmark accepted no farther than a new one starts.
     fn validate(&self) -> Result<()> {
-        let invalid = |name, value, requirement| {
-            Err(Error::InvalidAssociator {
-                name,
-                value,
-                requirement,
-            })
-        };
         if !(self.accept > 0.0 && self.accept.is_finite()) {
             return invalid("accept gate", self.accept, "must be finite and > 0");
         }
@@ -140,6 +126,15 @@ impl Gates {
         }
         Ok(())
     }
+}
+
+/// [`Error::InvalidAssociator`] for the parameter `name`.
+fn invalid<T>(name: &'static str, value: f64, requirement: &'static str) -> Result<T> {
+    Err(Error::InvalidAssociator {
+        name,
+        value,
+        requirement,
+    })
 }
 
 /// The χ² quantile for an even number of degrees of freedom `dof = 2k`, by bisection on the
@@ -264,11 +259,7 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
         gate: f64,
     ) -> Result<Vec<Outcome>> {
         if gate.is_nan() || gate <= 0.0 {
-            return Err(Error::InvalidAssociator {
-                name: "known-association gate",
-                value: gate,
-                requirement: "must be > 0",
-            });
+            return invalid("known-association gate", gate, "must be > 0");
         }
         for (i, (id, z)) in observations.iter().enumerate() {
             check_observation(i, z)?;

@@ -272,15 +272,7 @@ fn jcbb_keeps_a_scan_consistent_where_nearest_neighbour_does_not() {
 
 #[test]
 fn an_observation_between_the_gates_is_rejected() {
-    let mut slam = filter(UpdateMode::Batch);
-    slam.observe_known(&[(
-        0,
-        Observation {
-            range: 10.0,
-            bearing: 0.0,
-        },
-    )])
-    .unwrap();
+    let mut slam = known_landmark(0);
     // σ_r = 0.1 and a fresh landmark: S_rr ≈ 0.02, so 0.5 m off gives NIS ≈ 12 (between 4 and 25).
     let out = slam
         .observe(
@@ -585,11 +577,11 @@ fn first_estimates_jacobians_gain_no_heading_information() {
     );
 }
 
-/// One landmark at (10, 0) mapped by known association, seen from the origin.
-fn one_known_landmark() -> Slam<FrontSteered> {
+/// One landmark `id` at (10, 0) mapped by known association, seen from the origin.
+fn known_landmark(id: u64) -> Slam<FrontSteered> {
     let mut slam = filter(UpdateMode::Batch);
     slam.observe_known(&[(
-        7,
+        id,
         Observation {
             range: 10.0,
             bearing: 0.0,
@@ -639,7 +631,7 @@ fn gates_out_of_order_or_non_positive_are_refused() {
 
 #[test]
 fn a_wrong_known_id_is_gated_with_its_nis_and_changes_nothing() {
-    let mut slam = one_known_landmark();
+    let mut slam = known_landmark(7);
     let before = slam.state().1;
     // Landmark 7 is at (10, 0); this observation is of something 14 m away at 90°.
     let wrong = Observation {
@@ -660,7 +652,7 @@ fn a_wrong_known_id_is_gated_with_its_nis_and_changes_nothing() {
 
 #[test]
 fn known_ids_never_collide_with_ids_the_filter_assigned() {
-    let mut slam = one_known_landmark();
+    let mut slam = known_landmark(7);
     let z = Observation {
         range: 20.0,
         bearing: 1.0,
@@ -684,7 +676,7 @@ fn known_ids_never_collide_with_ids_the_filter_assigned() {
 
 #[test]
 fn bearings_are_taken_modulo_two_pi() {
-    let (mut a, mut b) = (one_known_landmark(), one_known_landmark());
+    let (mut a, mut b) = (known_landmark(7), known_landmark(7));
     let z = Observation {
         range: 10.1,
         bearing: 0.05,

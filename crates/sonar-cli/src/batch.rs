@@ -5,9 +5,10 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use std::sync::{Condvar, Mutex};
 
-/// Peak bytes the detector needs per pixel of an 8-bit image, measured on large images
-/// (docs/PERFORMANCE.md); used to keep concurrent inputs within the budget.
-pub const BYTES_PER_PIXEL: u64 = 40;
+/// Peak bytes the detector needs per pixel of an 8-bit image: 46 measured on an 8 Mpx image
+/// (docs/PERFORMANCE.md, "Peak memory of detect"); used to keep concurrent inputs within the
+/// budget.
+pub const BYTES_PER_PIXEL: u64 = 46;
 
 /// A memory budget shared by concurrent jobs: a job waits until its estimate fits beside the
 /// others'; a job larger than the whole budget runs alone.

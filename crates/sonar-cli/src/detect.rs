@@ -270,7 +270,7 @@ impl Row {
             bbox_h: r.height(),
             landmark: d.landmark,
             water_column: d.in_water_column,
-            level: d.level,
+            level: how.level,
             method: how.method.to_string(),
             preset: how.preset.to_string(),
             x: how.open_area,
@@ -294,6 +294,7 @@ struct How {
     method: Method,
     preset: Preset,
     open_area: u64,
+    level: f64,
     rule: Option<RuleDecision>,
 }
 
@@ -332,6 +333,7 @@ pub fn detect_file(
             method: detector.method(),
             preset: detector.preset(),
             open_area: detector.open_area(),
+            level: found.segmentation.level,
             rule: found.segmentation.rule,
         };
         rows.extend(

@@ -27,12 +27,7 @@ a flat seafloor (ground range = sqrt(slant range^2 - altitude^2)).";
 impl Format {
     /// The format an output file's extension names (`.csv`, `.json`, `.geojson`, `.kml`).
     pub fn of_path(path: &Path) -> Option<Self> {
-        match path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .as_deref()
-        {
+        match crate::output::extension(path).as_deref() {
             Some("csv") => Some(Format::Csv),
             Some("json") => Some(Format::Json),
             Some("geojson") => Some(Format::Geojson),

@@ -97,14 +97,16 @@ pub fn write_to(
     }
 }
 
-/// The picture format `path`'s extension names, and its world file's extension.
-fn picture_format(path: &Path) -> Result<(image::ImageFormat, &'static str), CliError> {
-    match path
-        .extension()
+/// `path`'s extension in lower case, which is how every output format is chosen.
+pub fn extension(path: &Path) -> Option<String> {
+    path.extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
+}
+
+/// The picture format `path`'s extension names, and its world file's extension.
+fn picture_format(path: &Path) -> Result<(image::ImageFormat, &'static str), CliError> {
+    match extension(path).as_deref() {
         Some("png") => Ok((image::ImageFormat::Png, "pgw")),
         Some("jpg" | "jpeg") => Ok((image::ImageFormat::Jpeg, "jgw")),
         Some("tif" | "tiff") => Ok((image::ImageFormat::Tiff, "tfw")),

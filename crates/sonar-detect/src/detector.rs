@@ -1,5 +1,6 @@
 //! One image in, regions and landmarks out.
 
+use crate::contrast::Rejection;
 use crate::error::{Error, Result};
 use crate::method::{Method, RuleDecision};
 use edge_morph::{Algorithm2Output, Algorithm2Params, Region, landmark_centroids};
@@ -55,10 +56,8 @@ pub struct Detector {
     params: ImprovedOtsuParams,
     /// Algorithm 2's area opening when it is not the improved Otsu's `small_contour_size`.
     open_area: Option<u64>,
-    /// Regions less contrasted than this against their surroundings are not detections.
-    min_contrast: Option<f64>,
-    /// Regions whose shadow (in this direction) is less dark than this are not detections.
-    min_shadow: Option<(crate::ShadowDirection, f64)>,
+    /// The optional false-alarm rejection steps.
+    rejection: Rejection,
 }
 
 impl Detector {
@@ -69,8 +68,7 @@ impl Detector {
             preset,
             params: ImprovedOtsuParams::preset(preset),
             open_area: None,
-            min_contrast: None,
-            min_shadow: None,
+            rejection: Rejection::default(),
         }
     }
 
@@ -98,19 +96,13 @@ impl Detector {
     }
 
     /// The same detector reporting only regions whose [`local_contrast`] (against a ring of
-    /// [`CONTRAST_RING`] pixels of seabed, in units of its spread) is at least `min_contrast`:
+    /// [`RING`] pixels of seabed, in units of its spread) is at least `min_contrast`:
     /// sonar-aware false-alarm rejection beyond the paper. Off by default.
     ///
     /// [`local_contrast`]: crate::local_contrast
+    /// [`RING`]: crate::contrast::RING
     pub fn with_min_contrast(mut self, min_contrast: f64) -> Result<Self> {
-        if !min_contrast.is_finite() {
-            return Err(Error::InvalidParameter {
-                name: "minimum contrast",
-                value: min_contrast,
-                why: "must be finite",
-            });
-        }
-        self.min_contrast = Some(min_contrast);
+        self.rejection.min_contrast = Some(finite("minimum contrast", min_contrast)?);
         Ok(self)
     }
 
@@ -118,19 +110,15 @@ impl Detector {
     /// by a strip of [`SHADOW_LENGTH`] pixels at least `min_shadow` spreads darker than the
     /// seabed around them ([`crate::shadow_contrast`]): an object standing on the seabed casts
     /// an acoustic shadow. Off by default.
+    ///
+    /// [`SHADOW_LENGTH`]: crate::contrast::SHADOW_LENGTH
     pub fn with_min_shadow(
         mut self,
         direction: crate::ShadowDirection,
         min_shadow: f64,
     ) -> Result<Self> {
-        if !min_shadow.is_finite() {
-            return Err(Error::InvalidParameter {
-                name: "minimum shadow contrast",
-                value: min_shadow,
-                why: "must be finite",
-            });
-        }
-        self.min_shadow = Some((direction, min_shadow));
+        let min = finite("minimum shadow contrast", min_shadow)?;
+        self.rejection.min_shadow = Some((direction, min));
         Ok(self)
     }
 
@@ -166,22 +154,13 @@ impl Detector {
             thresholded.binary.view(),
             &Algorithm2Params::with_min_area(self.open_area()),
         )?;
-        let contrast = self
-            .min_contrast
-            .map(|_| crate::contrast::local_contrast(image, &regions.filled, CONTRAST_RING));
-        let shadow = self.min_shadow.map(|(direction, min)| {
-            let scores =
-                crate::contrast::shadow_contrast(image, &regions.filled, direction, SHADOW_LENGTH);
-            (scores, min)
-        });
+        let clutter = self.rejection.clutter(image, &regions.filled);
         Ok(Segmentation {
             level: thresholded.level,
             rule: thresholded.rule,
             regions,
             landmark_rule: self.landmark_rule(),
-            contrast,
-            min_contrast: self.min_contrast,
-            shadow,
+            clutter,
         })
     }
 }
@@ -197,19 +176,10 @@ pub struct Segmentation {
     pub regions: Algorithm2Output,
     /// Which regions are landmarks.
     pub landmark_rule: LandmarkRule,
-    /// Each region's local contrast, when the detector rejects by it.
-    pub contrast: Option<Vec<f64>>,
-    /// The detector's minimum contrast, if any.
-    pub min_contrast: Option<f64>,
-    /// Each region's shadow contrast and the detector's minimum, when it rejects by shadow.
-    pub shadow: Option<(Vec<f64>, f64)>,
+    /// Per region, whether an optional rejection step ([`Detector::with_min_contrast`],
+    /// [`Detector::with_min_shadow`]) took it for clutter; empty when none is on.
+    pub clutter: Vec<bool>,
 }
-
-/// Pixels beyond a region that [`crate::shadow_contrast`] looks for its shadow in.
-pub const SHADOW_LENGTH: usize = 12;
-
-/// Pixels of seabed around a region's box that [`crate::local_contrast`] compares it with.
-pub const CONTRAST_RING: usize = 8;
 
 impl Segmentation {
     /// Whether `region` passes the landmark rule.
@@ -217,23 +187,28 @@ impl Segmentation {
         self.landmark_rule.accepts(region)
     }
 
-    /// Whether region `k` is reported as a detection: it passes the landmark rule and, when
-    /// the detector rejects by contrast, stands out of its surroundings enough.
+    /// Whether region `k` is reported as a detection: it passes the landmark rule and no
+    /// rejection step took it for clutter.
     pub fn is_detection(&self, k: usize) -> bool {
         let passes = self
             .regions
             .regions
             .get(k)
             .is_some_and(|r| self.is_landmark(r));
-        let contrasted = match (&self.contrast, self.min_contrast) {
-            (Some(c), Some(min)) => c.get(k).is_some_and(|&v| v >= min),
-            _ => true,
-        };
-        let shadowed = match &self.shadow {
-            Some((scores, min)) => scores.get(k).is_some_and(|v| v >= min),
-            None => true,
-        };
-        passes && contrasted && shadowed
+        passes && !self.clutter.get(k).copied().unwrap_or(false)
+    }
+}
+
+/// `value`, or [`Error::InvalidParameter`] naming `name` when it is not finite.
+fn finite(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value,
+            why: "must be finite",
+        })
     }
 }
 

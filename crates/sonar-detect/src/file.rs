@@ -7,7 +7,6 @@ use edge_morph::Region;
 use image::GrayImage;
 use sonar_io::xtf::{
     ChannelKind, ChannelWaterfall, FileHeader, PingHeader, PingWindows, SampleOrder, WindowSpec,
-    read_waterfalls,
 };
 use sonar_io::{Damage, Gray8Mapping, InputKind, LoadOptions};
 use std::path::Path;
@@ -107,7 +106,8 @@ pub struct ReadOptions {
     /// landmarks, see [`Detection::in_water_column`]).
     pub keep_water_column: bool,
     /// XTF: segment in along-track windows of this many pings with this overlap, holding one
-    /// window in memory at a time (`None`: the whole line as one image).
+    /// window in memory at a time (`None`: the whole line as one image). Strict reading of a
+    /// damaged line fails at the damage, after the windows before it were handed out.
     pub window: Option<WindowSpec>,
     /// Images: the largest `width × height` decoded (`None`: [`LoadOptions::default`]'s);
     /// larger ones fail before any pixel memory is allocated.
@@ -139,8 +139,6 @@ pub struct Detection {
     /// XTF: whether it touches nadir or lies wholly in the water column (nearer than the first
     /// bottom return), where the paper's rule would report the ring-down or the bottom line.
     pub in_water_column: bool,
-    /// The threshold level of its image, in [0, 1].
-    pub level: f64,
     /// XTF: its ping and position.
     pub georef: Option<Georef>,
 }
@@ -190,10 +188,12 @@ impl Detector {
         mut each: impl FnMut(ImageDetections) -> Result<(), E>,
     ) -> Result<FileReport, E> {
         let report = match InputKind::of(path) {
-            InputKind::Xtf => match options.window {
-                Some(spec) => self.detect_xtf_windows(path, options, spec, &mut each)?,
-                None => self.detect_xtf(path, options, &mut each)?,
-            },
+            InputKind::Xtf => self.detect_xtf(
+                path,
+                options,
+                options.window.unwrap_or(WHOLE_LINE),
+                &mut each,
+            )?,
             InputKind::Aris => self.detect_aris(path, options, &mut each)?,
             InputKind::Image => {
                 let load = LoadOptions {
@@ -214,42 +214,12 @@ impl Detector {
         Ok(report)
     }
 
-    /// Every selected channel of a whole XTF line, each one image.
+    /// An XTF line in along-track windows ([`WHOLE_LINE`]: one window): each window segmented
+    /// on its own, a detection kept by the window whose core (the window less half the overlap
+    /// at each inner end) holds its centroid, so that an object in an overlap is reported
+    /// once. Strict reading refuses damage as soon as it is met, before the window that
+    /// reached it is segmented.
     fn detect_xtf<E: From<Error>>(
-        &self,
-        path: &Path,
-        options: &ReadOptions,
-        each: &mut impl FnMut(ImageDetections) -> Result<(), E>,
-    ) -> Result<FileReport, E> {
-        let waterfalls = read_waterfalls(path, SampleOrder::Stored).map_err(Error::from)?;
-        check_damage(path, &waterfalls.damage, options)?;
-        let window = Window {
-            header: &waterfalls.header,
-            pings: &waterfalls.pings,
-            first_ping: 0,
-            core: 0..usize::MAX,
-        };
-        let mut report = FileReport {
-            records: waterfalls.pings.len(),
-            damage: waterfalls.damage.clone(),
-            ..FileReport::default()
-        };
-        self.detect_channels(
-            path,
-            &window,
-            &waterfalls.channels,
-            options,
-            &mut report,
-            each,
-        )?;
-        no_side_scan(path, &report)?;
-        Ok(report)
-    }
-
-    /// An XTF line of any length in along-track windows: each window segmented on its own, a
-    /// detection kept by the window whose core (the window less half the overlap at each
-    /// inner end) holds its centroid, so that an object in an overlap is reported once.
-    fn detect_xtf_windows<E: From<Error>>(
         &self,
         path: &Path,
         options: &ReadOptions,
@@ -262,8 +232,9 @@ impl Detector {
         let header = windows.header().clone();
         let mut report = FileReport::default();
         let half = spec.overlap / 2;
-        for window in windows.by_ref() {
+        while let Some(window) = windows.next() {
             let w = window.map_err(Error::from)?;
+            check_damage(path, windows.damage(), options)?;
             let end = w.first_ping + w.pings.len();
             let start = if w.first_ping == 0 {
                 0
@@ -285,7 +256,6 @@ impl Detector {
             report.records = end;
         }
         report.damage = windows.damage().cloned();
-        check_damage(path, &report.damage, options)?;
         no_side_scan(path, &report)?;
         Ok(report)
     }
@@ -334,7 +304,7 @@ impl Detector {
                         offset: at,
                         detail: e.to_string(),
                     });
-                    check_damage(path, &report.damage, options)?;
+                    check_damage(path, report.damage.as_ref(), options)?;
                     break;
                 }
             };
@@ -377,7 +347,6 @@ impl Detector {
                 region: *region,
                 landmark: segmentation.is_detection(k),
                 in_water_column: false,
-                level: segmentation.level,
                 georef: None,
             })
             .collect();
@@ -412,31 +381,41 @@ impl Detector {
             image: source,
             cause: Box::new(cause.into()),
         };
-        let (grey, geometry, unusable) = if options.slant_correct {
-            let altitudes: Vec<f32> = pings.iter().map(|p| p.altitude).collect();
+        let altitudes: Vec<f32> = pings.iter().map(|p| p.altitude).collect();
+        let (grey, geometry, water, unusable) = if options.slant_correct {
             let ground = channel.to_ground_range(&altitudes).map_err(in_image)?;
+            let grey = ground.image.to_gray8(&mapping).map_err(in_image)?;
+            // Ground range starts at the first bottom return (column 0 on both sides): the
+            // water column was dropped.
+            let water = WaterColumn {
+                nadir_last: false,
+                columns: vec![0; pings.len()],
+            };
             let geometry = Geometry::Ground {
                 port,
                 spacing: ground.spacing,
             };
-            let grey = ground.image.to_gray8(&mapping).map_err(in_image)?;
-            (grey, geometry, ground.unusable_rows)
+            (grey, geometry, water, ground.unusable_rows)
         } else {
+            let grey = channel.image.to_gray8(&mapping).map_err(in_image)?;
+            // Stored order: port runs from far range to nadir, starboard from nadir out.
+            let water = WaterColumn {
+                nadir_last: port,
+                columns: channel.water_column(&altitudes).map_err(in_image)?,
+            };
             let geometry = Geometry::Slant {
                 port,
                 ranges: channel.slant_range.clone(),
             };
-            let grey = channel.image.to_gray8(&mapping).map_err(in_image)?;
-            (grey, geometry, 0)
+            (grey, geometry, water, 0)
         };
         let width = grey.width();
         let mut found = self.detect_image(file, source, grey)?;
         found.first_row = window.first_ping;
         let geographic = window.header.geographic_navigation();
-        let water = WaterColumn::of(&geometry, width, pings);
         for d in &mut found.detections {
             d.georef = geometry.locate(d.region.centroid(), width, pings, geographic);
-            d.in_water_column = water.touches(&d.region);
+            d.in_water_column = water.touches(&d.region, width as usize);
             d.landmark &= options.keep_water_column || !d.in_water_column;
             shift_rows(&mut d.region, window.first_ping);
         }
@@ -448,6 +427,12 @@ impl Detector {
         Ok((found, unusable))
     }
 }
+
+/// A whole XTF line as one window.
+const WHOLE_LINE: WindowSpec = WindowSpec {
+    size: usize::MAX,
+    overlap: 0,
+};
 
 /// The pings an XTF image covers: a whole line, or one along-track window of it.
 struct Window<'a> {
@@ -480,7 +465,7 @@ fn no_side_scan(path: &Path, report: &FileReport) -> Result<()> {
 }
 
 /// In strict mode, damage is [`Error::Damaged`].
-fn check_damage(path: &Path, damage: &Option<Damage>, options: &ReadOptions) -> Result<()> {
+fn check_damage(path: &Path, damage: Option<&Damage>, options: &ReadOptions) -> Result<()> {
     match damage {
         Some(damage) if options.strict => Err(Error::Damaged {
             file: path.to_path_buf(),
@@ -492,59 +477,27 @@ fn check_damage(path: &Path, damage: &Option<Damage>, options: &ReadOptions) -> 
 }
 
 /// Per ping, how many columns from nadir the water column spans in a waterfall: in slant range
-/// the samples nearer than the altitude (the first bottom return, `⌈h / Δr⌉`); in ground range
+/// the samples nearer than the altitude ([`ChannelWaterfall::water_column`]); in ground range
 /// none (they were dropped), so only column 0, the first bottom return itself, counts. An
-/// unknown altitude (0, NaN) gives no water column, and only the nadir test applies.
+/// unknown altitude gives no water column, and only the nadir test applies.
 struct WaterColumn {
     /// Whether nadir is the last column (a port slant-range waterfall) rather than the first.
     nadir_last: bool,
-    width: usize,
     /// Columns from nadir that are water, per ping.
     columns: Vec<usize>,
 }
 
 impl WaterColumn {
-    fn of(geometry: &Geometry, width: u32, pings: &[sonar_io::xtf::PingHeader]) -> Self {
-        let width = width as usize;
-        match geometry {
-            // Stored order: port runs from far range to nadir, starboard from nadir out.
-            Geometry::Slant { port, ranges } => Self {
-                nadir_last: *port,
-                width,
-                columns: pings
-                    .iter()
-                    .zip(ranges)
-                    .map(|(ping, &range)| {
-                        let dr = f64::from(range) / width.max(1) as f64;
-                        let h = f64::from(ping.altitude);
-                        if dr > 0.0 && h.is_finite() && h > 0.0 {
-                            ((h / dr).ceil() as usize).min(width)
-                        } else {
-                            0
-                        }
-                    })
-                    .collect(),
-            },
-            // Ground range starts at the first bottom return (column 0 on both sides): the
-            // water column was dropped.
-            Geometry::Ground { .. } => Self {
-                nadir_last: false,
-                width,
-                columns: vec![0; pings.len()],
-            },
-        }
-    }
-
     /// Whether `region` touches nadir (the first column: the ring-down and surface line in
     /// slant range, the first bottom return in ground range), or lies wholly in the water
     /// column, every column of it nearer than the first bottom return of every ping it spans.
     /// A region that reaches past the bottom return (a wreck standing proud of the seabed,
     /// whose top returns before the seabed below the sonar) is kept.
-    fn touches(&self, region: &Region) -> bool {
+    fn touches(&self, region: &Region, width: usize) -> bool {
         let (near, far) = if self.nadir_last {
             (
-                self.width.saturating_sub(1 + region.max_x),
-                self.width.saturating_sub(1 + region.min_x),
+                width.saturating_sub(1 + region.max_x),
+                width.saturating_sub(1 + region.min_x),
             )
         } else {
             (region.min_x, region.max_x)

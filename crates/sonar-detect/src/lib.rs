@@ -27,7 +27,7 @@
 //! # Ok::<(), sonar_detect::Error>(())
 //! ```
 
-mod contrast;
+pub mod contrast;
 mod detector;
 mod error;
 mod file;
@@ -35,7 +35,7 @@ mod georef;
 mod method;
 mod mosaic;
 
-pub use contrast::{ShadowDirection, local_contrast, shadow_contrast};
+pub use contrast::{Rejection, ShadowDirection, local_contrast, shadow_contrast};
 pub use detector::{Detector, LandmarkRule, Segmentation};
 pub use error::{Error, Result};
 pub use file::{Channels, Detection, FileReport, ImageDetections, ReadOptions, Source};

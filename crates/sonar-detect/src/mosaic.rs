@@ -98,25 +98,31 @@ pub fn mosaic(waterfalls: &Waterfalls, resolution_m: Option<f64>) -> Result<Mosa
         }
         None => default_resolution(waterfalls, &fixed, &sides),
     };
-    // Every placed sample: (latitude, longitude, value).
-    let mut samples = Vec::new();
-    for &y in &fixed {
-        let ping = &waterfalls.pings[y];
-        for (sign, ground, grey) in &sides {
-            let (w, spacing) = (grey.width() as usize, f64::from(ground.spacing[y]));
-            let row = &grey.as_raw()[y * w..(y + 1) * w];
-            for (j, &v) in row.iter().enumerate() {
-                if ground.valid[y * w + j] {
-                    let (lat, lon) = offset_position(ping, sign * (j as f64 + 0.5) * spacing);
-                    samples.push((lat, lon, v));
+    // Every valid sample, visited as (latitude, longitude, value). A ping's positions are
+    // linear in the across-track distance, so each ping's trigonometry is done once.
+    let each_sample = |visit: &mut dyn FnMut(f64, f64, u8)| {
+        for &y in &fixed {
+            let ping = &waterfalls.pings[y];
+            let (lat0, lon0) = offset_position(ping, 0.0);
+            let (lat1, lon1) = offset_position(ping, 1.0);
+            let (dlat, dlon) = (lat1 - lat0, lon1 - lon0);
+            for (sign, ground, grey) in &sides {
+                let (w, spacing) = (grey.width() as usize, f64::from(ground.spacing[y]));
+                let row = &grey.as_raw()[y * w..(y + 1) * w];
+                for (j, &v) in row.iter().enumerate() {
+                    if ground.valid[y * w + j] {
+                        let across = sign * (j as f64 + 0.5) * spacing;
+                        visit(lat0 + across * dlat, lon0 + across * dlon, v);
+                    }
                 }
             }
         }
-    }
+    };
+    // Two passes, the extent then the pixels, rather than a list of every sample.
     let (mut south, mut north, mut west, mut east) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for &(lat, lon, _) in &samples {
+    each_sample(&mut |lat, lon, _| {
         (south, north, west, east) = (south.min(lat), north.max(lat), west.min(lon), east.max(lon));
-    }
+    });
     let mid_lat = 0.5 * (south + north);
     let dy = (resolution / EARTH_RADIUS).to_degrees();
     let dx = dy / mid_lat.to_radians().cos();
@@ -131,13 +137,13 @@ pub fn mosaic(waterfalls: &Waterfalls, resolution_m: Option<f64>) -> Result<Mosa
     }
     let (w, h) = (width as usize, height as usize);
     let (mut pixels, mut covered) = (vec![0u8; w * h], vec![false; w * h]);
-    for (lat, lon, v) in samples {
-        let column = ((lon - west) / dx).round().min((w - 1) as f64) as usize;
-        let row = ((north - lat) / dy).round().min((h - 1) as f64) as usize;
+    each_sample(&mut |lat, lon, v| {
+        let column = ((lon - west) / dx).round().clamp(0.0, (w - 1) as f64) as usize;
+        let row = ((north - lat) / dy).round().clamp(0.0, (h - 1) as f64) as usize;
         let i = row * w + column;
         pixels[i] = pixels[i].max(v);
         covered[i] = true;
-    }
+    });
     for _ in 0..GAP_FILL_PASSES {
         fill_gaps(&mut pixels, &mut covered, w, h);
     }

@@ -280,9 +280,12 @@ impl<R: std::io::Read> PingWindows<R> {
         {
             return Ok(None);
         }
-        let origin = self.reader.origin().to_path_buf();
-        let header = self.reader.header().clone();
-        let channels = channels_of(&origin, &header, &self.buffer, self.order)?;
+        let channels = channels_of(
+            self.reader.origin(),
+            self.reader.header(),
+            &self.buffer,
+            self.order,
+        )?;
         let pings = self.buffer.iter().map(|p| p.header.clone()).collect();
         let last = !more || self.reader_is_exhausted()?;
         let window = PingWindow {
@@ -411,6 +414,39 @@ pub struct GroundRangeWaterfall {
 }
 
 impl ChannelWaterfall {
+    /// Per row, the samples nearer than the ping's altitude: the water column, up to the first
+    /// bottom return, `⌈h / Δr⌉` (at most the row). 0 where the altitude is unknown (not finite,
+    /// or not positive) or the row has no slant range. `altitudes` holds one per row.
+    pub fn water_column(&self, altitudes: &[f32]) -> Result<Vec<usize>> {
+        let (w, h) = self.row_dimensions(altitudes)?;
+        Ok((0..h)
+            .map(|y| water_samples(usable_altitude(altitudes[y]), self.sample_spacing(y), w))
+            .collect())
+    }
+
+    /// `(samples, rows)`, checking that `altitudes` holds one per row.
+    fn row_dimensions(&self, altitudes: &[f32]) -> Result<(usize, usize)> {
+        let (w, h) = (self.image.width() as usize, self.image.height() as usize);
+        if altitudes.len() != h {
+            return Err(Error::RowCountMismatch {
+                what: "altitude",
+                expected: h,
+                got: altitudes.len(),
+            });
+        }
+        Ok((w, h))
+    }
+
+    /// Slant-range spacing of row `y`'s samples, m (0 for a waterfall without columns).
+    fn sample_spacing(&self, y: usize) -> f64 {
+        let w = self.image.width();
+        if w > 0 {
+            f64::from(self.slant_range[y]) / f64::from(w)
+        } else {
+            0.0
+        }
+    }
+
     /// Flat-seafloor slant-range correction: sample `i` lies at slant range `r = i · Δr`
     /// (`Δr` = slant range / samples, nadir at `i = 0`), ground range `g = √(r² − h²)` with
     /// `h` the ping's altitude. Each row is resampled to `g_j = j · Δr` by linear interpolation
@@ -420,14 +456,7 @@ impl ChannelWaterfall {
     /// one beyond the row's slant range leaves the row without data
     /// ([`GroundRangeWaterfall::unusable_rows`]), never a panic.
     pub fn to_ground_range(&self, altitudes: &[f32]) -> Result<GroundRangeWaterfall> {
-        let (w, h) = (self.image.width() as usize, self.image.height() as usize);
-        if altitudes.len() != h {
-            return Err(Error::RowCountMismatch {
-                what: "altitude",
-                expected: h,
-                got: altitudes.len(),
-            });
-        }
+        let (w, h) = self.row_dimensions(altitudes)?;
         let mut data = vec![0u16; w * h];
         let mut valid = vec![false; w * h];
         let (mut spacing, mut water_column) = (Vec::with_capacity(h), Vec::with_capacity(h));
@@ -439,23 +468,9 @@ impl ChannelWaterfall {
                 (SampleOrder::Stored, ChannelKind::Port) => stored.iter().rev().copied().collect(),
                 _ => stored.to_vec(),
             };
-            let dr = if w > 0 {
-                f64::from(self.slant_range[y]) / w as f64
-            } else {
-                0.0
-            };
-            let alt = f64::from(altitudes[y]);
-            let alt = if alt.is_finite() && alt > 0.0 {
-                alt
-            } else {
-                0.0
-            };
+            let (dr, alt) = (self.sample_spacing(y), usable_altitude(altitudes[y]));
             spacing.push(dr as f32);
-            water_column.push(if dr > 0.0 {
-                ((alt / dr).ceil() as usize).min(w)
-            } else {
-                0
-            });
+            water_column.push(water_samples(alt, dr, w));
             if !(dr > 0.0 && dr.is_finite()) || alt / dr > (w - 1) as f64 {
                 unusable_rows += 1;
                 continue;
@@ -487,5 +502,20 @@ impl ChannelWaterfall {
             water_column,
             unusable_rows,
         })
+    }
+}
+
+/// An altitude as the corrections use it: 0 (unknown) unless finite and positive.
+fn usable_altitude(altitude: f32) -> f64 {
+    let a = f64::from(altitude);
+    if a.is_finite() && a > 0.0 { a } else { 0.0 }
+}
+
+/// Samples of spacing `dr` nearer than altitude `alt`, at most `w`.
+fn water_samples(alt: f64, dr: f64, w: usize) -> usize {
+    if dr > 0.0 {
+        ((alt / dr).ceil() as usize).min(w)
+    } else {
+        0
     }
 }
