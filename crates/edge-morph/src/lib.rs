@@ -41,7 +41,9 @@ mod morph;
 mod thin;
 
 pub use algorithm2::{Algorithm2Output, Algorithm2Params, landmark_centroids};
-pub use canny::{CannyOutput, CannyParams, CannyPrecision, CannyThresholds, canny};
+pub use canny::{
+    CannyOutput, CannyParams, CannyPrecision, CannyThresholds, canny, canny_smoothed_mask,
+};
 pub use components::Connectivity;
 pub use error::{Error, Result};
 pub use float_image::FloatImage;

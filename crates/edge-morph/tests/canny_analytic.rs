@@ -1,7 +1,8 @@
 //! Canny on shapes with known answers, bad parameters, and symmetry properties.
 
 use edge_morph::{
-    CannyParams, CannyThresholds, Connectivity, Error, FloatImage, Mask, canny, regions,
+    CannyParams, CannyThresholds, Connectivity, Error, FloatImage, Mask, canny,
+    canny_smoothed_mask, filter_replicate, gaussian_kernel_2d, regions,
 };
 use proptest::prelude::*;
 
@@ -229,5 +230,43 @@ proptest! {
         prop_assert_eq!(&ev, &mask_map(&e, w, h, |x, y| (x, h - 1 - y)));
         let et = canny(&transpose(&img), &p).unwrap().edges;
         prop_assert_eq!(&et, &mask_map(&e, h, w, |x, y| (y, x)));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The streamed mask path is the whole-image chain, bit for bit, at every size (1-pixel
+    /// and empty ones included), for both kernels the project uses and each threshold kind.
+    #[test]
+    fn canny_of_a_smoothed_mask_is_canny_of_the_filtered_mask(
+        (w, h, bits) in (0usize..40, 0usize..40).prop_flat_map(|(w, h)| {
+            (Just(w), Just(h), prop::collection::vec(prop::bool::weighted(0.3), w * h))
+        }),
+        side in prop_oneof![Just(3usize), Just(5usize)],
+        automatic in any::<bool>(),
+        thin in any::<bool>(),
+    ) {
+        let mask = Mask::from_fn(w, h, |x, y| bits[y * w + x]);
+        let kernel = gaussian_kernel_2d(side, 0.5).unwrap();
+        let params = CannyParams {
+            thresholds: if automatic { CannyThresholds::Automatic } else { CannyThresholds::Scalar(0.2) },
+            thin,
+            ..Default::default()
+        };
+        let whole = canny(&filter_replicate(&FloatImage::from_mask(&mask), &kernel).unwrap(), &params).unwrap();
+        let streamed = canny_smoothed_mask(mask.view(), &kernel, &params).unwrap();
+        prop_assert_eq!(streamed, whole);
+    }
+}
+
+#[test]
+fn the_mask_path_checks_its_kernel_like_filter_replicate() {
+    let mask = Mask::from_fn(8, 8, |x, _| x > 3);
+    for bad in [vec![], vec![0.25; 4], vec![0.1; 10]] {
+        assert!(matches!(
+            canny_smoothed_mask(mask.view(), &bad, &CannyParams::default()),
+            Err(Error::InvalidFilterSize(_))
+        ));
     }
 }

@@ -7,7 +7,7 @@ mod common;
 use common::digest;
 use edge_morph::{
     CannyParams, CannyPrecision, CannyThresholds, Connectivity, FloatImage, Mask, canny,
-    count_small_components, filter_replicate, gaussian_kernel_2d,
+    canny_smoothed_mask, count_small_components, filter_replicate, gaussian_kernel_2d,
 };
 use test_fixtures::{csv_value, mask_digests, reference_input as input, reference_inputs};
 
@@ -122,6 +122,11 @@ fn improved_otsu_edge_maps_and_component_counts_match_the_reference() {
                 ..Default::default()
             };
             let edges = canny(&smoothed, &params).unwrap().edges;
+            let streamed = canny_smoothed_mask(b.view(), &kernel, &params).unwrap();
+            assert_eq!(
+                streamed.edges, edges,
+                "{name}/{preset}: canny_smoothed_mask"
+            );
             let expected = golden[&(name.clone(), format!("edges_{preset}"))];
             if digest(&edges) != expected {
                 failures.push(format!(

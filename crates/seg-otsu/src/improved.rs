@@ -18,8 +18,8 @@ use crate::histogram::Histogram;
 use crate::level::Level;
 use crate::otsu::{OtsuResult, TieRule, otsu};
 use edge_morph::{
-    CannyParams, CannyPrecision, CannyThresholds, Connectivity, FloatImage, Mask, canny,
-    count_small_components, filter_replicate, gaussian_kernel_2d,
+    CannyParams, CannyPrecision, CannyThresholds, Connectivity, Mask, canny_smoothed_mask,
+    count_small_components, gaussian_kernel_2d,
 };
 use image::GrayImage;
 
@@ -199,7 +199,6 @@ pub fn improved_otsu(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<I
     let t = otsu_t.level;
     let b = t.binarize(image);
     let kernel = gaussian_kernel_2d(3, params.presmooth_sigma)?;
-    let smoothed = filter_replicate(&FloatImage::from_mask(&b), &kernel)?;
     let canny_params = CannyParams {
         thresholds: CannyThresholds::Pair {
             low: params.canny_low_ratio * params.canny_high,
@@ -209,7 +208,7 @@ pub fn improved_otsu(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<I
         thin: false,
         precision: CannyPrecision::Exact,
     };
-    let edges = canny(&smoothed, &canny_params)?;
+    let edges = canny_smoothed_mask(b.view(), &kernel, &canny_params)?;
     let small_contours = count_small_components(
         edges.edges.view(),
         params.small_contour_size,

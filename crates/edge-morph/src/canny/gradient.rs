@@ -1,0 +1,292 @@
+//! The derivative-of-Gaussian gradient of spec §6, one output row at a time.
+//!
+//! `dx = (I ∗ g down columns) ∗ g′ along rows` and `dy = (I ∗ g along rows) ∗ g′ down columns`
+//! need, for output row `y`, the source rows `y − r ..= y + r` (replicated at the borders). They
+//! are kept in two rings of `2r + 1` rows: the source rows, and the same rows smoothed along
+//! the row. Memory is `O(taps · width)` whatever the height, the working set stays in cache,
+//! and every sum runs over the same terms in the same order as a whole-image convolution
+//! (kernel index ascending, from 0.0), so the results are the same bits.
+
+use crate::float_image::FloatImage;
+use crate::gaussian::pad_replicate;
+use crate::mask::MaskView;
+
+/// Rows of an image, produced on demand (top to bottom; a row may be asked for again).
+pub(crate) trait RowSource {
+    fn width(&self) -> usize;
+    fn height(&self) -> usize;
+    /// Writes row `y` (`0 ≤ y < height`) into `out` (`width` values).
+    fn read_row(&mut self, y: usize, out: &mut [f64]);
+}
+
+impl RowSource for &FloatImage {
+    fn width(&self) -> usize {
+        FloatImage::width(self)
+    }
+
+    fn height(&self) -> usize {
+        FloatImage::height(self)
+    }
+
+    fn read_row(&mut self, y: usize, out: &mut [f64]) {
+        let w = FloatImage::width(self);
+        out.copy_from_slice(&self.pixels()[y * w..(y + 1) * w]);
+    }
+}
+
+/// A binary mask as 0.0 / 1.0, correlated with a square kernel with replicated borders: row by
+/// row, exactly what `filter_replicate(&FloatImage::from_mask(..), kernel)` computes for the
+/// whole image. Each pixel there sums `k[dy][dx] · b` in row-major kernel order from 0.0; with
+/// `b` ∈ {0, 1} every term is `k` or 0, and adding 0.0 changes nothing, so a pixel's value
+/// depends only on which of its neighbours are set. For a 3×3 kernel those 9 bits index a
+/// table of the 512 sums, computed in the same order.
+pub(crate) struct SmoothedMask<'a> {
+    mask: MaskView<'a>,
+    kernel: &'a [f64],
+    side: usize,
+    /// `sums[code]`: the kernel's sum over the set bits of `code` (bit `3·dy + dx`), for 3×3.
+    sums: Vec<f64>,
+    padded: Vec<f64>,
+    /// 3×3 only: one mask row as 0/1 with a replicated pixel at each end, and the codes.
+    bits: Vec<u8>,
+    codes: Vec<u16>,
+}
+
+impl<'a> SmoothedMask<'a> {
+    /// `kernel` is row-major with an odd `side` (checked by the caller).
+    pub(crate) fn new(mask: MaskView<'a>, kernel: &'a [f64], side: usize) -> Self {
+        let sums = if side == 3 {
+            (0..512u16)
+                .map(|code| {
+                    kernel
+                        .iter()
+                        .enumerate()
+                        .fold(0.0, |acc, (i, &k)| acc + k * f64::from(code >> i & 1))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Self {
+            padded: vec![0.0; mask.width() + side - 1],
+            bits: vec![0; mask.width() + 2],
+            codes: vec![0; mask.width()],
+            mask,
+            kernel,
+            side,
+            sums,
+        }
+    }
+
+    /// 3×3 kernels: one table lookup per pixel.
+    fn read_row_3x3(&mut self, y: usize, out: &mut [f64]) {
+        let (w, h) = (self.mask.width(), self.mask.height());
+        let rows = [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|sy| self.mask.row(sy));
+        for (dy, row) in rows.iter().enumerate() {
+            // The row as 0/1 with one replicated pixel at each end.
+            self.bits[0] = u8::from(row[0] != 0);
+            for (bit, &b) in self.bits[1..=w].iter_mut().zip(row.iter()) {
+                *bit = u8::from(b != 0);
+            }
+            self.bits[w + 1] = u8::from(row[w - 1] != 0);
+            // Bits 3·dy + dx for dx = 0, 1, 2: the left neighbour, the pixel, the right one.
+            let shift = 3 * dy;
+            let triples = self.bits.windows(3);
+            for (code, t) in self.codes.iter_mut().zip(triples) {
+                let triple = u16::from(t[0]) | u16::from(t[1]) << 1 | u16::from(t[2]) << 2;
+                *code = if dy == 0 {
+                    triple
+                } else {
+                    *code | triple << shift
+                };
+            }
+        }
+        for (o, &code) in out.iter_mut().zip(&self.codes) {
+            *o = self.sums[usize::from(code)];
+        }
+    }
+}
+
+impl RowSource for SmoothedMask<'_> {
+    fn width(&self) -> usize {
+        self.mask.width()
+    }
+
+    fn height(&self) -> usize {
+        self.mask.height()
+    }
+
+    fn read_row(&mut self, y: usize, out: &mut [f64]) {
+        if self.side == 3 {
+            return self.read_row_3x3(y, out);
+        }
+        let (w, h, r) = (self.mask.width(), self.mask.height(), self.side / 2);
+        out.fill(0.0);
+        for (dy, kernel_row) in self.kernel.chunks_exact(self.side).enumerate() {
+            let row = self.mask.row((y + dy).saturating_sub(r).min(h - 1));
+            let bit = |b: u8| f64::from(u8::from(b != 0));
+            self.padded[..r].fill(bit(row[0]));
+            for (p, &b) in self.padded[r..r + w].iter_mut().zip(row) {
+                *p = bit(b);
+            }
+            self.padded[r + w..].fill(bit(row[w - 1]));
+            for (dx, &k) in kernel_row.iter().enumerate() {
+                for (o, &v) in out.iter_mut().zip(&self.padded[dx..dx + w]) {
+                    *o += k * v;
+                }
+            }
+        }
+    }
+}
+
+/// Produces the gradient rows `dx`, `dy` of a [`RowSource`] in order, for one or more passes.
+pub(crate) struct GradientRows<S> {
+    source: S,
+    smooth: Vec<f64>,
+    derivative: Vec<f64>,
+    width: usize,
+    height: usize,
+    /// Ring of source rows: source row `sy` lives in slot `sy % taps`.
+    source_rows: Vec<f64>,
+    /// The same rows convolved with `g` along the row.
+    smoothed_rows: Vec<f64>,
+    /// Source rows `0..next_source` have been read in this pass.
+    next_source: usize,
+    /// Ring slot of each kernel tap for the current output row.
+    slots: Vec<usize>,
+    column: Vec<f64>,
+    padded: Vec<f64>,
+    largest_input: f64,
+}
+
+impl<S: RowSource> GradientRows<S> {
+    /// `smooth` is `g`, `derivative` is `g′`, both of odd length.
+    pub(crate) fn new(source: S, smooth: Vec<f64>, derivative: Vec<f64>) -> Self {
+        let (width, height, taps) = (source.width(), source.height(), smooth.len());
+        Self {
+            source,
+            derivative,
+            width,
+            height,
+            source_rows: vec![0.0; taps * width],
+            smoothed_rows: vec![0.0; taps * width],
+            next_source: 0,
+            slots: vec![0; taps],
+            column: vec![0.0; width],
+            padded: vec![0.0; width + taps - 1],
+            largest_input: 0.0,
+            smooth,
+        }
+    }
+
+    pub(crate) fn width(&self) -> usize {
+        self.width
+    }
+
+    pub(crate) fn height(&self) -> usize {
+        self.height
+    }
+
+    /// Number of kernel taps, `2r + 1`.
+    pub(crate) fn taps(&self) -> usize {
+        self.smooth.len()
+    }
+
+    /// `max |I|` over the rows read so far (all of them after one full pass).
+    pub(crate) fn largest_input(&self) -> f64 {
+        self.largest_input
+    }
+
+    /// Starts a new pass from row 0.
+    pub(crate) fn restart(&mut self) {
+        self.next_source = 0;
+    }
+
+    /// Writes the gradient of row `y` into `dx` and `dy`. Within a pass, rows are asked for in
+    /// increasing order.
+    pub(crate) fn row(&mut self, y: usize, dx: &mut [f64], dy: &mut [f64]) {
+        let (w, h, taps) = (self.width, self.height, self.taps());
+        let r = taps / 2;
+        while self.next_source <= (y + r).min(h - 1) {
+            let sy = self.next_source;
+            let slot = sy % taps;
+            let source_row = &mut self.source_rows[slot * w..(slot + 1) * w];
+            self.source.read_row(sy, source_row);
+            self.largest_input = source_row
+                .iter()
+                .fold(self.largest_input, |m, v| m.max(v.abs()));
+            pad_replicate(source_row, r, &mut self.padded);
+            let smoothed_row = &mut self.smoothed_rows[slot * w..(slot + 1) * w];
+            convolve_padded(&self.padded, &self.smooth, smoothed_row);
+            self.next_source += 1;
+        }
+        for (j, slot) in self.slots.iter_mut().enumerate() {
+            *slot = (y + r).saturating_sub(j).min(h - 1) % taps;
+        }
+        // dx: smooth down the columns, then differentiate along the row.
+        combine_rows(
+            &self.source_rows,
+            w,
+            &self.slots,
+            &self.smooth,
+            &mut self.column,
+        );
+        pad_replicate(&self.column, r, &mut self.padded);
+        convolve_padded(&self.padded, &self.derivative, dx);
+        // dy: the rows smoothed along the row, differentiated down the columns.
+        combine_rows(&self.smoothed_rows, w, &self.slots, &self.derivative, dy);
+    }
+}
+
+/// Pixels per register block in the convolutions: each block's sums stay in registers over
+/// all taps, and the compiler vectorises across the block.
+const BLOCK: usize = 8;
+
+/// Convolution along a row from its replicate-padded copy (`r` extra values at each end):
+/// `out[x] = Σ_j k[j] · padded[x + 2r − j]`, summed for j ascending from 0.0.
+fn convolve_padded(padded: &[f64], k: &[f64], out: &mut [f64]) {
+    let (r, w) = (k.len() / 2, out.len());
+    let mut blocks = out.chunks_exact_mut(BLOCK);
+    for (b, block) in (&mut blocks).enumerate() {
+        let mut acc = [0.0f64; BLOCK];
+        for (j, &kj) in k.iter().enumerate() {
+            let taps = &padded[b * BLOCK + 2 * r - j..][..BLOCK];
+            for (a, &v) in acc.iter_mut().zip(taps) {
+                *a += kj * v;
+            }
+        }
+        block.copy_from_slice(&acc);
+    }
+    let done = w - blocks.into_remainder().len();
+    for (x, o) in out.iter_mut().enumerate().skip(done) {
+        let mut acc = 0.0;
+        for (j, &kj) in k.iter().enumerate() {
+            acc += kj * padded[x + 2 * r - j];
+        }
+        *o = acc;
+    }
+}
+
+/// Convolution across rows: `out[x] = Σ_j k[j] · ring_row(slots[j])[x]`, summed for j
+/// ascending from 0.0, where `ring_row(s)` is the `w` values of `ring` at slot `s`.
+fn combine_rows(ring: &[f64], w: usize, slots: &[usize], k: &[f64], out: &mut [f64]) {
+    let mut blocks = out.chunks_exact_mut(BLOCK);
+    for (b, block) in (&mut blocks).enumerate() {
+        let mut acc = [0.0f64; BLOCK];
+        for (&kj, &slot) in k.iter().zip(slots) {
+            let row = &ring[slot * w + b * BLOCK..][..BLOCK];
+            for (a, &v) in acc.iter_mut().zip(row) {
+                *a += kj * v;
+            }
+        }
+        block.copy_from_slice(&acc);
+    }
+    let done = w - blocks.into_remainder().len();
+    for (x, o) in out.iter_mut().enumerate().skip(done) {
+        let mut acc = 0.0;
+        for (&kj, &slot) in k.iter().zip(slots) {
+            acc += kj * ring[slot * w + x];
+        }
+        *o = acc;
+    }
+}

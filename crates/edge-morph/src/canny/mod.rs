@@ -1,0 +1,489 @@
+//! Canny edge detection with MATLAB `edge(I, 'canny', thresh, sigma)` semantics (spec §6).
+//!
+//! 1. Separable derivative of Gaussian over `x = −⌈4σ⌉..⌈4σ⌉`: `g` normalised to sum 1; `g′`
+//!    its central-difference gradient (one-sided at the ends) with positive taps scaled to sum
+//!    +1 and negative taps to −1. `dx = (I ∗ g down columns) ∗ g′ along rows`, `dy` likewise
+//!    transposed; convolution with replicated borders, each sum in kernel order from 0.0.
+//! 2. Magnitude `hypot(dx, dy)`, divided by its maximum when that is positive.
+//!    DECISION (deviation from a literal port): when the maximum is within the convolutions'
+//!    rounding-error bound, `taps² · ε · max|I|`, the gradient is taken as exactly zero. On a
+//!    constant image the derivative filter leaves only ~1e-17 of rounding noise, which the
+//!    normalisation would otherwise blow up to 1 everywhere and report as edges (the numpy
+//!    reference does, on `syn_const`). The weakest real gradient of 8-bit data is ~1e-3, so
+//!    nothing else changes.
+//! 3. Thresholds: [`CannyThresholds`].
+//! 4. Non-maximum suppression in four direction sectors, interpolating the two neighbours
+//!    along the gradient; kept when `≥` both and `> low`; the one-pixel border is never an edge.
+//! 5. Hysteresis: the 8-connected groups of kept pixels that contain a pixel `> high`.
+//! 6. Optionally one pass of thinning ([`crate::thin_once`]), as older MATLAB releases did.
+//!
+//! Written by hand because `imageproc::edges::canny` blurs with a fixed σ = 1.4 in u8, uses
+//! absolute Sobel thresholds and follows only 6 of the 8 neighbours in hysteresis.
+
+mod gradient;
+mod suppress;
+
+use crate::error::{Error, Result};
+use crate::float_image::FloatImage;
+use crate::gaussian::{check_sigma, numpy_sum};
+use crate::mask::{Mask, MaskView};
+use gradient::{GradientRows, RowSource, SmoothedMask};
+use suppress::{Neighbourhood, StrongPixels, hysteresis, suppress_row};
+
+/// How Canny chooses its two thresholds (on the magnitude normalised to [0, 1]).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum CannyThresholds {
+    /// MATLAB's default: `high` = (first bin of a 64-bin histogram of the magnitude whose
+    /// cumulative count exceeds 0.7 · pixels) / 64, `low = 0.4 · high`.
+    #[default]
+    Automatic,
+    /// `edge(I, 'canny', t)`: `high = t`, `low = 0.4 · t`; needs `0 < t < 1`.
+    Scalar(f64),
+    /// `edge(I, 'canny', [low high])`; needs `0 ≤ low < high < 1`.
+    Pair {
+        /// Low threshold.
+        low: f64,
+        /// High threshold.
+        high: f64,
+    },
+}
+
+/// How the gradient magnitude is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum CannyPrecision {
+    /// `hypot(dx, dy)` (glibc), as MATLAB and the numpy reference: bit-exact with them.
+    #[default]
+    Exact,
+    /// `sqrt(dx² + dy²)`: within 1 ulp of `hypot` and several times cheaper (it vectorises).
+    /// Edge maps can differ only where two magnitudes tie to the last bit.
+    Fast,
+}
+
+/// Parameters of [`canny`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CannyParams {
+    /// Threshold choice.
+    pub thresholds: CannyThresholds,
+    /// Gaussian σ of the derivative filter; MATLAB's default is √2.
+    pub sigma: f64,
+    /// One pass of `bwmorph(…,'thin',1)` after hysteresis (off by default; direction-biased).
+    pub thin: bool,
+    /// Exact (default) or fast gradient magnitude.
+    pub precision: CannyPrecision,
+}
+
+impl Default for CannyParams {
+    fn default() -> Self {
+        Self {
+            thresholds: CannyThresholds::Automatic,
+            sigma: std::f64::consts::SQRT_2,
+            thin: false,
+            precision: CannyPrecision::Exact,
+        }
+    }
+}
+
+/// The result of [`canny`]: the edge map and the thresholds it used.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CannyOutput {
+    /// Edge pixels.
+    pub edges: Mask,
+    /// Low threshold used.
+    pub low: f64,
+    /// High threshold used.
+    pub high: f64,
+}
+
+/// Canny edges of `image` (values conventionally in [0, 1]). Images narrower or shorter than
+/// 3 pixels have no interior and so no edges; a constant image has none either.
+///
+/// The gradient is computed in row strips (see [`canny_smoothed_mask`] for the memory this
+/// takes), twice: once for its maximum, which normalises the magnitude, and once for the
+/// suppression (three times with [`CannyThresholds::Automatic`], whose histogram needs the
+/// maximum too). Every value is the same bits as in a whole-image computation.
+///
+/// ```
+/// use edge_morph::{CannyParams, CannyThresholds, FloatImage, canny};
+/// // A vertical step between columns 4 and 5 of a 10×6 image.
+/// let step = FloatImage::from_vec(10, 6, (0..60).map(|i| f64::from(u8::from(i % 10 >= 5))).collect())?;
+/// let params = CannyParams { thresholds: CannyThresholds::Scalar(0.5), ..Default::default() };
+/// let out = canny(&step, &params)?;
+/// assert!(out.edges.count() > 0);
+/// # Ok::<(), edge_morph::Error>(())
+/// ```
+pub fn canny(image: &FloatImage, params: &CannyParams) -> Result<CannyOutput> {
+    canny_rows(image, params)
+}
+
+/// Canny of a binary mask smoothed by a square `kernel` with replicated borders: the same bits
+/// as `canny(&filter_replicate(&FloatImage::from_mask(..), kernel)?, params)` (the improved
+/// Otsu's step 2), without either `f64` image. Extra memory is one byte per pixel for the
+/// kept pixels, one bit for the strong ones, the hysteresis runs, and rings of `2·⌈4σ⌉ + 1`
+/// rows of `f64` (26 rows at σ = √2): about 1.2 bytes per pixel on a large image, where the
+/// whole-image computation needs about 40.
+///
+/// ```
+/// use edge_morph::{CannyParams, CannyThresholds, FloatImage, Mask, canny, canny_smoothed_mask,
+///     filter_replicate, gaussian_kernel_2d};
+/// let disc = Mask::from_fn(40, 40, |x, y| (x as i32 - 20).pow(2) + (y as i32 - 20).pow(2) < 100);
+/// let kernel = gaussian_kernel_2d(3, 0.5)?;
+/// let params = CannyParams { thresholds: CannyThresholds::Scalar(0.33), ..Default::default() };
+/// let streamed = canny_smoothed_mask(disc.view(), &kernel, &params)?;
+/// let whole = canny(&filter_replicate(&FloatImage::from_mask(&disc), &kernel)?, &params)?;
+/// assert_eq!(streamed, whole);
+/// assert!(streamed.edges.count() > 0);
+/// # Ok::<(), edge_morph::Error>(())
+/// ```
+pub fn canny_smoothed_mask(
+    mask: MaskView<'_>,
+    kernel: &[f64],
+    params: &CannyParams,
+) -> Result<CannyOutput> {
+    let side = check_square_kernel(kernel)?;
+    canny_rows(SmoothedMask::new(mask, kernel, side), params)
+}
+
+fn canny_rows<S: RowSource>(source: S, params: &CannyParams) -> Result<CannyOutput> {
+    check_sigma(params.sigma)?;
+    let thresholds = validate(params.thresholds)?;
+    let (g, d) = gaussian_and_derivative(params.sigma);
+    let mut gradient = GradientRows::new(source, g, d);
+    let (w, h) = (gradient.width(), gradient.height());
+    let norm = match params.precision {
+        CannyPrecision::Exact => f64::hypot,
+        CannyPrecision::Fast => |x: f64, y: f64| (x * x + y * y).sqrt(),
+    };
+    let max = if w == 0 || h == 0 {
+        0.0
+    } else {
+        largest_magnitude(&mut gradient, norm)
+    };
+    let taps = gradient.taps();
+    let rounding_bound = (taps * taps) as f64 * f64::EPSILON * gradient.largest_input();
+    // DECISION (module docs, step 2): a maximum within rounding noise means no gradient.
+    let max = (max > rounding_bound).then_some(max);
+    let (low, high) = match thresholds {
+        CannyThresholds::Automatic => {
+            let mut counts = [0u64; 64];
+            match max {
+                Some(max) => for_each_magnitude_row(&mut gradient, norm, max, |_, _, m| {
+                    for &v in m {
+                        counts[magnitude_bin(v)] += 1;
+                    }
+                }),
+                None => counts[0] = (w * h) as u64,
+            }
+            automatic_thresholds(&counts)
+        }
+        CannyThresholds::Scalar(t) => (0.4 * t, t),
+        CannyThresholds::Pair { low, high } => (low, high),
+    };
+    let mut candidates = Mask::new(w, h);
+    let mut strong = StrongPixels::new(w * h);
+    if let Some(max) = max {
+        suppress_non_maxima(
+            &mut gradient,
+            norm,
+            max,
+            (low, high),
+            &mut candidates,
+            &mut strong,
+        );
+    }
+    let mut edges = hysteresis(candidates, &strong);
+    if params.thin {
+        edges = crate::thin::thin_once(edges.view());
+    }
+    Ok(CannyOutput { edges, low, high })
+}
+
+/// `filter_replicate`'s kernel check: a non-empty square with an odd side. Returns the side.
+fn check_square_kernel(kernel: &[f64]) -> Result<usize> {
+    let side = (kernel.len() as f64).sqrt() as usize;
+    if side * side != kernel.len() || side % 2 == 0 {
+        return Err(Error::InvalidFilterSize(side));
+    }
+    Ok(side)
+}
+
+/// Relative margin under the largest `dx² + dy²` within which a pixel may still have the
+/// largest `norm(dx, dy)`: the squares and the sum each round by at most half an ulp and
+/// `hypot` is within one ulp, about 12 ε of relative disagreement in all, far below 1e-12.
+const TIE_MARGIN: f64 = 1e-12;
+
+/// Below this `dx² + dy²` the squares may be subnormal and lose their relative accuracy, so
+/// every pixel is a candidate for the maximum.
+const TINY_SQUARED: f64 = 1e-250;
+
+/// Pass 1: `max norm(dx, dy)` over the image, evaluating `norm` only for the pixels whose
+/// `dx² + dy²` is within [`TIE_MARGIN`] of the largest seen so far (the exact maximum is
+/// among them; `hypot` is a sixth of Canny's time otherwise).
+fn largest_magnitude<S: RowSource>(
+    gradient: &mut GradientRows<S>,
+    norm: fn(f64, f64) -> f64,
+) -> f64 {
+    let w = gradient.width();
+    let (mut dx, mut dy) = (vec![0.0; w], vec![0.0; w]);
+    let (mut best_squared, mut best) = (0.0f64, 0.0f64);
+    gradient.restart();
+    for y in 0..gradient.height() {
+        gradient.row(y, &mut dx, &mut dy);
+        let row_squared = dx
+            .iter()
+            .zip(&dy)
+            .fold(0.0f64, |m, (&x, &y)| m.max(x * x + y * y));
+        best_squared = best_squared.max(row_squared);
+        let floor = if best_squared < TINY_SQUARED {
+            0.0
+        } else {
+            best_squared.min(f64::MAX) * (1.0 - TIE_MARGIN)
+        };
+        if row_squared < floor {
+            continue;
+        }
+        for (&x, &y) in dx.iter().zip(&dy) {
+            if x * x + y * y >= floor {
+                best = best.max(norm(x, y));
+            }
+        }
+    }
+    best
+}
+
+/// Calls `visit(dx, dy, m)` for every row in order, `m` the magnitude divided by `max`.
+fn for_each_magnitude_row<S: RowSource>(
+    gradient: &mut GradientRows<S>,
+    norm: fn(f64, f64) -> f64,
+    max: f64,
+    mut visit: impl FnMut(&[f64], &[f64], &[f64]),
+) {
+    let w = gradient.width();
+    let (mut dx, mut dy, mut m) = (vec![0.0; w], vec![0.0; w], vec![0.0; w]);
+    gradient.restart();
+    for y in 0..gradient.height() {
+        gradient.row(y, &mut dx, &mut dy);
+        normalised_magnitude(&dx, &dy, norm, max, &mut m);
+        visit(&dx, &dy, &m);
+    }
+}
+
+/// `m[i] = norm(dx[i], dy[i]) / max`.
+#[inline]
+fn normalised_magnitude(
+    dx: &[f64],
+    dy: &[f64],
+    norm: fn(f64, f64) -> f64,
+    max: f64,
+    m: &mut [f64],
+) {
+    for ((m, &x), &y) in m.iter_mut().zip(dx).zip(dy) {
+        *m = norm(x, y) / max;
+    }
+}
+
+/// The last pass: non-maximum suppression of every interior row, with the three rows it
+/// needs kept in a ring.
+fn suppress_non_maxima<S: RowSource>(
+    gradient: &mut GradientRows<S>,
+    norm: fn(f64, f64) -> f64,
+    max: f64,
+    thresholds: (f64, f64),
+    candidates: &mut Mask,
+    strong: &mut StrongPixels,
+) {
+    let (w, h) = (gradient.width(), gradient.height());
+    if w < 3 || h < 3 {
+        return;
+    }
+    // Ring of three rows of (dx, dy, m), row y in slot y % 3.
+    let mut rows: [[Vec<f64>; 3]; 3] =
+        std::array::from_fn(|_| std::array::from_fn(|_| vec![0.0; w]));
+    gradient.restart();
+    let compute = |gradient: &mut GradientRows<S>, rows: &mut [[Vec<f64>; 3]; 3], y: usize| {
+        let [dx, dy, m] = &mut rows[y % 3];
+        gradient.row(y, dx, dy);
+        normalised_magnitude(dx, dy, norm, max, m);
+    };
+    compute(gradient, &mut rows, 0);
+    compute(gradient, &mut rows, 1);
+    let keep = candidates.bytes_mut();
+    for y in 1..h - 1 {
+        compute(gradient, &mut rows, y + 1);
+        let [_, _, up] = &rows[(y - 1) % 3];
+        let [gx, gy, row] = &rows[y % 3];
+        let [_, _, down] = &rows[(y + 1) % 3];
+        let neighbourhood = Neighbourhood {
+            up,
+            row,
+            down,
+            gx,
+            gy,
+        };
+        suppress_row(
+            &neighbourhood,
+            thresholds,
+            &mut keep[y * w..(y + 1) * w],
+            strong,
+            y * w,
+        );
+    }
+}
+
+fn validate(t: CannyThresholds) -> Result<CannyThresholds> {
+    let ok = match t {
+        CannyThresholds::Automatic => true,
+        CannyThresholds::Scalar(t) => t > 0.0 && t < 1.0,
+        CannyThresholds::Pair { low, high } => 0.0 <= low && low < high && high < 1.0,
+    };
+    if ok {
+        return Ok(t);
+    }
+    let (low, high) = match t {
+        CannyThresholds::Scalar(t) => (0.4 * t, t),
+        CannyThresholds::Pair { low, high } => (low, high),
+        CannyThresholds::Automatic => unreachable!("automatic thresholds are always valid"),
+    };
+    Err(Error::InvalidThresholds { low, high })
+}
+
+/// The 1-D Gaussian `g` and its MATLAB-normalised derivative `g′` for `sigma`.
+pub(crate) fn gaussian_and_derivative(sigma: f64) -> (Vec<f64>, Vec<f64>) {
+    let ext = (4.0 * sigma).ceil() as i64;
+    let scale = (2.0 * std::f64::consts::PI).sqrt() * sigma;
+    let mut g: Vec<f64> = (-ext..=ext)
+        .map(|x| {
+            let x = x as f64;
+            (-(x * x) / (2.0 * sigma * sigma)).exp() / scale
+        })
+        .collect();
+    let total = numpy_sum(&g);
+    for v in &mut g {
+        *v /= total;
+    }
+    let n = g.len();
+    let mut d = vec![0.0; n];
+    if n > 1 {
+        for i in 1..n - 1 {
+            d[i] = (g[i + 1] - g[i - 1]) / 2.0;
+        }
+        d[0] = g[1] - g[0];
+        d[n - 1] = g[n - 1] - g[n - 2];
+    }
+    let positive: Vec<f64> = d.iter().copied().filter(|&v| v > 0.0).collect();
+    let negative: Vec<f64> = d.iter().copied().filter(|&v| v < 0.0).collect();
+    let (pos_sum, neg_sum) = (numpy_sum(&positive), numpy_sum(&negative).abs());
+    for v in &mut d {
+        if *v > 0.0 {
+            *v /= pos_sum;
+        } else if *v < 0.0 {
+            *v /= neg_sum;
+        }
+    }
+    (g, d)
+}
+
+/// The bin of a normalised magnitude in MATLAB's 64-bin histogram (`bin = round(m · 63)`).
+#[inline]
+fn magnitude_bin(m: f64) -> usize {
+    (m * 63.0 + 0.5).floor().clamp(0.0, 63.0) as usize
+}
+
+/// MATLAB's automatic thresholds from the 64-bin magnitude histogram: `high` = (first bin
+/// whose cumulative count exceeds 0.7 · pixels + 1) / 64, `low = 0.4 · high`.
+fn automatic_thresholds(counts: &[u64; 64]) -> (f64, f64) {
+    let limit = 0.7 * counts.iter().sum::<u64>() as f64;
+    let mut cumulative = 0u64;
+    // numpy's argmax of an all-false array is 0, which an empty image reaches.
+    let first = counts
+        .iter()
+        .position(|&c| {
+            cumulative += c;
+            cumulative as f64 > limit
+        })
+        .unwrap_or(0);
+    let high = (first + 1) as f64 / 64.0;
+    (0.4 * high, high)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn histogram(magnitudes: &[f64]) -> [u64; 64] {
+        let mut counts = [0u64; 64];
+        for &m in magnitudes {
+            counts[magnitude_bin(m)] += 1;
+        }
+        counts
+    }
+
+    #[test]
+    fn derivative_kernel_for_sqrt2_has_13_taps_and_unit_halves() {
+        let (g, d) = gaussian_and_derivative(std::f64::consts::SQRT_2);
+        assert_eq!(g.len(), 13);
+        assert!((g.iter().sum::<f64>() - 1.0).abs() < 1e-15);
+        let pos: f64 = d.iter().filter(|&&v| v > 0.0).sum();
+        let neg: f64 = d.iter().filter(|&&v| v < 0.0).sum();
+        assert!((pos - 1.0).abs() < 1e-15 && (neg + 1.0).abs() < 1e-15);
+        assert_eq!(d[6], 0.0);
+        assert!(
+            d[0] > 0.0,
+            "left taps positive: convolution flips them to +x"
+        );
+    }
+
+    #[test]
+    fn automatic_threshold_on_a_hand_computable_histogram() {
+        // 10 pixels: 7 at 0 (bin 0), 3 at 1.0 (bin 63). Cumulative count exceeds 7 first at
+        // bin 63 (bin 0 holds exactly 7, not more than 7), so high = 64/64 = 1.
+        let mut m = vec![0.0; 7];
+        m.extend([1.0; 3]);
+        assert_eq!(automatic_thresholds(&histogram(&m)), (0.4, 1.0));
+        // 8 at 0.1 (bin round(6.3) = 6), 2 at 0.9: first bin over 7 is 6 → high = 7/64.
+        let mut m = vec![0.1; 8];
+        m.extend([0.9; 2]);
+        assert_eq!(
+            automatic_thresholds(&histogram(&m)),
+            (0.4 * 7.0 / 64.0, 7.0 / 64.0)
+        );
+    }
+
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Pass 1's shortcut (`hypot` only near the largest `dx² + dy²`) finds the same
+        /// maximum as `hypot` everywhere, on inputs full of ties and on wide dynamic ranges.
+        #[test]
+        fn the_largest_magnitude_is_the_largest_hypot(
+            (w, h, pixels) in (1usize..20, 1usize..20).prop_flat_map(|(w, h)| {
+                (
+                    Just(w),
+                    Just(h),
+                    prop::collection::vec(
+                        prop_oneof![
+                            Just(0.0),
+                            Just(1.0),
+                            0.0f64..1.0,
+                            -1e300f64..1e300,
+                            -1e-300f64..1e-300,
+                        ],
+                        w * h,
+                    ),
+                )
+            }),
+        ) {
+            let image = FloatImage::from_vec(w, h, pixels).unwrap();
+            let (g, d) = gaussian_and_derivative(std::f64::consts::SQRT_2);
+            let mut rows = GradientRows::new(&image, g, d);
+            let (mut dx, mut dy) = (vec![0.0; w], vec![0.0; w]);
+            let mut brute = 0.0f64;
+            for y in 0..h {
+                rows.row(y, &mut dx, &mut dy);
+                brute = dx.iter().zip(&dy).fold(brute, |m, (&x, &y)| m.max(x.hypot(y)));
+            }
+            prop_assert_eq!(largest_magnitude(&mut rows, f64::hypot), brute);
+        }
+    }
+}
