@@ -1,6 +1,5 @@
 //! Non-maximum suppression one row at a time, and hysteresis over the kept pixels.
 
-use crate::components::{Components, Connectivity};
 use crate::mask::Mask;
 
 /// One bit per pixel, row-major: the kept pixels whose magnitude is `> high`.
@@ -19,10 +18,18 @@ impl StrongPixels {
         self.words[i / 64] |= 1 << (i % 64);
     }
 
-    fn any_in(&self, range: std::ops::Range<usize>) -> bool {
-        range
-            .into_iter()
-            .any(|i| self.words[i / 64] >> (i % 64) & 1 == 1)
+    /// The set pixels, in raster order.
+    fn iter(&self) -> impl Iterator<Item = usize> + '_ {
+        self.words.iter().enumerate().flat_map(|(k, &word)| {
+            let mut rest = word;
+            std::iter::from_fn(move || {
+                (rest != 0).then(|| {
+                    let bit = rest.trailing_zeros() as usize;
+                    rest &= rest - 1;
+                    k * 64 + bit
+                })
+            })
+        })
     }
 }
 
@@ -94,24 +101,44 @@ pub(crate) fn suppress_row(
     }
 }
 
-/// Keeps the 8-connected groups of `candidates` that contain a strong pixel; clears the rest
-/// in place.
+/// Keeps the 8-connected groups of `candidates` that contain a strong pixel and clears the
+/// rest, in place: a flood fill from each strong pixel, whose stack holds each kept pixel at
+/// most once (no component table: that took 5 bytes per pixel on speckle).
+///
+/// Candidates are interior pixels (the suppression never keeps a border pixel), so every
+/// neighbour of one is inside the image.
 pub(crate) fn hysteresis(mut candidates: Mask, strong: &StrongPixels) -> Mask {
+    const KEPT: u8 = 2;
     let w = candidates.width();
-    let components = Components::of(candidates.view(), true, Connectivity::Eight);
-    let mut is_strong = vec![false; components.count];
-    for (run, c) in components.iter() {
-        if !is_strong[c] {
-            let start = run.y as usize * w;
-            is_strong[c] = strong.any_in(start + run.x0 as usize..start + run.x1 as usize);
+    let bytes = candidates.bytes_mut();
+    let mut stack: Vec<usize> = Vec::new();
+    for seed in strong.iter() {
+        if bytes[seed] != 1 {
+            continue;
+        }
+        bytes[seed] = KEPT;
+        stack.push(seed);
+        while let Some(i) = stack.pop() {
+            debug_assert!(i % w != 0 && i % w != w - 1 && i >= w, "border pixel {i}");
+            for j in [
+                i - w - 1,
+                i - w,
+                i - w + 1,
+                i - 1,
+                i + 1,
+                i + w - 1,
+                i + w,
+                i + w + 1,
+            ] {
+                if bytes[j] == 1 {
+                    bytes[j] = KEPT;
+                    stack.push(j);
+                }
+            }
         }
     }
-    let bytes = candidates.bytes_mut();
-    for (run, c) in components.iter() {
-        if !is_strong[c] {
-            let start = run.y as usize * w;
-            bytes[start + run.x0 as usize..start + run.x1 as usize].fill(0);
-        }
+    for b in bytes.iter_mut() {
+        *b = u8::from(*b == KEPT);
     }
     candidates
 }
