@@ -35,10 +35,17 @@ impl Run {
 }
 
 /// The components of the pixels equal to one value, as runs with a component index each.
+///
+/// Memory: 8 bytes per run (its span; rows are implied by `row_start`), 4 for its component,
+/// and 12 per provisional label during the scan; the run vectors are sized by a counting pass
+/// first, so they never grow by copying.
 pub(crate) struct Components {
-    pub runs: Vec<Run>,
+    /// `[x0, x1)` of every run, row by row.
+    spans: Vec<(u32, u32)>,
+    /// Row `y`'s runs are `spans[row_start[y]..row_start[y + 1]]`.
+    row_start: Vec<usize>,
     /// Component index (0-based, raster order of first pixel) of each run.
-    pub component_of_run: Vec<u32>,
+    component_of_run: Vec<u32>,
     pub count: usize,
 }
 
@@ -46,99 +53,112 @@ impl Components {
     /// Components of the foreground (`value = true`) or background pixels of `mask`.
     pub fn of(mask: MaskView<'_>, value: bool, connectivity: Connectivity) -> Self {
         let (w, h) = (mask.width(), mask.height());
-        let mut bits = vec![0u64; w.div_ceil(64)];
-        let mut runs = Vec::new();
-        let mut provisional: Vec<u32> = Vec::new();
-        let mut sets = Equivalences::default();
+        // Pass 1: every row packed to bits (1/8 byte per pixel), and the runs counted.
+        let words = w.div_ceil(64);
+        let mut packed = vec![0u64; words * h];
+        let mut total_runs = 0;
+        for (y, bits) in packed.chunks_exact_mut(words.max(1)).enumerate().take(h) {
+            pack_row(mask.row(y), value, bits);
+            total_runs += count_runs(bits);
+        }
+        let mut spans = Vec::with_capacity(total_runs);
+        let mut row_start = Vec::with_capacity(h + 1);
+        // Provisional labels during the scan; component indices after it.
+        let mut labels: Vec<u32> = Vec::with_capacity(total_runs);
+        let mut sets = Equivalences::with_capacity(total_runs);
         // Runs touch when they overlap after widening by `reach` (diagonal contact for 8).
         let reach = u32::from(connectivity == Connectivity::Eight);
         let mut prev_start = 0usize;
         for y in 0..h {
-            let row_start = runs.len();
-            pack_row(mask.row(y), value, &mut bits);
-            push_runs(&bits, w as u32, y as u32, &mut runs);
+            let row_begin = spans.len();
+            row_start.push(row_begin);
+            push_runs(&packed[y * words..(y + 1) * words], w as u32, &mut spans);
             let mut i = prev_start;
-            for j in row_start..runs.len() {
-                let b = runs[j];
+            for j in row_begin..spans.len() {
+                let (b0, b1) = spans[j];
                 // Runs above that end (widened) before b starts touch no later run either.
-                while i < row_start && runs[i].x1 + reach <= b.x0 {
+                while i < row_begin && spans[i].1 + reach <= b0 {
                     i += 1;
                 }
                 let mut label = None;
                 let mut k = i;
-                while k < row_start && runs[k].x0 < b.x1 + reach {
-                    let above = provisional[k];
+                while k < row_begin && spans[k].0 < b1 + reach {
+                    let above = labels[k];
                     label = Some(match label {
                         None => sets.representative(above),
                         Some(l) => sets.union(l, above),
                     });
                     k += 1;
                 }
-                provisional.push(label.unwrap_or_else(|| sets.new_set()));
+                labels.push(label.unwrap_or_else(|| sets.new_set()));
             }
-            prev_start = row_start;
+            prev_start = row_begin;
         }
-        // Number components by their first run: raster order of first pixel.
-        let mut number = vec![u32::MAX; sets.len()];
-        let mut count = 0u32;
-        let component_of_run = provisional
-            .iter()
-            .map(|&l| {
-                let r = sets.representative(l) as usize;
-                if number[r] == u32::MAX {
-                    number[r] = count;
-                    count += 1;
-                }
-                number[r]
-            })
-            .collect();
+        row_start.push(spans.len());
+        let count = sets.number_components(&mut labels);
         Self {
-            runs,
-            component_of_run,
-            count: count as usize,
+            spans,
+            row_start,
+            component_of_run: labels,
+            count,
         }
     }
 
     /// Pixel count of each component.
     pub fn areas(&self) -> Vec<u64> {
         let mut areas = vec![0u64; self.count];
-        for (run, &c) in self.runs.iter().zip(&self.component_of_run) {
-            areas[c as usize] += run.len();
+        for (run, c) in self.iter() {
+            areas[c] += run.len();
         }
         areas
     }
 
-    /// Iterates `(run, component)`.
-    pub fn iter(&self) -> impl Iterator<Item = (&Run, usize)> {
-        self.runs
-            .iter()
-            .zip(self.component_of_run.iter().map(|&c| c as usize))
+    /// Iterates `(run, component)` in raster order.
+    pub fn iter(&self) -> impl Iterator<Item = (Run, usize)> + '_ {
+        self.row_start
+            .windows(2)
+            .enumerate()
+            .flat_map(move |(y, bounds)| {
+                let (first, end) = (bounds[0], bounds[1]);
+                self.spans[first..end]
+                    .iter()
+                    .zip(&self.component_of_run[first..end])
+                    .map(move |(&(x0, x1), &c)| {
+                        let run = Run {
+                            y: y as u32,
+                            x0,
+                            x1,
+                        };
+                        (run, c as usize)
+                    })
+            })
     }
 }
 
 /// Label equivalences with an always-current representative table (He, Chao & Suzuki 2008):
 /// `representative` is one lookup; `union` relabels the members of the smaller set, so each
-/// label moves O(log n) times in total.
-#[derive(Default)]
+/// label moves O(log n) times in total. Each set is a linked list through `next`.
 struct Equivalences {
     representative: Vec<u32>,
     next: Vec<u32>,
-    tail: Vec<u32>,
     size: Vec<u32>,
 }
 
 const END: u32 = u32::MAX;
 
 impl Equivalences {
-    fn len(&self) -> usize {
-        self.representative.len()
+    fn with_capacity(n: usize) -> Self {
+        Self {
+            representative: Vec::with_capacity(n),
+            next: Vec::with_capacity(n),
+            size: Vec::with_capacity(n),
+        }
     }
 
     fn new_set(&mut self) -> u32 {
         let l = self.representative.len() as u32;
         self.representative.push(l);
         self.next.push(END);
-        self.tail.push(l);
         self.size.push(1);
         l
     }
@@ -160,17 +180,50 @@ impl Equivalences {
         } else {
             (b, a)
         };
+        // Relabel the small list, then splice it in after the big list's head.
         let mut member = small;
+        let mut last = small;
         while member != END {
             self.representative[member as usize] = big;
+            last = member;
             member = self.next[member as usize];
         }
-        let big_tail = self.tail[big as usize] as usize;
-        self.next[big_tail] = small;
-        self.tail[big as usize] = self.tail[small as usize];
+        self.next[last as usize] = self.next[big as usize];
+        self.next[big as usize] = small;
         self.size[big as usize] += self.size[small as usize];
         big
     }
+
+    /// Replaces each provisional label by its component's number, counting components in
+    /// the order of their first label (raster order of first pixel). Returns the count.
+    fn number_components(mut self, labels: &mut [u32]) -> usize {
+        // The set sizes are no longer needed: their storage numbers the representatives.
+        let number = &mut self.size;
+        number.fill(END);
+        let mut count = 0u32;
+        for l in labels.iter_mut() {
+            let r = self.representative[*l as usize] as usize;
+            if number[r] == END {
+                number[r] = count;
+                count += 1;
+            }
+            *l = number[r];
+        }
+        count as usize
+    }
+}
+
+/// The number of maximal runs of set bits in a packed row: bits set whose left neighbour is
+/// clear.
+fn count_runs(bits: &[u64]) -> usize {
+    let mut carry = 0u64;
+    bits.iter()
+        .map(|&word| {
+            let starts = word & !((word << 1) | carry);
+            carry = word >> 63;
+            starts.count_ones() as usize
+        })
+        .sum()
 }
 
 /// Packs `row` into bits (bit `x % 64` of word `x / 64`), set where the pixel equals `value`;
@@ -211,7 +264,7 @@ fn nonzero_bits(word: u64) -> u8 {
 /// Appends the maximal runs of set bits: transitions are the set bits of `word ^ (word << 1)`,
 /// visited with `trailing_zeros`, so the cost follows the number of runs, not of pixels.
 #[inline]
-fn push_runs(bits: &[u64], width: u32, y: u32, runs: &mut Vec<Run>) {
+fn push_runs(bits: &[u64], width: u32, runs: &mut Vec<(u32, u32)>) {
     let mut carry = 0u64;
     let mut open = false;
     let mut start = 0u32;
@@ -222,11 +275,7 @@ fn push_runs(bits: &[u64], width: u32, y: u32, runs: &mut Vec<Run>) {
             let x = i as u32 * 64 + edges.trailing_zeros();
             edges &= edges - 1;
             if open {
-                runs.push(Run {
-                    y,
-                    x0: start,
-                    x1: x,
-                });
+                runs.push((start, x));
             } else {
                 start = x;
             }
@@ -234,11 +283,7 @@ fn push_runs(bits: &[u64], width: u32, y: u32, runs: &mut Vec<Run>) {
         }
     }
     if open {
-        runs.push(Run {
-            y,
-            x0: start,
-            x1: width,
-        });
+        runs.push((start, width));
     }
 }
 
@@ -265,7 +310,8 @@ mod tests {
                 for value in [true, false] {
                     pack_row(&row, value, &mut bits);
                     let mut runs = Vec::new();
-                    push_runs(&bits, w as u32, 0, &mut runs);
+                    push_runs(&bits, w as u32, &mut runs);
+                    assert_eq!(runs.len(), count_runs(&bits));
                     let mut expected = Vec::new();
                     let mut x = 0;
                     while x < w {
@@ -274,11 +320,7 @@ mod tests {
                             while x < w && (row[x] != 0) == value {
                                 x += 1;
                             }
-                            expected.push(Run {
-                                y: 0,
-                                x0: s as u32,
-                                x1: x as u32,
-                            });
+                            expected.push((s as u32, x as u32));
                         } else {
                             x += 1;
                         }
