@@ -1,6 +1,7 @@
 //! The project's tasks as a library, so that tests can pin their output with snapshots.
 
 pub mod evaluate;
+pub mod memory;
 pub mod paper;
 pub mod peers;
 pub mod report;

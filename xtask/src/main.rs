@@ -37,6 +37,9 @@ enum Task {
     /// Time our pipeline against OpenCV and scikit-image on the same images, single thread, and
     /// regenerate docs/PERFORMANCE.md's peer section (build with --release).
     BenchPeers(BenchPeersArgs),
+    /// Peak memory of the release `sonar-landmarks detect` on large images (synthetic ship
+    /// mosaics of 8 and 40 Mpx unless --images), in bytes per pixel against the 12 B/px target.
+    BenchMemory(BenchMemoryArgs),
     /// Score segmentation methods side by side on images with ground-truth masks (spec §8
     /// counting rule): TP, FN, FP, TN, PPV, recall and F1 per method, and a per-image CSV.
     Evaluate(EvaluateArgs),
@@ -105,6 +108,13 @@ struct EvaluateArgs {
 }
 
 #[derive(Args)]
+struct BenchMemoryArgs {
+    /// Images to run `detect` on [default: synthetic ship mosaics of 8 and 40 Mpx].
+    #[arg(long, num_args = 1..)]
+    images: Vec<PathBuf>,
+}
+
+#[derive(Args)]
 struct BenchPeersArgs {
     /// Images to time, with the high-resolution side-scan preset [default: synthetic ship
     /// mosaics of 0.5, 1, 8 and 40 Mpx].
@@ -126,6 +136,7 @@ fn main() -> ExitCode {
     let (name, result) = match cli.task {
         Task::ReproducePaper(args) => ("reproduce-paper", reproduce_paper(&args)),
         Task::BenchPeers(args) => ("bench-peers", bench_peers(&args)),
+        Task::BenchMemory(args) => ("bench-memory", bench_memory(&args)),
         Task::Evaluate(args) => ("evaluate", evaluate(&args)),
         Task::BenchPeersWorker { image, repeats } => {
             ("bench-peers-worker", bench_peers_worker(&image, repeats))
@@ -513,6 +524,41 @@ fn bench_peers(args: &BenchPeersArgs) -> Result<(), BoxError> {
         eprintln!("\nupdated {}", path.display());
     }
     eprintln!("done in {:.1} s", elapsed());
+    Ok(())
+}
+
+fn bench_memory(args: &BenchMemoryArgs) -> Result<(), BoxError> {
+    let target = target_dir().join("bench-memory");
+    std::fs::create_dir_all(&target)?;
+    eprintln!("building the release CLI");
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let built = std::process::Command::new(cargo)
+        .args(["build", "--release", "-p", "sonar-cli"])
+        .status()?;
+    if !built.success() {
+        return Err("cargo build --release -p sonar-cli failed".into());
+    }
+    let cli = target_dir().join("release/sonar-landmarks");
+    let images = if args.images.is_empty() {
+        peers::large_mosaics(&target.join("images"))?
+    } else {
+        peers::given_images(&args.images)?
+    };
+    let runs = images
+        .into_iter()
+        .map(|image| {
+            eprintln!("{} ({:.1} Mpx)", image.name, image.megapixels());
+            xtask::memory::measure(&cli, image, &target)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let command = format!(
+        "cargo run -p xtask --release -- bench-memory {}",
+        std::env::args().skip(2).collect::<Vec<_>>().join(" ")
+    );
+    print!(
+        "{}",
+        xtask::memory::report(&runs, command.trim_end(), &peers::machine())
+    );
     Ok(())
 }
 

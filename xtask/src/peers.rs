@@ -285,36 +285,41 @@ fn ship_mosaic(width: u32, height: u32) -> Result<image::GrayImage, BoxError> {
 pub fn default_images(dir: &Path) -> Result<Vec<BenchImage>, BoxError> {
     std::fs::create_dir_all(dir)?;
     let (scotsman, _) = crate::reproduce::scotsman_starboard(&crate::fixtures_dir())?;
-    let images = [
-        ("Scotsman waterfall (XTF)", "scotsman", scotsman),
-        (
-            "synthetic ship, 1 Mpx",
-            "ship_1mpx",
-            sim_world::scene::ScenePreset::Ship.generate(1)?.image,
-        ),
-        (
-            "ship mosaic, 8 Mpx",
-            "mosaic_8mpx",
-            ship_mosaic(4096, 2048)?,
-        ),
-        (
-            "ship mosaic, 40 Mpx",
-            "mosaic_40mpx",
-            ship_mosaic(8192, 5120)?,
-        ),
+    let ship = sim_world::scene::ScenePreset::Ship.generate(1)?.image;
+    let mut images = vec![
+        write_image(dir, "Scotsman waterfall (XTF)", "scotsman", scotsman)?,
+        write_image(dir, "synthetic ship, 1 Mpx", "ship_1mpx", ship)?,
     ];
-    images
-        .into_iter()
-        .map(|(name, stem, image)| {
-            let path = dir.join(format!("{stem}.png"));
-            sonar_io::save_gray_png(&image, &path)?;
-            Ok(BenchImage {
-                name: name.into(),
-                path,
-                size: image.dimensions(),
-            })
-        })
-        .collect()
+    images.extend(large_mosaics(dir)?);
+    Ok(images)
+}
+
+/// The 8 and 40 Mpx ship mosaics, written into `dir`.
+pub fn large_mosaics(dir: &Path) -> Result<Vec<BenchImage>, BoxError> {
+    std::fs::create_dir_all(dir)?;
+    [
+        ("ship mosaic, 8 Mpx", "mosaic_8mpx", 4096, 2048),
+        ("ship mosaic, 40 Mpx", "mosaic_40mpx", 8192, 5120),
+    ]
+    .into_iter()
+    .map(|(name, stem, w, h)| write_image(dir, name, stem, ship_mosaic(w, h)?))
+    .collect()
+}
+
+/// Writes `image` as `dir/stem.png`.
+fn write_image(
+    dir: &Path,
+    name: &str,
+    stem: &str,
+    image: image::GrayImage,
+) -> Result<BenchImage, BoxError> {
+    let path = dir.join(format!("{stem}.png"));
+    sonar_io::save_gray_png(&image, &path)?;
+    Ok(BenchImage {
+        name: name.into(),
+        path,
+        size: image.dimensions(),
+    })
 }
 
 /// Images given on the command line.

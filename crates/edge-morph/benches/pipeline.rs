@@ -7,7 +7,8 @@
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use edge_morph::{
     Algorithm2Params, CannyParams, CannyPrecision, CannyThresholds, Connectivity, FloatImage, Mask,
-    area_open, bridge, canny, dilate_square, fill_holes, label, landmark_centroids, regions,
+    area_open, bridge, canny, canny_smoothed_mask, dilate_square, fill_holes, gaussian_kernel_2d,
+    label, landmark_centroids, regions,
 };
 use std::hint::black_box;
 use std::time::Duration;
@@ -88,6 +89,16 @@ fn edges(c: &mut Criterion) {
                 b.iter(|| canny(black_box(img), &params).unwrap())
             });
         }
+        // The improved Otsu's step 2: the Otsu binary, pre-smoothed 3×3, streamed.
+        let binary = Mask::above(&test_fixtures::sonar_like_image(w, h, 1), LEVEL);
+        let kernel = gaussian_kernel_2d(3, 0.5).unwrap();
+        let params = CannyParams {
+            thresholds: CannyThresholds::Scalar(0.33),
+            ..Default::default()
+        };
+        group.bench_with_input(BenchmarkId::new("smoothed_mask", name), &binary, |b, m| {
+            b.iter(|| canny_smoothed_mask(black_box(m.view()), &kernel, &params).unwrap())
+        });
     }
     group.finish();
 }

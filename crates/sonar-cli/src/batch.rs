@@ -5,11 +5,6 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use std::sync::{Condvar, Mutex};
 
-/// Peak bytes the detector needs per pixel of an 8-bit image: 46 measured on an 8 Mpx image
-/// (docs/PERFORMANCE.md, "Peak memory of detect"); used to keep concurrent inputs within the
-/// budget.
-pub const BYTES_PER_PIXEL: u64 = 46;
-
 /// A memory budget shared by concurrent jobs: a job waits until its estimate fits beside the
 /// others'; a job larger than the whole budget runs alone.
 pub struct Budget {
@@ -65,15 +60,16 @@ pub fn peak_memory_bytes() -> Option<u64> {
     Some(kib * 1024)
 }
 
-/// A rough peak-memory estimate for detecting in `path`: decoded pixels × [`BYTES_PER_PIXEL`]
-/// for images whose header says their size, else the file size × that (a recording's samples
-/// are at most a few bytes each, and each becomes one 8-bit pixel).
-pub fn estimate(path: &Path) -> u64 {
+/// A rough peak-memory estimate for detecting in `path`: decoded pixels × `bytes_per_pixel`
+/// ([`sonar_detect::Detector::peak_bytes_per_pixel`]) for images whose header says their size,
+/// else the file size × that (a recording's samples are at most a few bytes each, and each
+/// becomes one 8-bit pixel).
+pub fn estimate(path: &Path, bytes_per_pixel: u64) -> u64 {
     let pixels = image::image_dimensions(path)
         .map(|(w, h)| u64::from(w) * u64::from(h))
         .or_else(|_| std::fs::metadata(path).map(|m| m.len()))
         .unwrap_or(0);
-    pixels.saturating_mul(BYTES_PER_PIXEL)
+    pixels.saturating_mul(bytes_per_pixel)
 }
 
 /// Runs `job`, turning a panic into an error message that names `what` as a bug.

@@ -128,6 +128,13 @@ impl DetectOptions {
         Ok(detector)
     }
 
+    /// The detector's peak memory per pixel, for the batch's budget (the preset does not
+    /// change it; options that make no detector fail on every input anyway).
+    pub fn peak_bytes_per_pixel(&self) -> u64 {
+        self.detector(InputKind::Image)
+            .map_or(0, |d| d.peak_bytes_per_pixel())
+    }
+
     /// Refuses option values that cannot work together, before any input is read.
     pub fn validate(&self) -> Result<(), CliError> {
         if self.window_pings > 0 && self.window_overlap >= self.window_pings {

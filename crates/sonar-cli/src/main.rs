@@ -349,6 +349,7 @@ fn detect(
 fn run_batch(files: &[PathBuf], options: &DetectOptions) -> Vec<Result<Detected, String>> {
     let stems = output::unique_stems(files);
     let budget = batch::Budget::new(options.max_memory.unwrap_or_else(batch::default_budget));
+    let bytes_per_pixel = options.peak_bytes_per_pixel();
     let bar = indicatif::ProgressBar::new(files.len() as u64);
     if !std::io::stderr().is_terminal() {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
@@ -369,7 +370,7 @@ fn run_batch(files: &[PathBuf], options: &DetectOptions) -> Vec<Result<Detected,
         .par_iter()
         .zip(&stems)
         .map(|(file, stem)| {
-            let result = budget.run(batch::estimate(file), || {
+            let result = budget.run(batch::estimate(file, bytes_per_pixel), || {
                 batch::isolated(file, || detect_file(file, options, stem, &progress))
             });
             bar.inc(1);

@@ -122,6 +122,22 @@ impl Detector {
         Ok(self)
     }
 
+    /// An upper bound on the peak memory of detecting in an 8-bit image, in bytes per pixel
+    /// (the image included), for budgeting concurrent inputs. Measured on 8 Mpx speckle and
+    /// ship-mosaic images (docs/PERFORMANCE.md, `cargo run -p xtask --release --
+    /// bench-memory`): 9.4–10.9 for global methods including the improved Otsu, 28 for the
+    /// local ones (their summed-area tables and level surface), 2 more with a rejection step
+    /// (its label image). Rounded up here.
+    pub fn peak_bytes_per_pixel(&self) -> u64 {
+        let method = if self.method.is_local() { 30 } else { 12 };
+        let rejection = if self.rejection == Rejection::default() {
+            0
+        } else {
+            4
+        };
+        method + rejection
+    }
+
     /// The segmentation method.
     pub fn method(&self) -> Method {
         self.method
@@ -228,6 +244,15 @@ mod tests {
                 .with_open_area(0)
                 .is_err()
         );
+    }
+
+    #[test]
+    fn the_memory_bound_counts_local_surfaces_and_label_images() {
+        let global = Detector::new(Method::ImprovedOtsu, Preset::Fls);
+        let local = Detector::new(Method::Sauvola, Preset::Fls);
+        assert!(local.peak_bytes_per_pixel() > global.peak_bytes_per_pixel());
+        let rejecting = global.with_min_contrast(1.0).unwrap();
+        assert!(rejecting.peak_bytes_per_pixel() > global.peak_bytes_per_pixel());
     }
 
     #[test]

@@ -88,6 +88,12 @@ impl Method {
         }
     }
 
+    /// Whether the method thresholds against a local window (a surface of levels) rather than
+    /// one global level.
+    pub fn is_local(self) -> bool {
+        matches!(self, Method::Local | Method::Sauvola | Method::Niblack)
+    }
+
     /// One line saying what the method is.
     pub fn description(self) -> &'static str {
         match self {
