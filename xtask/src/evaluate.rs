@@ -225,10 +225,11 @@ pub fn evaluate(
         if let Some((direction, min)) = settings.min_shadow {
             detector = detector.with_min_shadow(direction, min)?;
         }
-        let (mut total, mut fired) = (Counts::default(), 0);
+        let (mut total, mut fired, mut has_rule) = (Counts::default(), 0, false);
         for input in inputs {
             let s = detector.segment(&input.image)?;
             fired += usize::from(s.rule.is_some_and(|r| r.fired));
+            has_rule |= s.rule.is_some();
             let truth = Truth::Parts(input.parts.clone());
             let c = Counts::of(
                 &classify(&s.regions, &truth, |k| s.is_detection(k)),
@@ -255,7 +256,7 @@ pub fn evaluate(
             fraction(total.ppv_value()),
             fraction(total.recall()),
             fraction(total.f1()),
-            if method == Method::ImprovedOtsu {
+            if has_rule {
                 format!("{fired} of {}", inputs.len())
             } else {
                 "—".into()

@@ -91,6 +91,12 @@ pub struct ImprovedOtsuParams {
     pub small_contour_size: u64,
     /// The rule fires when `N_x > limit`.
     pub limit: usize,
+    /// When set, replaces `limit` by `⌊limit_per_megapixel · pixels / 10⁶⌋`: a size-free rule.
+    /// `N_x` counts speckle specks, whose number grows with the image's area (synthetic scenes
+    /// rendered at 0.25× to 2× give 965–5 760 per Mpx, fairly steady for each scene), so a
+    /// fixed count set on one image size cannot transfer to another. `None` (the paper's rule)
+    /// in every preset.
+    pub limit_per_megapixel: Option<f64>,
     /// Canny's high threshold (low = `canny_low_ratio · high`).
     pub canny_high: f64,
     /// Canny's low threshold as a fraction of the high one; MATLAB: 0.4.
@@ -116,6 +122,7 @@ impl ImprovedOtsuParams {
         Self {
             small_contour_size,
             limit,
+            limit_per_megapixel: None,
             canny_high,
             canny_low_ratio: 0.4,
             canny_sigma: std::f64::consts::SQRT_2,
@@ -136,7 +143,29 @@ impl ImprovedOtsuParams {
         if !(self.canny_low_ratio >= 0.0 && self.canny_low_ratio < 1.0) {
             return bad("canny_low_ratio", self.canny_low_ratio, "must be in [0, 1)");
         }
+        if let Some(d) = self.limit_per_megapixel
+            && !(d.is_finite() && d >= 0.0)
+        {
+            return bad("limit_per_megapixel", d, "must be finite and >= 0");
+        }
         Ok(())
+    }
+
+    /// The limit `N_x` is compared with on an image of `pixels` pixels: `limit`, or the
+    /// density limit scaled to the image (saturating).
+    ///
+    /// ```
+    /// let mut p = seg_otsu::ImprovedOtsuParams::default();
+    /// assert_eq!(p.limit_for(4_000_000), 300);
+    /// p.limit_per_megapixel = Some(600.0);
+    /// assert_eq!(p.limit_for(250_000), 150);
+    /// assert_eq!(p.limit_for(4_000_000), 2400);
+    /// ```
+    pub fn limit_for(&self, pixels: u64) -> usize {
+        match self.limit_per_megapixel {
+            None => self.limit,
+            Some(d) => (d * pixels as f64 / 1e6).floor().min(usize::MAX as f64) as usize,
+        }
     }
 }
 
@@ -214,13 +243,14 @@ pub fn improved_otsu(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<I
         params.small_contour_size,
         Connectivity::Eight,
     );
-    let fired = small_contours > params.limit;
+    let limit = params.limit_for(u64::from(image.width()) * u64::from(image.height()));
+    let fired = small_contours > limit;
     let mut report = ImprovedOtsuReport {
         otsu: otsu_t,
         canny_thresholds: (edges.low, edges.high),
         edges: edges.edges,
         small_contours,
-        limit: params.limit,
+        limit,
         fired,
         refined: t,
         refined_on_original: t.value(),

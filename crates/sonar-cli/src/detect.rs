@@ -38,6 +38,10 @@ pub struct DetectOptions {
     /// it off); the paper's 1.415 by default.
     #[arg(long)]
     pub gamma: Option<f64>,
+    /// Improved Otsu: a size-free rule, refining when N_x exceeds this many per megapixel of
+    /// the image (replaces --limit; size-free-otsu uses 600 unless this is given).
+    #[arg(long)]
+    pub limit_per_mpx: Option<f64>,
     /// Beyond the paper: report only regions at least this much brighter than the seabed
     /// around them, in units of its speckle spread (local contrast; 1 doubles the PPV on the
     /// SDVDs tiles at the same recall, docs/DETECTION.md). Off by default.
@@ -118,6 +122,7 @@ impl DetectOptions {
         params.limit = self.limit.unwrap_or(params.limit);
         params.canny_high = self.canny_high.unwrap_or(params.canny_high);
         params.gamma = self.gamma.unwrap_or(params.gamma);
+        params.limit_per_megapixel = self.limit_per_mpx.or(params.limit_per_megapixel);
         let mut detector = Detector::new(self.method, preset).with_params(params);
         if let Some(x) = self.open_area.or(self.min_area) {
             detector = detector.with_open_area(x)?;

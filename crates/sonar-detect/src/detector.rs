@@ -186,7 +186,7 @@ impl Detector {
 pub struct Segmentation {
     /// Threshold level used, in [0, 1].
     pub level: f64,
-    /// The improved Otsu's decision ([`Method::ImprovedOtsu`] only).
+    /// The improved Otsu's decision ([`Method::ImprovedOtsu`] and [`Method::SizeFreeOtsu`]).
     pub rule: Option<RuleDecision>,
     /// Every intermediate of Algorithm 2 and its regions.
     pub regions: Algorithm2Output,

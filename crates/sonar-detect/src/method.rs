@@ -17,6 +17,10 @@ use seg_otsu::{GlobalThreshold, ImprovedOtsuParams, Otsu};
 pub enum Method {
     /// The paper's improved Otsu, exactly (spec §4): Otsu, then the small-contour rule.
     ImprovedOtsu,
+    /// The improved Otsu with a size-free rule: refine when `N_x` exceeds
+    /// [`SIZE_FREE_LIMIT_PER_MEGAPIXEL`] per megapixel of the image (unless the parameters set
+    /// their own `limit_per_megapixel`), so that the same scene fires the same way at any size.
+    SizeFreeOtsu,
     /// Traditional Otsu (MATLAB `graythresh`).
     Otsu,
     /// Bradley–Roth local mean (the paper's local TSM).
@@ -51,8 +55,9 @@ const LOCAL_WINDOW: usize = 25;
 
 impl Method {
     /// Every method, the paper's own first.
-    pub const ALL: [Method; 14] = [
+    pub const ALL: [Method; 15] = [
         Method::ImprovedOtsu,
+        Method::SizeFreeOtsu,
         Method::Otsu,
         Method::Local,
         Method::Iterative,
@@ -72,6 +77,7 @@ impl Method {
     pub fn name(self) -> &'static str {
         match self {
             Method::ImprovedOtsu => "improved-otsu",
+            Method::SizeFreeOtsu => "size-free-otsu",
             Method::Otsu => "otsu",
             Method::Local => "local",
             Method::Iterative => "iterative",
@@ -98,6 +104,9 @@ impl Method {
     pub fn description(self) -> &'static str {
         match self {
             Method::ImprovedOtsu => "the paper's improved Otsu (Yuan et al. 2016)",
+            Method::SizeFreeOtsu => {
+                "improved Otsu, refining when N_x exceeds 600 per megapixel (size-free)"
+            }
             Method::Otsu => "traditional Otsu (MATLAB graythresh)",
             Method::Local => "Bradley–Roth local mean (the paper's local TSM)",
             Method::Iterative => "DIPUM iterative threshold",
@@ -135,21 +144,16 @@ impl Method {
             })
         };
         match self {
-            Method::ImprovedOtsu => {
-                let report = seg_otsu::improved_otsu(image, params)?;
-                Ok(Thresholded {
-                    rule: Some(RuleDecision {
-                        otsu: report.otsu.level.value(),
-                        small_contours: report.small_contours,
-                        limit: report.limit,
-                        fired: report.fired,
-                        refined_on_power_scale: report.refined.value(),
-                        refined_on_original: report.refined_on_original,
-                        gamma: params.gamma,
-                    }),
-                    binary: report.binary,
-                    level: report.refined_on_original,
-                })
+            Method::ImprovedOtsu => improved(image, params),
+            Method::SizeFreeOtsu => {
+                let density = params
+                    .limit_per_megapixel
+                    .unwrap_or(SIZE_FREE_LIMIT_PER_MEGAPIXEL);
+                let params = ImprovedOtsuParams {
+                    limit_per_megapixel: Some(density),
+                    ..*params
+                };
+                improved(image, &params)
             }
             Method::Otsu => global(&Otsu::default()),
             Method::Iterative => global(&Iterative),
@@ -174,6 +178,34 @@ impl Method {
     }
 }
 
+/// The size-free rule's limit: `N_x` per megapixel above which [`Method::SizeFreeOtsu`]
+/// refines. Chosen from data (docs/DETECTION.md, "A size-free firing rule"): the synthetic
+/// ship, branch and body scenes rendered at 0.25× to 2× their resolution give 965–5 760 per
+/// Mpx, the 40 ARIS frames 1 953–3 770 and 9 of the 10 SDVDs tiles 2 014–7 843 (refining helps
+/// on all of these), while the clean synthetic references (`syn_const`, `syn_gap`,
+/// `syn_holes`) give at most 183. 600 sits in that gap, with room on both sides, so resampling
+/// a scene does not cross it. One value for every sensor kind, where the paper's three limits
+/// are 300, 400 and 2 650 per Mpx on the stand-ins for its three images.
+pub const SIZE_FREE_LIMIT_PER_MEGAPIXEL: f64 = 600.0;
+
+/// The paper's improved Otsu as a [`Thresholded`] with its decision.
+fn improved(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<Thresholded> {
+    let report = seg_otsu::improved_otsu(image, params)?;
+    Ok(Thresholded {
+        rule: Some(RuleDecision {
+            otsu: report.otsu.level.value(),
+            small_contours: report.small_contours,
+            limit: report.limit,
+            fired: report.fired,
+            refined_on_power_scale: report.refined.value(),
+            refined_on_original: report.refined_on_original,
+            gamma: params.gamma,
+        }),
+        binary: report.binary,
+        level: report.refined_on_original,
+    })
+}
+
 impl std::fmt::Display for Method {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
@@ -196,7 +228,7 @@ pub struct Thresholded {
     pub binary: Mask,
     /// The threshold level in [0, 1].
     pub level: f64,
-    /// The improved Otsu's decision ([`Method::ImprovedOtsu`] only).
+    /// The improved Otsu's decision ([`Method::ImprovedOtsu`] and [`Method::SizeFreeOtsu`]).
     pub rule: Option<RuleDecision>,
 }
 

@@ -232,6 +232,54 @@ impl Sonar {
         })
     }
 
+    /// The same sonar sampled `scale` times as finely (more lines and bins over the same
+    /// ground, smaller cells): `at_resolution(2.0)` doubles each side of the display. Sizes
+    /// round to whole lines and bins; checked when a scene is generated. Speckle and spots are
+    /// drawn per cell, as a real sonar's speckle is per resolution cell.
+    ///
+    /// ```
+    /// use sim_world::scene::ScenePreset;
+    /// let ship = ScenePreset::Ship.config().sonar;
+    /// assert_eq!(ship.at_resolution(0.5).display_size(), (500, 500));
+    /// ```
+    pub fn at_resolution(&self, scale: f64) -> Sonar {
+        let count = |n: u32| {
+            (f64::from(n) * scale)
+                .round()
+                .clamp(0.0, f64::from(u32::MAX)) as u32
+        };
+        match *self {
+            Sonar::SideScan {
+                pings,
+                bins,
+                slant_resolution_m,
+                ping_spacing_m,
+                altitude_m,
+            } => Sonar::SideScan {
+                pings: count(pings),
+                bins: count(bins),
+                slant_resolution_m: slant_resolution_m / scale,
+                ping_spacing_m: ping_spacing_m / scale,
+                altitude_m,
+            },
+            Sonar::Fan {
+                beams,
+                bins,
+                range_resolution_m,
+                half_angle_deg,
+                altitude_m,
+                pixel_m,
+            } => Sonar::Fan {
+                beams: count(beams),
+                bins: count(bins),
+                range_resolution_m: range_resolution_m / scale,
+                half_angle_deg,
+                altitude_m,
+                pixel_m: pixel_m / scale,
+            },
+        }
+    }
+
     fn validate(&self) -> Result<(), String> {
         let positive = |name: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
