@@ -428,6 +428,7 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
         vec![
             sonar_detect::Method::ImprovedOtsu,
             sonar_detect::Method::MaxEntropy,
+            sonar_detect::Method::default(),
         ]
     } else {
         args.method.clone()

@@ -380,7 +380,7 @@ pub fn timings(input: &Input, repeats: usize) -> Result<[f64; 5], Box<dyn std::e
     let mut medians = [0.0; 5];
     for (median_of, method) in medians.iter_mut().zip(TIMED_METHODS) {
         *median_of = median(&|| {
-            std::hint::black_box(method.threshold(image, &params)?);
+            std::hint::black_box(method.threshold(image, input.preset, &params)?);
             Ok(())
         })?;
     }

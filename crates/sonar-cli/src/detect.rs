@@ -12,8 +12,12 @@ use std::path::{Path, PathBuf};
 /// Options shared by every input of a `detect` run (also its command-line flags).
 #[derive(Clone, Debug, clap::Args)]
 pub struct DetectOptions {
-    /// Segmentation method.
-    #[arg(long, value_parser = choice::parser::<Method>(), default_value = "improved-otsu")]
+    /// Segmentation method. The default, recommended, scored best on the real sonar the
+    /// project has (docs/DETECTION.md): by preset, fls and low-res-sss threshold with maximum
+    /// entropy, high-res-sss with the size-free improved Otsu (600 per megapixel), and all
+    /// reject regions under 1 seabed spread of local contrast (--min-contrast changes it).
+    /// improved-otsu is the paper's exact method.
+    #[arg(long, value_parser = choice::parser::<Method>(), default_value_t = Method::default())]
     pub method: Method,
     /// The paper's parameter preset (sets x for the area opening and the improved Otsu's limit
     /// and Canny threshold). Default: fls for ARIS recordings, high-res-sss otherwise.

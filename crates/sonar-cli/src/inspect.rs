@@ -275,7 +275,7 @@ fn landmark_marks(
     m: &sonar_detect::Mosaic,
 ) -> Result<Vec<sonar_io::Annotation>, CliError> {
     let detector = sonar_detect::Detector::new(
-        sonar_detect::Method::ImprovedOtsu,
+        sonar_detect::Method::default(),
         sonar_detect::default_preset(InputKind::Xtf),
     );
     let mut marks = Vec::new();

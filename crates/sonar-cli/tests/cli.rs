@@ -423,7 +423,18 @@ fn scotsman_starboard(extra: &[&str]) -> (Vec<serde_json::Value>, String) {
 
 #[test]
 fn every_decision_is_a_column_and_every_knob_a_flag() {
-    let detect = scotsman_starboard;
+    // The paper's method, with any further options.
+    let detect =
+        |extra: &[&str]| scotsman_starboard(&[&["--method", "improved-otsu"], extra].concat());
+    // The default on side-scan is the size-free improved Otsu with local contrast: its limit
+    // is 600 per megapixel of the channel (461 pings of 1 000 samples or so).
+    let (rows, _) = scotsman_starboard(&[]);
+    let r = &rows[0];
+    assert_eq!(r["method"], "recommended");
+    let limit = r["limit"].as_u64().unwrap();
+    assert!((200..=400).contains(&limit) && r["fired"] == true, "{r}");
+    let (rows, _) = detect(&["--limit-per-mpx", "1000000"]);
+    assert_eq!(rows[0]["fired"], false, "{}", rows[0]);
     // The Scotsman starboard channel: T = 90/255, N_x = 404 > 300, so the rule fires.
     let (rows, _) = detect(&[]);
     let r = &rows[0];
@@ -456,7 +467,7 @@ fn every_decision_is_a_column_and_every_knob_a_flag() {
         "{err}"
     );
     // Other methods leave the improved-Otsu columns empty.
-    let (rows, _) = detect(&["--method", "max-entropy"]);
+    let (rows, _) = scotsman_starboard(&["--method", "max-entropy"]);
     assert!(rows[0]["n_x"].is_null() && rows[0]["method"] == "max-entropy");
     // --canny-high and the help that explains the columns.
     let (rows, _) = detect(&["--canny-high", "0.5"]);
@@ -464,6 +475,7 @@ fn every_decision_is_a_column_and_every_knob_a_flag() {
     let help = stdout(&run(&["detect", "--help"]));
     for needle in [
         "--limit",
+        "--limit-per-mpx",
         "--canny-high",
         "--gamma",
         "--open-area",

@@ -61,14 +61,18 @@ pub struct Detector {
 }
 
 impl Detector {
-    /// `method` with `preset`'s constants; the area opening is the preset's `x`.
+    /// `method` with `preset`'s constants; the area opening is the preset's `x`, and the
+    /// rejection steps are the method's own ([`Method::min_contrast`]).
     pub fn new(method: Method, preset: Preset) -> Self {
         Self {
             method,
             preset,
             params: ImprovedOtsuParams::preset(preset),
             open_area: None,
-            rejection: Rejection::default(),
+            rejection: Rejection {
+                min_contrast: method.min_contrast(),
+                ..Rejection::default()
+            },
         }
     }
 
@@ -165,7 +169,7 @@ impl Detector {
 
     /// Thresholds `image` with the method, then runs Algorithm 2 on the binary.
     pub fn segment(&self, image: &GrayImage) -> Result<Segmentation> {
-        let thresholded = self.method.threshold(image, &self.params)?;
+        let thresholded = self.method.threshold(image, self.preset, &self.params)?;
         let regions = landmark_centroids(
             thresholded.binary.view(),
             &Algorithm2Params::with_min_area(self.open_area()),

@@ -40,7 +40,9 @@ pub use detector::{Detector, LandmarkRule, Segmentation};
 pub use error::{Error, Result};
 pub use file::{Channels, Detection, FileReport, ImageDetections, ReadOptions, Source};
 pub use georef::{Geometry, Georef};
-pub use method::{Method, RuleDecision, SIZE_FREE_LIMIT_PER_MEGAPIXEL, Thresholded};
+pub use method::{
+    DEFAULT_MIN_CONTRAST, Method, RuleDecision, SIZE_FREE_LIMIT_PER_MEGAPIXEL, Thresholded,
+};
 pub use mosaic::{Mosaic, mosaic};
 pub use seg_otsu::{ImprovedOtsuParams, Preset};
 pub use sonar_io::InputKind;

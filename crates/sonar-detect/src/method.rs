@@ -29,6 +29,12 @@ pub enum Method {
     Iterative,
     /// Kapur's maximum entropy.
     MaxEntropy,
+    /// The default ([`Method::default`]): the best combination on the real sonar the project
+    /// has (docs/DETECTION.md). Thresholds with [`Method::recommended_for`] the preset (maximum
+    /// entropy for `fls` and `low-res-sss`, the size-free improved Otsu for `high-res-sss`),
+    /// then rejects regions less than [`DEFAULT_MIN_CONTRAST`] seabed spreads brighter than
+    /// the seabed around them ([`crate::local_contrast`]).
+    Recommended,
     /// scikit-image's isodata.
     Isodata,
     /// Li's minimum cross entropy.
@@ -55,9 +61,10 @@ const LOCAL_WINDOW: usize = 25;
 
 impl Method {
     /// Every method, the paper's own first.
-    pub const ALL: [Method; 15] = [
+    pub const ALL: [Method; 16] = [
         Method::ImprovedOtsu,
         Method::SizeFreeOtsu,
+        Method::Recommended,
         Method::Otsu,
         Method::Local,
         Method::Iterative,
@@ -82,6 +89,7 @@ impl Method {
             Method::Local => "local",
             Method::Iterative => "iterative",
             Method::MaxEntropy => "max-entropy",
+            Method::Recommended => "recommended",
             Method::Isodata => "isodata",
             Method::Li => "li",
             Method::Yen => "yen",
@@ -100,6 +108,33 @@ impl Method {
         matches!(self, Method::Local | Method::Sauvola | Method::Niblack)
     }
 
+    /// The local-contrast rejection the method includes ([`Method::Recommended`]);
+    /// [`crate::Detector::with_min_contrast`] overrides it.
+    pub fn min_contrast(self) -> Option<f64> {
+        (self == Method::Recommended).then_some(DEFAULT_MIN_CONTRAST)
+    }
+
+    /// The method that thresholds for `self` with `preset`: itself, except for
+    /// [`Method::Recommended`], which is maximum entropy on forward-looking and low-resolution
+    /// side-scan images (the ARIS frames and the SDVDs tiles, where it finds the most targets)
+    /// and the size-free improved Otsu on high-resolution side-scan (on the Scotsman line
+    /// maximum entropy merges the wreck with the seabed into one region of most of the
+    /// channel).
+    ///
+    /// ```
+    /// use sonar_detect::{Method, Preset};
+    /// assert_eq!(Method::Recommended.recommended_for(Preset::Fls), Method::MaxEntropy);
+    /// assert_eq!(Method::Recommended.recommended_for(Preset::HighResSss), Method::SizeFreeOtsu);
+    /// assert_eq!(Method::Otsu.recommended_for(Preset::Fls), Method::Otsu);
+    /// ```
+    pub fn recommended_for(self, preset: seg_otsu::Preset) -> Method {
+        match (self, preset) {
+            (Method::Recommended, seg_otsu::Preset::HighResSss) => Method::SizeFreeOtsu,
+            (Method::Recommended, _) => Method::MaxEntropy,
+            (method, _) => method,
+        }
+    }
+
     /// One line saying what the method is.
     pub fn description(self) -> &'static str {
         match self {
@@ -111,6 +146,9 @@ impl Method {
             Method::Local => "Bradley–Roth local mean (the paper's local TSM)",
             Method::Iterative => "DIPUM iterative threshold",
             Method::MaxEntropy => "Kapur maximum entropy",
+            Method::Recommended => {
+                "the default: max-entropy (fls, low-res-sss) or size-free-otsu (high-res-sss), then local contrast >= 1"
+            }
             Method::Isodata => "scikit-image isodata",
             Method::Li => "Li minimum cross entropy",
             Method::Yen => "Yen",
@@ -124,9 +162,14 @@ impl Method {
     }
 
     /// The binary of `image` and its level in [0, 1] (improved Otsu: `T*` on the original
-    /// scale; local methods: the mean of the threshold surface). `params` matter only to
-    /// [`Method::ImprovedOtsu`].
-    pub fn threshold(self, image: &GrayImage, params: &ImprovedOtsuParams) -> Result<Thresholded> {
+    /// scale; local methods: the mean of the threshold surface). `params` matter only to the
+    /// improved Otsu's two rules, `preset` only to [`Method::Recommended`].
+    pub fn threshold(
+        self,
+        image: &GrayImage,
+        preset: seg_otsu::Preset,
+        params: &ImprovedOtsuParams,
+    ) -> Result<Thresholded> {
         let global = |m: &dyn GlobalThreshold| -> Result<Thresholded> {
             let level = m.level_of(image)?;
             Ok(Thresholded {
@@ -145,6 +188,9 @@ impl Method {
         };
         match self {
             Method::ImprovedOtsu => improved(image, params),
+            Method::Recommended => self
+                .recommended_for(preset)
+                .threshold(image, preset, params),
             Method::SizeFreeOtsu => {
                 let density = params
                     .limit_per_megapixel
@@ -204,6 +250,19 @@ fn improved(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<Thresholde
         binary: report.binary,
         level: report.refined_on_original,
     })
+}
+
+/// The default method's local-contrast limit, in seabed spreads. Measured on the visible sets
+/// (docs/DETECTION.md, "Local contrast"): at 1, maximum entropy keeps every true positive of
+/// the SDVDs tiles while their false alarms fall from 45 to 19, and keeps 62 of 63 on the ARIS
+/// frames; at 1.5 or more the tiles lose a target.
+pub const DEFAULT_MIN_CONTRAST: f64 = 1.0;
+
+impl Default for Method {
+    /// [`Method::Recommended`].
+    fn default() -> Self {
+        Method::Recommended
+    }
 }
 
 impl std::fmt::Display for Method {
