@@ -44,6 +44,37 @@ impl Covariance {
         &mut self.data[i * s..i * s + d]
     }
 
+    /// `P_vm ← G P_vm` for the pose rows 0..3 and, mirrored, the pose columns: each new entry
+    /// is `Σ_k g[r][k] · old[k]`, summed for k ascending from 0.0, written to both triangles.
+    /// Row slices, so the loop runs without index arithmetic per entry.
+    pub fn transform_pose_rows(&mut self, g: &nalgebra::Matrix3<f64>) {
+        let (s, d) = (self.stride, self.dim);
+        if d <= 3 {
+            return;
+        }
+        let (pose_rows, map_rows) = self.data.split_at_mut(3 * s);
+        let (r0, rest) = pose_rows.split_at_mut(s);
+        let (r1, r2) = rest.split_at_mut(s);
+        let mirrors = map_rows.chunks_mut(s).take(d - 3);
+        for (((a, b), c), mirror) in r0[3..d]
+            .iter_mut()
+            .zip(&mut r1[3..d])
+            .zip(&mut r2[3..d])
+            .zip(mirrors)
+        {
+            let old = [*a, *b, *c];
+            let new: [f64; 3] = std::array::from_fn(|r| {
+                let mut v = 0.0;
+                for (k, o) in old.iter().enumerate() {
+                    v += g[(r, k)] * o;
+                }
+                v
+            });
+            [*a, *b, *c] = new;
+            mirror[..3].copy_from_slice(&new);
+        }
+    }
+
     /// Grows to `dim + extra` with zero new rows and columns.
     pub fn grow(&mut self, extra: usize) {
         let new_dim = self.dim + extra;

@@ -242,18 +242,8 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
                 *out = acc;
             }
         }
-        // Cross-covariances P_vm ← G_v P_vm, one map column at a time, in place.
-        for col in 3..self.p.dim() {
-            let old = [self.p.get(0, col), self.p.get(1, col), self.p.get(2, col)];
-            for r in 0..3 {
-                let mut v = 0.0;
-                for (k, o) in old.iter().enumerate() {
-                    v += gv[(r, k)] * o;
-                }
-                self.p.set(r, col, v);
-                self.p.set(col, r, v);
-            }
-        }
+        // Cross-covariances P_vm ← G_v P_vm, in place.
+        self.p.transform_pose_rows(&gv);
         for (i, j) in (0..3).flat_map(|i| (0..3).map(move |j| (i, j))) {
             self.p.set(i, j, 0.5 * (new_vv[i][j] + new_vv[j][i]));
         }

@@ -100,12 +100,17 @@ pub(crate) fn innovation_covariance_only(p: &Covariance, blocks: &[Block]) -> DM
 /// same sums in the same order as [`innovation_covariance_only`], without heap allocation.
 pub(crate) fn block_innovation_covariance(p: &Covariance, block: &Block) -> [[f64; 2]; 2] {
     let blocks = std::slice::from_ref(block);
+    // B = P Hᵀ on the block's rows, each entry once (S uses each twice).
+    let b: [[f64; 2]; 5] = std::array::from_fn(|k| {
+        let row = p.row(block.cols[k]);
+        std::array::from_fn(|col| b_entry(row, blocks, col))
+    });
     let s: [[f64; 2]; 2] = std::array::from_fn(|r| {
         std::array::from_fn(|col| {
             let hpht: f64 = block.h[r]
                 .iter()
-                .zip(&block.cols)
-                .map(|(h, &c)| h * b_entry(p.row(c), blocks, col))
+                .zip(&b)
+                .map(|(h, b_row)| h * b_row[col])
                 .sum();
             hpht + block.noise[r][col]
         })
