@@ -9,15 +9,17 @@ use sim_world::plot::{anees_svg, trajectory_svg};
 use sim_world::{Association, Config, MedianMax, MonteCarlo, World, chi2_band, monte_carlo, run};
 use std::time::Instant;
 
-/// `| duplicates | missing | final pose error median (max) | landmark RMS median (max) | lost |`
+/// `| duplicates | missing | final pose error median (max) | landmark RMS median (max) |
+/// nearest-true RMS median (max) | lost |`
 fn row(mc: &MonteCarlo) -> String {
     let n = mc.runs.len();
     format!(
-        "{} of {n} | {} of {n} | {} | {} | {}",
+        "{} of {n} | {} of {n} | {} | {} | {} | {}",
         mc.runs_with_duplicates(),
         mc.runs_missing_landmarks(),
         mc.final_pose_error(),
         mc.landmark_rms(),
+        mc.landmark_rms_nearest(),
         mc.runs_lost(5.0),
     )
 }
@@ -74,7 +76,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (61..=260).collect(),
     ] {
         println!(
-            "\nseeds {}–{}\n| filter | association | assumed noise | duplicates | missing landmarks | final pose error median (max) | landmark RMS median (max) | lost (final error > 5 m) |\n|---|---|---|---|---|---|---|---|",
+            "\nseeds {}–{}\n| filter | association | assumed noise | duplicates | missing landmarks | final pose error median (max) | landmark RMS median (max) | nearest-true RMS median (max) | lost (final error > 5 m) |\n|---|---|---|---|---|---|---|---|---|",
             seeds[0],
             seeds[seeds.len() - 1]
         );
@@ -97,7 +99,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Which choice does what: JCBB, true noise, the 200 held-out seeds.
     let seeds: Vec<u64> = (61..=260).collect();
     println!(
-        "\nJCBB ×1, seeds 61–260, by filter choice\n| first-estimates Jacobians | second-order terms | new-landmark test as a point too | duplicates | missing landmarks | final pose error median (max) | landmark RMS median (max) | lost |\n|---|---|---|---|---|---|---|---|"
+        "\nJCBB ×1, seeds 61–260, by filter choice\n| first-estimates Jacobians | second-order terms | new-landmark test as a point too | duplicates | missing landmarks | final pose error median (max) | landmark RMS median (max) | nearest-true RMS median (max) | lost |\n|---|---|---|---|---|---|---|---|---|"
     );
     for choice in 0..8u8 {
         let c = Config {

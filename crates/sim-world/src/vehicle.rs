@@ -221,6 +221,11 @@ pub struct RunResult {
     /// RMS landmark error after an optimal one-to-one matching of estimated to true landmarks
     /// (Hungarian algorithm on distances), m.
     pub landmark_rms: f64,
+    /// RMS over the estimated landmarks of the distance to the nearest true landmark, m:
+    /// Bailey's metric. It does not penalise a duplicate (both twins lie near a true landmark);
+    /// with no more estimates than true landmarks (every estimate matched) it is never above
+    /// `landmark_rms`.
+    pub landmark_rms_nearest: f64,
     /// Estimated landmark positions, and the true landmark each was matched to.
     pub landmarks: Vec<([f64; 2], Option<usize>)>,
     /// The 2×2 covariance of each estimated landmark, in the same order.
@@ -541,6 +546,21 @@ fn summarise(
     } else {
         (matched.iter().sum::<f64>() / matched.len() as f64).sqrt()
     };
+    let nearest: Vec<f64> = estimated
+        .iter()
+        .map(|&m| {
+            world
+                .landmarks
+                .iter()
+                .map(|&t| dist2(m, t))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let landmark_rms_nearest = if nearest.is_empty() || world.landmarks.is_empty() {
+        0.0
+    } else {
+        (nearest.iter().sum::<f64>() / nearest.len() as f64).sqrt()
+    };
     RunResult {
         log,
         mapped: estimated.len(),
@@ -548,6 +568,7 @@ fn summarise(
         final_pose_error,
         rms_pose_error,
         landmark_rms,
+        landmark_rms_nearest,
         landmarks: estimated.into_iter().zip(assignment).collect(),
         landmark_covariances,
     }
@@ -584,9 +605,14 @@ impl MonteCarlo {
         MedianMax::of(self.runs.iter().map(|r| r.final_pose_error).collect())
     }
 
-    /// The landmark RMS error over the runs.
+    /// The landmark RMS error over the runs (one-to-one matching).
     pub fn landmark_rms(&self) -> MedianMax {
         MedianMax::of(self.runs.iter().map(|r| r.landmark_rms).collect())
+    }
+
+    /// The nearest-true landmark RMS error over the runs (Bailey's metric).
+    pub fn landmark_rms_nearest(&self) -> MedianMax {
+        MedianMax::of(self.runs.iter().map(|r| r.landmark_rms_nearest).collect())
     }
 
     /// Mean over runs of the pose NEES at observation step `k` (runs that reached it), and the

@@ -66,7 +66,7 @@ fn association_robustness_over_20_seeds() {
     let w = webmap();
     let seeds: Vec<u64> = (1..=20).collect();
     let mut s = String::from(
-        "| filter | association | assumed noise | runs with duplicates | runs missing landmarks | final pose error median (max) | landmark RMS median (max) |\n|---|---|---|---|---|---|---|\n",
+        "| filter | association | assumed noise | runs with duplicates | runs missing landmarks | final pose error median (max) | landmark RMS median (max) | nearest-true RMS median (max) |\n|---|---|---|---|---|---|---|---|\n",
     );
     for (filter, base) in [
         ("textbook", Config::default()),
@@ -90,9 +90,10 @@ fn association_robustness_over_20_seeds() {
             }
             writeln!(
                 s,
-                "| {filter} | {association:?} | ×{scale} | {dup} of 20 | {missing} of 20 | {} | {} |",
+                "| {filter} | {association:?} | ×{scale} | {dup} of 20 | {missing} of 20 | {} | {} | {} |",
                 mc.final_pose_error(),
-                mc.landmark_rms()
+                mc.landmark_rms(),
+                mc.landmark_rms_nearest()
             )
             .unwrap();
         }
