@@ -157,11 +157,27 @@ pub(crate) struct GradientRows<S> {
     column: Vec<f64>,
     padded: Vec<f64>,
     largest_input: f64,
+    /// Small images only ([`CACHE_BYTES`]): every `(dx, dy)` row of the first pass, so that
+    /// later passes read them instead of convolving again.
+    cache: Option<Vec<f64>>,
+    /// Rows `0..cached_rows` are in the cache.
+    cached_rows: usize,
 }
 
+/// Images whose two derivative planes fit in this many bytes (2 Mpx) keep them from the first
+/// pass: there the planes still sit in the caches, and recomputing cost up to a third of
+/// Canny's time; above it each pass recomputes, and memory stays `O(taps · width)`.
+pub(crate) const CACHE_BYTES: usize = 32 << 20;
+
 impl<S: RowSource> GradientRows<S> {
-    /// `smooth` is `g`, `derivative` is `g′`, both of odd length.
-    pub(crate) fn new(source: S, smooth: Vec<f64>, derivative: Vec<f64>) -> Self {
+    /// `smooth` is `g`, `derivative` is `g′`, both of odd length; the derivative planes are
+    /// kept when they fit in `cache_bytes` ([`CACHE_BYTES`] in `canny`).
+    pub(crate) fn new(
+        source: S,
+        smooth: Vec<f64>,
+        derivative: Vec<f64>,
+        cache_bytes: usize,
+    ) -> Self {
         let (width, height, taps) = (source.width(), source.height(), smooth.len());
         Self {
             source,
@@ -175,6 +191,9 @@ impl<S: RowSource> GradientRows<S> {
             column: vec![0.0; width],
             padded: vec![0.0; width + taps - 1],
             largest_input: 0.0,
+            cache: (2 * width * height * std::mem::size_of::<f64>() <= cache_bytes)
+                .then(|| Vec::with_capacity(2 * width * height)),
+            cached_rows: 0,
             smooth,
         }
     }
@@ -205,6 +224,25 @@ impl<S: RowSource> GradientRows<S> {
     /// Writes the gradient of row `y` into `dx` and `dy`. Within a pass, rows are asked for in
     /// increasing order.
     pub(crate) fn row(&mut self, y: usize, dx: &mut [f64], dy: &mut [f64]) {
+        let w = self.width;
+        if let Some(cache) = &mut self.cache {
+            if y < self.cached_rows {
+                let row = &cache[2 * w * y..2 * w * (y + 1)];
+                dx.copy_from_slice(&row[..w]);
+                dy.copy_from_slice(&row[w..]);
+                return;
+            }
+            debug_assert_eq!(y, self.cached_rows, "rows are computed in order");
+        }
+        self.compute_row(y, dx, dy);
+        if let Some(cache) = &mut self.cache {
+            cache.extend_from_slice(dx);
+            cache.extend_from_slice(dy);
+            self.cached_rows += 1;
+        }
+    }
+
+    fn compute_row(&mut self, y: usize, dx: &mut [f64], dy: &mut [f64]) {
         let (w, h, taps) = (self.width, self.height, self.taps());
         let r = taps / 2;
         while self.next_source <= (y + r).min(h - 1) {

@@ -27,7 +27,7 @@ use crate::error::{Error, Result};
 use crate::float_image::FloatImage;
 use crate::gaussian::{check_sigma, numpy_sum};
 use crate::mask::{Mask, MaskView};
-use gradient::{GradientRows, RowSource, SmoothedMask};
+use gradient::{CACHE_BYTES, GradientRows, RowSource, SmoothedMask};
 use suppress::{Neighbourhood, StrongPixels, hysteresis, suppress_row};
 
 /// How Canny chooses its two thresholds (on the magnitude normalised to [0, 1]).
@@ -120,7 +120,8 @@ pub fn canny(image: &FloatImage, params: &CannyParams) -> Result<CannyOutput> {
 /// Otsu's step 2), without either `f64` image. Extra memory is one byte per pixel for the
 /// kept pixels, one bit for the strong ones, the hysteresis runs, and rings of `2·⌈4σ⌉ + 1`
 /// rows of `f64` (26 rows at σ = √2): about 1.2 bytes per pixel on a large image, where the
-/// whole-image computation needs about 40.
+/// whole-image computation needs about 40. Images up to 2 Mpx also keep their two derivative
+/// planes (16 bytes per pixel) to save the second pass's convolutions.
 ///
 /// ```
 /// use edge_morph::{CannyParams, CannyThresholds, FloatImage, Mask, canny, canny_smoothed_mask,
@@ -144,10 +145,19 @@ pub fn canny_smoothed_mask(
 }
 
 fn canny_rows<S: RowSource>(source: S, params: &CannyParams) -> Result<CannyOutput> {
+    canny_rows_caching(source, params, CACHE_BYTES)
+}
+
+/// [`canny_rows`] keeping the derivative planes when they fit in `cache_bytes`.
+fn canny_rows_caching<S: RowSource>(
+    source: S,
+    params: &CannyParams,
+    cache_bytes: usize,
+) -> Result<CannyOutput> {
     check_sigma(params.sigma)?;
     let thresholds = validate(params.thresholds)?;
     let (g, d) = gaussian_and_derivative(params.sigma);
-    let mut gradient = GradientRows::new(source, g, d);
+    let mut gradient = GradientRows::new(source, g, d, cache_bytes);
     let (w, h) = (gradient.width(), gradient.height());
     let norm = match params.precision {
         CannyPrecision::Exact => f64::hypot,
@@ -476,7 +486,7 @@ mod tests {
         ) {
             let image = FloatImage::from_vec(w, h, pixels).unwrap();
             let (g, d) = gaussian_and_derivative(std::f64::consts::SQRT_2);
-            let mut rows = GradientRows::new(&image, g, d);
+            let mut rows = GradientRows::new(&image, g, d, 0);
             let (mut dx, mut dy) = (vec![0.0; w], vec![0.0; w]);
             let mut brute = 0.0f64;
             for y in 0..h {
@@ -484,6 +494,29 @@ mod tests {
                 brute = dx.iter().zip(&dy).fold(brute, |m, (&x, &y)| m.max(x.hypot(y)));
             }
             prop_assert_eq!(largest_magnitude(&mut rows, f64::hypot), brute);
+        }
+
+        /// Keeping the derivative planes (small images) and recomputing them (large ones) give
+        /// the same edges, whatever the threshold kind.
+        #[test]
+        fn cached_and_recomputed_gradients_give_the_same_edges(
+            (w, h, pixels) in (0usize..24, 0usize..24).prop_flat_map(|(w, h)| {
+                (Just(w), Just(h), prop::collection::vec(0.0f64..1.0, w * h))
+            }),
+            automatic in any::<bool>(),
+        ) {
+            let image = FloatImage::from_vec(w, h, pixels).unwrap();
+            let params = CannyParams {
+                thresholds: if automatic {
+                    CannyThresholds::Automatic
+                } else {
+                    CannyThresholds::Scalar(0.3)
+                },
+                ..Default::default()
+            };
+            let cached = canny_rows_caching(&image, &params, usize::MAX).unwrap();
+            let recomputed = canny_rows_caching(&image, &params, 0).unwrap();
+            prop_assert_eq!(cached, recomputed);
         }
     }
 }
