@@ -132,6 +132,36 @@ pub fn regions(mask: MaskView<'_>, connectivity: Connectivity) -> Vec<Region> {
     region_stats(&Components::of(mask, true, connectivity))
 }
 
+/// The sum of `values` (row-major, one per pixel) over each region of the foreground, in the
+/// order of [`regions`], without a label image: O(runs) memory.
+///
+/// ```
+/// use edge_morph::{Connectivity, Mask, region_sums};
+/// let mask = Mask::from_fn(4, 2, |x, _| x != 2);
+/// let values: Vec<u8> = (0..8).collect();
+/// // Region 1: columns 0–1 (0 + 1 + 4 + 5); region 2: column 3 (3 + 7).
+/// assert_eq!(region_sums(mask.view(), Connectivity::Eight, &values)?, vec![10, 10]);
+/// # Ok::<(), edge_morph::Error>(())
+/// ```
+pub fn region_sums(
+    mask: MaskView<'_>,
+    connectivity: Connectivity,
+    values: &[u8],
+) -> crate::Result<Vec<u64>> {
+    crate::mask::check_len(mask.width(), mask.height(), values.len())?;
+    let components = Components::of(mask, true, connectivity);
+    let mut sums = vec![0u64; components.count];
+    let w = mask.width();
+    for (run, c) in components.iter() {
+        let start = run.y as usize * w;
+        sums[c] += values[start + run.x0 as usize..start + run.x1 as usize]
+            .iter()
+            .map(|&v| u64::from(v))
+            .sum::<u64>();
+    }
+    Ok(sums)
+}
+
 fn region_stats(components: &Components) -> Vec<Region> {
     let mut regions = vec![Region::empty(); components.count];
     for (run, c) in components.iter() {

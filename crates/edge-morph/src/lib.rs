@@ -48,7 +48,7 @@ pub use components::Connectivity;
 pub use error::{Error, Result};
 pub use float_image::FloatImage;
 pub use gaussian::{filter_replicate, gaussian_kernel_2d};
-pub use label::{Labels, Region, label, regions};
+pub use label::{Labels, Region, label, region_sums, regions};
 pub use mask::{Mask, MaskView};
 pub use morph::{area_open, bridge, count_small_components, dilate_square, fill_holes};
 pub use thin::thin_once;

@@ -4,7 +4,8 @@
 //! the seabed casts an acoustic shadow away from the sonar). Both compare with the seabed
 //! around a region, in units of that seabed's speckle spread.
 
-use edge_morph::{Connectivity, Labels, Mask, Region, label};
+use crate::error::{Error, Result};
+use edge_morph::{Connectivity, Mask, Region, region_sums};
 use image::GrayImage;
 
 /// Pixels of seabed around a region's box that it is compared with.
@@ -35,64 +36,93 @@ pub struct Rejection {
 }
 
 impl Rejection {
-    /// Per region of `filled` (Algorithm 2's final mask, in its raster order), whether a step
-    /// rejects it. The mask is labelled once, and only when a step is on.
-    pub fn clutter(&self, image: &GrayImage, filled: &Mask) -> Vec<bool> {
+    /// Per region of `filled` (Algorithm 2's final mask; `regions` are its 8-connected regions
+    /// in raster order, as `Algorithm2Output` holds them), whether a step rejects it. Nothing
+    /// is computed when no step is on, and no label image ever: the memory is the mask's runs.
+    pub fn clutter(
+        &self,
+        image: &GrayImage,
+        filled: &Mask,
+        regions: &[Region],
+    ) -> Result<Vec<bool>> {
         if *self == Rejection::default() {
-            return Vec::new();
+            return Ok(Vec::new());
         }
-        let labels = label(filled.view(), Connectivity::Eight);
-        let contrast = self
-            .min_contrast
-            .map(|min| (local_contrast(image, &labels, RING), min));
-        let shadow = self.min_shadow.map(|(direction, min)| {
-            let scores = shadow_contrast(image, &labels, direction, SHADOW_LENGTH, RING);
-            (scores, min)
-        });
+        let contrast = match self.min_contrast {
+            Some(min) => Some((local_contrast(image, filled, regions, RING)?, min)),
+            None => None,
+        };
+        let shadow = match self.min_shadow {
+            Some((direction, min)) => {
+                let scores =
+                    shadow_contrast(image, filled, regions, direction, SHADOW_LENGTH, RING)?;
+                Some((scores, min))
+            }
+            None => None,
+        };
         let below = |scores: &Option<(Vec<f64>, f64)>, k: usize| {
             scores.as_ref().is_some_and(|(s, min)| s[k] < *min)
         };
-        (0..labels.regions.len())
+        Ok((0..regions.len())
             .map(|k| below(&contrast, k) || below(&shadow, k))
-            .collect()
+            .collect())
     }
 }
 
-/// Sums over the pixels of a box: those of one region, and those of no region (the seabed).
-#[derive(Clone, Copy, Default)]
-struct BoxMoments {
-    inside: f64,
-    inside_n: f64,
-    seabed: f64,
-    seabed_sq: f64,
-    seabed_n: f64,
+/// Checks that `image`, `filled` and `regions` belong together: the same size, and every
+/// region inside the mask.
+fn check_inputs(image: &GrayImage, filled: &Mask, regions: &[Region]) -> Result<()> {
+    let (w, h) = image.dimensions();
+    if (w as usize, h as usize) != (filled.width(), filled.height()) {
+        return Err(Error::Mismatch(format!(
+            "the image is {w} x {h}, the mask {} x {}",
+            filled.width(),
+            filled.height()
+        )));
+    }
+    if let Some(r) = regions
+        .iter()
+        .find(|r| r.max_x >= filled.width() || r.max_y >= filled.height())
+    {
+        return Err(Error::Mismatch(format!(
+            "a region reaches ({}, {}), outside the {} x {} mask",
+            r.max_x,
+            r.max_y,
+            filled.width(),
+            filled.height()
+        )));
+    }
+    Ok(())
 }
 
-impl BoxMoments {
-    /// The moments of the box `[x0, x1] × [y0, y1]` for region label `id` (0: none).
+/// Sums over the seabed pixels of a box: those of no region.
+#[derive(Clone, Copy, Default)]
+struct Seabed {
+    sum: f64,
+    sum_sq: f64,
+    n: f64,
+}
+
+impl Seabed {
+    /// The seabed of the box `[x0, x1] × [y0, y1]`: its pixels outside `filled`.
     fn of(
         image: &GrayImage,
-        labels: &Labels,
+        filled: &Mask,
         (x0, x1, y0, y1): (usize, usize, usize, usize),
-        id: u32,
     ) -> Self {
-        let (w, pixels) = (labels.width, image.as_raw());
-        let mut m = BoxMoments::default();
+        let (w, pixels, mask) = (filled.width(), image.as_raw(), filled.as_bytes());
+        let mut m = Seabed::default();
         for y in y0..=y1 {
-            for x in x0..=x1 {
-                let v = f64::from(pixels[y * w + x]);
-                match labels.labels[y * w + x] {
-                    0 => {
-                        m.seabed += v;
-                        m.seabed_sq += v * v;
-                        m.seabed_n += 1.0;
-                    }
-                    l if l == id => {
-                        m.inside += v;
-                        m.inside_n += 1.0;
-                    }
-                    _ => {}
-                }
+            let row = y * w + x0..=y * w + x1;
+            for (&v, _) in pixels[row.clone()]
+                .iter()
+                .zip(&mask[row])
+                .filter(|(_, b)| **b == 0)
+            {
+                let v = f64::from(v);
+                m.sum += v;
+                m.sum_sq += v * v;
+                m.n += 1.0;
             }
         }
         m
@@ -100,10 +130,10 @@ impl BoxMoments {
 
     /// The seabed's mean and spread (its standard deviation, at least 1), when it has at least
     /// two pixels.
-    fn seabed(&self) -> Option<(f64, f64)> {
-        (self.seabed_n >= 2.0).then(|| {
-            let mean = self.seabed / self.seabed_n;
-            let spread = (self.seabed_sq / self.seabed_n - mean * mean)
+    fn mean_and_spread(&self) -> Option<(f64, f64)> {
+        (self.n >= 2.0).then(|| {
+            let mean = self.sum / self.n;
+            let spread = (self.sum_sq / self.n - mean * mean)
                 .max(0.0)
                 .sqrt()
                 .max(1.0);
@@ -112,61 +142,81 @@ impl BoxMoments {
     }
 }
 
-/// `region`'s box grown by `ring` pixels, within the image.
-fn ring_box(r: &Region, labels: &Labels, ring: usize) -> (usize, usize, usize, usize) {
+/// `region`'s box grown by `ring` pixels, within the mask.
+fn ring_box(r: &Region, filled: &Mask, ring: usize) -> (usize, usize, usize, usize) {
     (
         r.min_x.saturating_sub(ring),
-        (r.max_x + ring).min(labels.width - 1),
+        (r.max_x + ring).min(filled.width() - 1),
         r.min_y.saturating_sub(ring),
-        (r.max_y + ring).min(labels.height - 1),
+        (r.max_y + ring).min(filled.height() - 1),
     )
 }
 
-/// The contrast of each labelled region: `(mean inside − mean of the seabed) / spread`, the
-/// seabed being the pixels of no region within `ring` pixels of the region's box (the
-/// detector uses [`RING`]). A region without seabed around it scores 0.
+/// The contrast of each region of `filled` (`regions`: its 8-connected regions in raster
+/// order): `(mean inside − mean of the seabed) / spread`, the seabed being the pixels of no
+/// region within `ring` pixels of the region's box (the detector uses [`RING`]). A region
+/// without seabed around it scores 0.
 ///
 /// ```
-/// use edge_morph::{Connectivity, Mask, label};
+/// use edge_morph::{Connectivity, Mask, regions};
 /// // A 4 × 4 target at 200 on a seabed alternating 40 and 60 (mean 50, spread 10).
 /// let image = image::GrayImage::from_fn(20, 20, |x, y| {
 ///     let target = (8..12).contains(&x) && (8..12).contains(&y);
 ///     image::Luma([if target { 200 } else if (x + y) % 2 == 0 { 40 } else { 60 }])
 /// });
 /// let filled = Mask::from_fn(20, 20, |x, y| (8..12).contains(&x) && (8..12).contains(&y));
-/// let c = sonar_detect::local_contrast(&image, &label(filled.view(), Connectivity::Eight), 8);
+/// let found = regions(filled.view(), Connectivity::Eight);
+/// let c = sonar_detect::local_contrast(&image, &filled, &found, 8)?;
 /// assert!((c[0] - 15.0).abs() < 1e-9);
+/// // A mask of another image is refused.
+/// let other = Mask::from_fn(10, 40, |_, _| false);
+/// assert!(sonar_detect::local_contrast(&image, &other, &found, 8).is_err());
+/// # Ok::<(), sonar_detect::Error>(())
 /// ```
-pub fn local_contrast(image: &GrayImage, labels: &Labels, ring: usize) -> Vec<f64> {
-    labels
-        .regions
+pub fn local_contrast(
+    image: &GrayImage,
+    filled: &Mask,
+    regions: &[Region],
+    ring: usize,
+) -> Result<Vec<f64>> {
+    check_inputs(image, filled, regions)?;
+    let sums = region_sums(filled.view(), Connectivity::Eight, image.as_raw())?;
+    if sums.len() != regions.len() {
+        return Err(Error::Mismatch(format!(
+            "{} regions given, the mask has {}",
+            regions.len(),
+            sums.len()
+        )));
+    }
+    Ok(regions
         .iter()
-        .enumerate()
-        .map(|(k, r)| {
-            let m = BoxMoments::of(image, labels, ring_box(r, labels, ring), k as u32 + 1);
-            match m.seabed() {
-                Some((mean, spread)) if m.inside_n > 0.0 => (m.inside / m.inside_n - mean) / spread,
+        .zip(sums)
+        .map(|(r, sum)| {
+            let seabed = Seabed::of(image, filled, ring_box(r, filled, ring));
+            match seabed.mean_and_spread() {
+                Some((mean, spread)) if r.area > 0 => (sum as f64 / r.area as f64 - mean) / spread,
                 _ => 0.0,
             }
         })
-        .collect()
+        .collect())
 }
 
-/// How dark the strip of `length` pixels beyond each labelled region (in `direction`) is
+/// How dark the strip of `length` pixels beyond each region of `filled` (in `direction`) is
 /// against the seabed within `ring` pixels of the region, in units of its spread:
 /// `(mean of the seabed − mean of the strip's seabed pixels) / spread`; positive when a
 /// shadow follows the highlight. A strip off the image scores 0. The detector uses
 /// [`SHADOW_LENGTH`] and [`RING`].
 pub fn shadow_contrast(
     image: &GrayImage,
-    labels: &Labels,
+    filled: &Mask,
+    regions: &[Region],
     direction: ShadowDirection,
     length: usize,
     ring: usize,
-) -> Vec<f64> {
-    let (w, n) = (labels.width, length);
-    labels
-        .regions
+) -> Result<Vec<f64>> {
+    check_inputs(image, filled, regions)?;
+    let (w, n) = (filled.width(), length);
+    Ok(regions
         .iter()
         .map(|r| {
             let strip = match direction {
@@ -181,16 +231,14 @@ pub fn shadow_contrast(
                 }
                 _ => None,
             };
-            let around = BoxMoments::of(image, labels, ring_box(r, labels, ring), 0).seabed();
-            let shadow = strip.map(|b| BoxMoments::of(image, labels, b, 0));
+            let around = Seabed::of(image, filled, ring_box(r, filled, ring)).mean_and_spread();
+            let shadow = strip.map(|b| Seabed::of(image, filled, b));
             match (around, shadow) {
-                (Some((mean, spread)), Some(s)) if s.seabed_n > 0.0 => {
-                    (mean - s.seabed / s.seabed_n) / spread
-                }
+                (Some((mean, spread)), Some(s)) if s.n > 0.0 => (mean - s.sum / s.n) / spread,
                 _ => 0.0,
             }
         })
-        .collect()
+        .collect())
 }
 
 #[cfg(test)]
@@ -216,7 +264,8 @@ mod tests {
         let filled = Mask::from_fn(40, 20, |x, y| {
             ((5..11).contains(&x) || (25..31).contains(&x)) && (5..11).contains(&y)
         });
-        let c = local_contrast(&image, &label(filled.view(), Connectivity::Eight), 4);
+        let found = edge_morph::regions(filled.view(), Connectivity::Eight);
+        let c = local_contrast(&image, &filled, &found, 4).unwrap();
         assert_eq!(c.len(), 2);
         assert!((c[0] - 15.0).abs() < 1e-9, "{c:?}"); // (200 − 50) / 10
         assert!((c[1] - 1.2).abs() < 1e-9, "{c:?}"); // (62 − 50) / 10
@@ -242,12 +291,14 @@ mod tests {
         let filled = Mask::from_fn(40, 30, |x, y| {
             ((5..11).contains(&x) || (25..31).contains(&x)) && (20..24).contains(&y)
         });
-        let labels = label(filled.view(), Connectivity::Eight);
-        let s = shadow_contrast(&image, &labels, ShadowDirection::Up, 12, 8);
+        let found = edge_morph::regions(filled.view(), Connectivity::Eight);
+        let s = shadow_contrast(&image, &filled, &found, ShadowDirection::Up, 12, 8).unwrap();
         assert!(s[0] > 1.0 && s[1].abs() < 0.5, "{s:?}");
         // Off the image there is no strip to look at.
         assert_eq!(
-            shadow_contrast(&image, &labels, ShadowDirection::Right, 12, 8).len(),
+            shadow_contrast(&image, &filled, &found, ShadowDirection::Right, 12, 8)
+                .unwrap()
+                .len(),
             2
         );
     }

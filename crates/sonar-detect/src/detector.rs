@@ -129,17 +129,15 @@ impl Detector {
     /// An upper bound on the peak memory of detecting in an 8-bit image, in bytes per pixel
     /// (the image included), for budgeting concurrent inputs. Measured on 8 Mpx speckle and
     /// ship-mosaic images (docs/PERFORMANCE.md, `cargo run -p xtask --release --
-    /// bench-memory`): 9.4–10.9 for global methods including the improved Otsu, 28 for the
-    /// local ones (their summed-area tables and level surface), 2 more with a rejection step
-    /// (its label image). Rounded up here.
+    /// bench-memory`): 9.4–10.9 for global methods, the improved Otsu and the default
+    /// (rejection included: it needs no label image), 28 for the local ones (their summed-area
+    /// tables and level surface). Rounded up here.
     pub fn peak_bytes_per_pixel(&self) -> u64 {
-        let method = if self.method.is_local() { 30 } else { 12 };
-        let rejection = if self.rejection == Rejection::default() {
-            0
+        if self.method.recommended_for(self.preset).is_local() {
+            30
         } else {
-            4
-        };
-        method + rejection
+            12
+        }
     }
 
     /// The segmentation method.
@@ -174,7 +172,9 @@ impl Detector {
             thresholded.binary.view(),
             &Algorithm2Params::with_min_area(self.open_area()),
         )?;
-        let clutter = self.rejection.clutter(image, &regions.filled);
+        let clutter = self
+            .rejection
+            .clutter(image, &regions.filled, &regions.regions)?;
         Ok(Segmentation {
             level: thresholded.level,
             rule: thresholded.rule,
@@ -251,12 +251,15 @@ mod tests {
     }
 
     #[test]
-    fn the_memory_bound_counts_local_surfaces_and_label_images() {
+    fn the_memory_bound_counts_local_surfaces() {
         let global = Detector::new(Method::ImprovedOtsu, Preset::Fls);
         let local = Detector::new(Method::Sauvola, Preset::Fls);
         assert!(local.peak_bytes_per_pixel() > global.peak_bytes_per_pixel());
-        let rejecting = global.with_min_contrast(1.0).unwrap();
-        assert!(rejecting.peak_bytes_per_pixel() > global.peak_bytes_per_pixel());
+        let default = Detector::new(Method::default(), Preset::Fls);
+        assert_eq!(
+            default.peak_bytes_per_pixel(),
+            global.peak_bytes_per_pixel()
+        );
     }
 
     #[test]

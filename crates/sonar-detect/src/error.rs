@@ -16,6 +16,9 @@ pub enum Error {
     /// Algorithm 2's morphology rejected its parameters.
     #[error(transparent)]
     Morphology(#[from] edge_morph::Error),
+    /// A rejection score was given an image, a mask and regions that do not belong together.
+    #[error("the contrast scores need Algorithm 2's mask and regions of the same image: {0}")]
+    Mismatch(String),
     /// A detector setting is out of range.
     #[error("invalid {name} = {value}: {why}")]
     InvalidParameter {
