@@ -163,12 +163,17 @@ pub fn chi2_quantile_even(dof: usize, p: f64) -> f64 {
 /// matrices: the same factorisation as [`nis`] on the same `S`.
 fn block_nis(p: &crate::covariance::Covariance, block: &Block) -> Option<(f64, f64)> {
     let s = block_innovation_covariance(p, block);
-    let chol = nalgebra::Matrix2::new(s[0][0], s[0][1], s[1][0], s[1][1]).cholesky()?;
-    let y = chol
-        .l()
-        .solve_lower_triangular(&nalgebra::Vector2::from(block.innovation))?;
-    let log_det = 2.0 * chol.l().diagonal().iter().map(|d| d.ln()).sum::<f64>();
-    Some((y.norm_squared(), log_det))
+    // nalgebra's Cholesky factor and lower-triangular solve of a 2 × 2, written out operation
+    // for operation (the proptest below checks the bits against the general path): a factor
+    // exists when both pivots are positive.
+    let pivot = |v: f64| (v > 0.0).then(|| v.sqrt());
+    let l00 = pivot(s[0][0])?;
+    let l10 = s[1][0] / l00;
+    let l11 = pivot(s[1][1] + (-l10) * l10)?;
+    let y0 = block.innovation[0] / l00;
+    let y1 = (block.innovation[1] + (-y0) * l10) / l11;
+    let log_det = 2.0 * [l00.ln(), l11.ln()].iter().sum::<f64>();
+    Some((y0 * y0 + y1 * y1, log_det))
 }
 
 /// NIS and `ln det S` of one block.
