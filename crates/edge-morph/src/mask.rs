@@ -227,3 +227,26 @@ pub(crate) fn check_len(width: usize, height: usize, len: usize) -> Result<()> {
         })
     }
 }
+
+/// The row-major indices of the eight neighbours of pixel `i` in an image `width` pixels wide
+/// (the row above, the two beside, the row below), for an interior pixel: the caller keeps `i`
+/// off the border.
+///
+/// ```
+/// // Pixel (1, 1) of a 3-wide image is index 4; its neighbours are all the others.
+/// assert_eq!(edge_morph::neighbours_8(4, 3), [0, 1, 2, 3, 5, 6, 7, 8]);
+/// ```
+#[inline]
+pub fn neighbours_8(i: usize, width: usize) -> [usize; 8] {
+    let w = width;
+    [
+        i - w - 1,
+        i - w,
+        i - w + 1,
+        i - 1,
+        i + 1,
+        i + w - 1,
+        i + w,
+        i + w + 1,
+    ]
+}

@@ -92,10 +92,9 @@ pub struct ImprovedOtsuParams {
     /// The rule fires when `N_x > limit`.
     pub limit: usize,
     /// When set, replaces `limit` by `⌊limit_per_megapixel · pixels / 10⁶⌋`: a size-free rule.
-    /// `N_x` counts speckle specks, whose number grows with the image's area (synthetic scenes
-    /// rendered at 0.25× to 2× give 965–5 760 per Mpx, fairly steady for each scene), so a
-    /// fixed count set on one image size cannot transfer to another. `None` (the paper's rule)
-    /// in every preset.
+    /// `N_x` counts speckle specks, whose number grows with the image's area, so a fixed count
+    /// set on one image size cannot transfer to another (measurements: docs/DETECTION.md, "A
+    /// size-free firing rule"). `None` (the paper's rule) in every preset.
     pub limit_per_megapixel: Option<f64>,
     /// Canny's high threshold (low = `canny_low_ratio · high`).
     pub canny_high: f64,

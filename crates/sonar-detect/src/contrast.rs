@@ -48,18 +48,17 @@ impl Rejection {
         if *self == Rejection::default() {
             return Ok(Vec::new());
         }
-        let contrast = match self.min_contrast {
-            Some(min) => Some((local_contrast(image, filled, regions, RING)?, min)),
-            None => None,
-        };
-        let shadow = match self.min_shadow {
-            Some((direction, min)) => {
-                let scores =
-                    shadow_contrast(image, filled, regions, direction, SHADOW_LENGTH, RING)?;
-                Some((scores, min))
-            }
-            None => None,
-        };
+        let contrast = self
+            .min_contrast
+            .map(|min| local_contrast(image, filled, regions, RING).map(|s| (s, min)))
+            .transpose()?;
+        let shadow = self
+            .min_shadow
+            .map(|(direction, min)| {
+                shadow_contrast(image, filled, regions, direction, SHADOW_LENGTH, RING)
+                    .map(|s| (s, min))
+            })
+            .transpose()?;
         let below = |scores: &Option<(Vec<f64>, f64)>, k: usize| {
             scores.as_ref().is_some_and(|(s, min)| s[k] < *min)
         };

@@ -171,16 +171,7 @@ fn fill_gaps(pixels: &mut [u8], covered: &mut [bool], w: usize, h: usize) {
                 continue;
             }
             let (mut sum, mut n) = (0u32, 0u32);
-            for j in [
-                i - w - 1,
-                i - w,
-                i - w + 1,
-                i - 1,
-                i + 1,
-                i + w - 1,
-                i + w,
-                i + w + 1,
-            ] {
+            for j in edge_morph::neighbours_8(i, w) {
                 if covered[j] {
                     sum += u32::from(pixels[j]);
                     n += 1;

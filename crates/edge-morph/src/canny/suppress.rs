@@ -120,16 +120,7 @@ pub(crate) fn hysteresis(mut candidates: Mask, strong: &StrongPixels) -> Mask {
         stack.push(seed);
         while let Some(i) = stack.pop() {
             debug_assert!(i % w != 0 && i % w != w - 1 && i >= w, "border pixel {i}");
-            for j in [
-                i - w - 1,
-                i - w,
-                i - w + 1,
-                i - 1,
-                i + 1,
-                i + w - 1,
-                i + w,
-                i + w + 1,
-            ] {
+            for j in crate::mask::neighbours_8(i, w) {
                 if bytes[j] == 1 {
                     bytes[j] = KEPT;
                     stack.push(j);
