@@ -227,7 +227,8 @@ const TINY_SQUARED: f64 = 1e-250;
 
 /// Pass 1: `max norm(dx, dy)` over the image, evaluating `norm` only for the pixels whose
 /// `dx² + dy²` is within [`TIE_MARGIN`] of the largest seen so far (the exact maximum is
-/// among them; `hypot` is a sixth of Canny's time otherwise).
+/// among them; in the suppression pass, which needs every magnitude, `hypot` is 14 % of
+/// `detect`'s time on an 8 Mpx image, by `perf`).
 fn largest_magnitude<S: RowSource>(
     gradient: &mut GradientRows<S>,
     norm: fn(f64, f64) -> f64,
