@@ -1,7 +1,7 @@
 //! Filter step costs for 50, 200 and 1000 landmarks: predict, a one-observation update, a
 //! ten-observation batch, augmentation, ten observations associated by JCBB and applied (the
 //! textbook filter and the consistent one of docs/SLAM.md), and a baseline that reads a buffer
-//! the size of P once.
+//! the size of P once; and the `scale` group (100 to 10 000 landmarks, EKF and UKF).
 //! Run: `cargo bench -p aekf-slam`.
 
 // criterion_group! and criterion_main! generate undocumented items.
@@ -97,7 +97,8 @@ fn filter(c: &mut Criterion) {
                 jacobians: Jacobians::FirstEstimates,
                 second_order: true,
                 ..s.options()
-            });
+            })
+            .expect("valid options");
             s
         };
         let zs: Vec<Observation> = observations(&base, 10).into_iter().map(|o| o.1).collect();
@@ -140,5 +141,39 @@ fn filter(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, filter);
+/// Issue 22's scale: predict and a one-observation update for 100 to 10 000 landmarks, for the
+/// EKF and the UKF (`Jacobians::Unscented`). Both are O(n) per prediction and O(n²) per update;
+/// at 10 000 landmarks `P` is 20 003² doubles (3.2 GB touched). `cargo bench -p aekf-slam --
+/// scale`
+fn scale(c: &mut Criterion) {
+    let mut group = c.benchmark_group("scale");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(3))
+        .warm_up_time(Duration::from_millis(500));
+    for n in [100usize, 1000, 10_000] {
+        for (name, jacobians) in [("ekf", Jacobians::Current), ("ukf", Jacobians::Unscented)] {
+            let mut slam = mapped(n);
+            slam.set_options(Options {
+                jacobians,
+                ..slam.options()
+            })
+            .expect("valid options");
+            let control = SpeedSteer {
+                speed: 3.0,
+                steer: 0.05,
+            };
+            group.bench_function(BenchmarkId::new(format!("{name}_predict"), n), |b| {
+                b.iter(|| slam.predict(black_box(&control), 0.025).unwrap())
+            });
+            let obs = observations(&slam, 1);
+            group.bench_function(BenchmarkId::new(format!("{name}_update_1_obs"), n), |b| {
+                b.iter(|| slam.observe_known(black_box(&obs)).unwrap())
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, filter, scale);
 criterion_main!(benches);

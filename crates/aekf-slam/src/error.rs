@@ -44,6 +44,9 @@ pub enum Error {
         /// Its value.
         value: f64,
     },
+    /// Two options that cannot be used together.
+    #[error("options: {0}")]
+    IncompatibleOptions(&'static str),
     /// An association parameter is out of range.
     #[error("associator: {name} = {value} {requirement}")]
     InvalidAssociator {

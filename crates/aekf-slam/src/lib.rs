@@ -26,7 +26,10 @@
 //! The defaults are Bailey's textbook EKF. Three options keep it consistent over long runs
 //! (docs/SLAM.md measures each): first-estimates Jacobians ([`Jacobians::FirstEstimates`]),
 //! second-order observation terms ([`Options::second_order`]) and a new-landmark test in the
-//! vehicle-frame point form too ([`Gates::new_landmark_as_point`]).
+//! vehicle-frame point form too ([`Gates::new_landmark_as_point`]). [`Jacobians::Unscented`]
+//! makes the same filter a UKF-SLAM: every step is linearised by the unscented transform over
+//! the few states it touches, as a linear model whose residual joins the noise, so association,
+//! update modes and O(n) predictions stay the EKF's.
 //!
 //! ```
 //! use aekf_slam::{FrontSteered, Observation, Options, Pose, Slam, SpeedSteer};
@@ -48,6 +51,7 @@ mod covariance;
 mod error;
 pub mod models;
 mod slam;
+mod unscented;
 mod update;
 
 pub use association::{Associator, Gates, Outcome, chi2_quantile_even};
@@ -56,6 +60,7 @@ pub use models::{
     FrontSteered, Motion, MotionModel, Observation, Pose, SpeedSteer, SpeedTurn, Unicycle, wrap,
 };
 pub use slam::{CovarianceUpdate, Jacobians, ObservationNoise, Options, Slam, UpdateMode};
+pub use unscented::psd_cholesky;
 
 /// Re-exported so callers use the same nalgebra as the filter.
 pub use nalgebra;

@@ -46,6 +46,10 @@ pub trait MotionModel<const C: usize> {
     /// The control's components (checked for finiteness by the filter).
     fn components(control: &Self::Control) -> SVector<f64, C>;
 
+    /// The control with these components: the inverse of [`MotionModel::components`], for the
+    /// unscented prediction ([`crate::Jacobians::Unscented`]), which perturbs the control.
+    fn from_components(components: &SVector<f64, C>) -> Self::Control;
+
     /// One step of `dt` seconds from `pose` under `control`.
     fn step(&self, pose: &Pose, control: &Self::Control, dt: f64) -> Motion<C>;
 
@@ -91,6 +95,13 @@ impl MotionModel<2> for FrontSteered {
 
     fn components(c: &SpeedSteer) -> Vector2<f64> {
         Vector2::new(c.speed, c.steer)
+    }
+
+    fn from_components(c: &Vector2<f64>) -> SpeedSteer {
+        SpeedSteer {
+            speed: c[0],
+            steer: c[1],
+        }
     }
 
     fn step(&self, p: &Pose, c: &SpeedSteer, dt: f64) -> Motion<2> {
@@ -142,6 +153,13 @@ impl MotionModel<2> for Unicycle {
 
     fn components(c: &SpeedTurn) -> Vector2<f64> {
         Vector2::new(c.speed, c.turn_rate)
+    }
+
+    fn from_components(c: &Vector2<f64>) -> SpeedTurn {
+        SpeedTurn {
+            speed: c[0],
+            turn_rate: c[1],
+        }
     }
 
     fn step(&self, p: &Pose, c: &SpeedTurn, dt: f64) -> Motion<2> {

@@ -5,7 +5,9 @@ use crate::error::{Error, Result};
 use crate::models::{
     Motion, MotionModel, Observation, Pose, inverse_observe, observe, observe_point, wrap,
 };
+use crate::unscented;
 use crate::update::{Block, apply, prepare, update};
+use nalgebra::Matrix3;
 
 /// Range and bearing noise, `R = diag(σ_r², σ_θ²)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,6 +77,23 @@ pub struct Options {
     pub second_order: bool,
 }
 
+impl Options {
+    /// Noise finite and positive; [`Options::second_order`] off under [`Jacobians::Unscented`].
+    fn validate(&self) -> Result<()> {
+        for (name, value) in [("range", self.noise.range), ("bearing", self.noise.bearing)] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(Error::InvalidNoise { name, value });
+            }
+        }
+        if self.second_order && self.jacobians == Jacobians::Unscented {
+            return Err(Error::IncompatibleOptions(
+                "second_order adds what the unscented transform already carries; turn one off",
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Where the filter evaluates its Jacobians.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Jacobians {
@@ -90,6 +109,15 @@ pub enum Jacobians {
     /// runs. These points keep the heading unobservable. Innovations still use the current
     /// estimate. Requires the displacement structure documented at [`MotionModel`].
     FirstEstimates,
+    /// No analytic Jacobians: UKF-SLAM. Every step linearises by the unscented transform, over
+    /// the states it touches: pose and control noise (prediction), pose and landmark (each
+    /// observation), pose and observation noise (a new landmark). The transform's moments are
+    /// written as a linear model whose residual covariance joins the noise (the
+    /// linear-regression form of the UKF), so association, update modes and O(n) predictions
+    /// are the EKF's. Bailey's `ukfslam` is the semantic reference. The transform is already
+    /// exact to second order, so [`Options::second_order`] must be off; the point-form
+    /// new-landmark test ([`crate::Gates::new_landmark_as_point`]) stays analytic.
+    Unscented,
 }
 
 /// An augmented-state EKF-SLAM filter over point landmarks with stable ids.
@@ -113,14 +141,7 @@ pub struct Slam<M: MotionModel<C>, const C: usize = 2> {
 impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
     /// A filter at `pose` with zero pose covariance and no landmarks.
     pub fn new(motion: M, pose: Pose, options: Options) -> Result<Self> {
-        for (name, value) in [
-            ("range", options.noise.range),
-            ("bearing", options.noise.bearing),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(Error::InvalidNoise { name, value });
-            }
-        }
+        options.validate()?;
         let mut x = Vec::with_capacity(64);
         x.extend([pose.x, pose.y, wrap(pose.phi)]);
         Ok(Self {
@@ -142,8 +163,10 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
     }
 
     /// Changes the options (noise, update mode, covariance form) from the next update on.
-    pub fn set_options(&mut self, options: Options) {
+    pub fn set_options(&mut self, options: Options) -> Result<()> {
+        options.validate()?;
         self.options = options;
+        Ok(())
     }
 
     /// The estimated pose.
@@ -210,6 +233,31 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
                 components.iter().copied().collect(),
             ));
         }
+        let (pose, gv, new_vv) = if self.options.jacobians == Jacobians::Unscented {
+            unscented::motion(&self.motion, &self.pose(), &self.pose_block(), control, dt)
+        } else {
+            self.linearised_motion(control, dt)
+        };
+        self.update_shift = [0.0; 2];
+        // Cross-covariances P_vm ← G_v P_vm, in place.
+        self.p.transform_pose_rows(&gv);
+        for (i, j) in (0..3).flat_map(|i| (0..3).map(move |j| (i, j))) {
+            self.p.set(i, j, 0.5 * (new_vv[i][j] + new_vv[j][i]));
+        }
+        self.x[0] = pose.x;
+        self.x[1] = pose.y;
+        self.x[2] = pose.phi;
+        Ok(())
+    }
+
+    /// The EKF's prediction: the new pose, `G_v` and `G_v P_vv G_vᵀ + G_u Q G_uᵀ`. With
+    /// [`Jacobians::FirstEstimates`], `G_v` spans the displacement from the pose predicted
+    /// before the last update.
+    fn linearised_motion(
+        &self,
+        control: &M::Control,
+        dt: f64,
+    ) -> (Pose, Matrix3<f64>, [[f64; 3]; 3]) {
         let Motion {
             pose,
             wrt_pose: mut gv,
@@ -220,7 +268,6 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
             gv[(0, 2)] -= self.update_shift[1];
             gv[(1, 2)] += self.update_shift[0];
         }
-        self.update_shift = [0.0; 2];
         let q = self.motion.noise(control);
         // Each entry summed term by term in one fixed order (not as matrix products), so that
         // results are the same on every build.
@@ -242,15 +289,12 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
                 *out = acc;
             }
         }
-        // Cross-covariances P_vm ← G_v P_vm, in place.
-        self.p.transform_pose_rows(&gv);
-        for (i, j) in (0..3).flat_map(|i| (0..3).map(move |j| (i, j))) {
-            self.p.set(i, j, 0.5 * (new_vv[i][j] + new_vv[j][i]));
-        }
-        self.x[0] = pose.x;
-        self.x[1] = pose.y;
-        self.x[2] = pose.phi;
-        Ok(())
+        (pose, gv, new_vv)
+    }
+
+    /// `P_vv` as an array.
+    fn pose_block(&self) -> [[f64; 3]; 3] {
+        std::array::from_fn(|i| std::array::from_fn(|j| self.p.get(i, j)))
     }
 
     /// In debug builds, that `P` is exactly symmetric after an update: every step writes both
@@ -284,9 +328,18 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
     }
 
     pub(crate) fn augment_with_id(&mut self, z: &Observation, id: u64) {
-        let (m, gv, gz) = inverse_observe(&self.pose(), z);
-        let n = self.p.dim();
         let r = self.options.noise.matrix();
+        let (m, gv, pmm) = if self.options.jacobians == Jacobians::Unscented {
+            unscented::new_landmark(&self.pose(), &self.pose_block(), z, &r)
+        } else {
+            let (m, gv, gz) = inverse_observe(&self.pose(), z);
+            (
+                m,
+                gv,
+                linearised_landmark_covariance(&self.pose_block(), &gv, &gz, &r),
+            )
+        };
+        let n = self.p.dim();
         // G_v P_v· over all existing columns.
         let mut cross = [vec![0.0; n], vec![0.0; n]];
         for (row, out) in cross.iter_mut().enumerate() {
@@ -294,21 +347,6 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
                 for (o, &p) in out.iter_mut().zip(self.p.row(k)) {
                     *o += g * p;
                 }
-            }
-        }
-        let mut pmm = [[0.0; 2]; 2];
-        for i in 0..2 {
-            for j in 0..2 {
-                let mut acc = 0.0;
-                for a in 0..3 {
-                    acc += cross[i][a] * gv[j][a];
-                }
-                for a in 0..2 {
-                    for b in 0..2 {
-                        acc += gz[i][a] * r[a][b] * gz[j][b];
-                    }
-                }
-                pmm[i][j] = acc;
             }
         }
         self.p.grow(2);
@@ -347,6 +385,9 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
     ) -> (Block, Observation) {
         let c = 3 + 2 * k;
         let (pose, m) = (pose_of(x), [x[c], x[c + 1]]);
+        if self.options.jacobians == Jacobians::Unscented {
+            return unscented_block(p, c, &pose, m, z, self.options.noise.matrix());
+        }
         let (predicted, mut hp, mut hm) = observe(&pose, m);
         if self.options.jacobians == Jacobians::FirstEstimates {
             (_, hp, hm) = observe(jacobian_pose, self.first_estimates[k]);
@@ -461,6 +502,30 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
     }
 }
 
+/// `G_v P_vv G_vᵀ + G_z R G_zᵀ`, each entry summed in the order the filter always used.
+fn linearised_landmark_covariance(
+    pvv: &[[f64; 3]; 3],
+    gv: &[[f64; 3]; 2],
+    gz: &[[f64; 2]; 2],
+    r: &[[f64; 2]; 2],
+) -> [[f64; 2]; 2] {
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            let mut acc = 0.0;
+            for a in 0..3 {
+                let cross: f64 = (0..3).map(|k| gv[i][k] * pvv[k][a]).sum();
+                acc += cross * gv[j][a];
+            }
+            for a in 0..2 {
+                for b in 0..2 {
+                    acc += gz[i][a] * r[a][b] * gz[j][b];
+                }
+            }
+            acc
+        })
+    })
+}
+
 fn pose_of(x: &[f64]) -> Pose {
     Pose {
         x: x[0],
@@ -483,6 +548,32 @@ fn landmark_block(
         innovation,
         noise,
     }
+}
+
+/// The unscented observation block of the landmark at columns `c, c + 1`: the transform over
+/// pose and landmark as a linear model, its residual covariance added to the noise `r`.
+fn unscented_block(
+    p: &Covariance,
+    c: usize,
+    pose: &Pose,
+    m: [f64; 2],
+    z: &Observation,
+    r: [[f64; 2]; 2],
+) -> (Block, Observation) {
+    let cols = [0, 1, 2, c, c + 1];
+    let joint = std::array::from_fn(|i| std::array::from_fn(|j| p.get(cols[i], cols[j])));
+    let (predicted, h, residual) = unscented::observation(pose, m, &joint);
+    let block = Block {
+        cols,
+        h,
+        innovation: [z.range - predicted[0], wrap(z.bearing - predicted[1])],
+        noise: std::array::from_fn(|i| std::array::from_fn(|j| r[i][j] + residual[i][j])),
+    };
+    let predicted = Observation {
+        range: predicted[0],
+        bearing: predicted[1],
+    };
+    (block, predicted)
 }
 
 /// The covariance of the vehicle–landmark offset `m − p` (landmark columns `c, c + 1`):

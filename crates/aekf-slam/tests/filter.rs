@@ -98,7 +98,7 @@ proptest! {
     fn sequential_at_the_batch_linearisation_equals_batch(seed in any::<u64>(), k in 1usize..6, consistent in any::<bool>()) {
         let (mut batch, mut rng) = mapped(seed, 6, UpdateMode::Batch);
         if consistent {
-            batch.set_options(Options { jacobians: Jacobians::FirstEstimates, second_order: true, ..batch.options() });
+            batch.set_options(Options { jacobians: Jacobians::FirstEstimates, second_order: true, ..batch.options() }).expect("valid options");
         }
         let mut fixed = with_mode(batch.clone(), UpdateMode::SequentialFixedLinearisation);
         let obs = noisy_observations(&batch, k, &mut rng);
@@ -138,17 +138,44 @@ fn with_mode(slam: Slam<FrontSteered>, mode: UpdateMode) -> Slam<FrontSteered> {
     s.set_options(Options {
         mode,
         ..s.options()
-    });
+    })
+    .expect("valid options");
     s
 }
 
 #[test]
 fn twenty_thousand_cycles_keep_p_symmetric_and_positive_definite() {
+    for jacobians in [Jacobians::Current, Jacobians::Unscented] {
+        cycles_keep_p_symmetric_and_positive_definite(jacobians);
+    }
+}
+
+#[test]
+fn the_unscented_filter_refuses_second_order_terms() {
+    let options = Options {
+        jacobians: Jacobians::Unscented,
+        second_order: true,
+        ..Options::default()
+    };
+    let err = Slam::new(FrontSteered::default(), ORIGIN, options).err();
+    assert!(
+        matches!(err, Some(Error::IncompatibleOptions(_))),
+        "{err:?}"
+    );
+    let mut slam = at_origin(Options::default());
+    assert!(slam.set_options(options).is_err());
+    assert_eq!(slam.options(), Options::default());
+}
+
+fn cycles_keep_p_symmetric_and_positive_definite(jacobians: Jacobians) {
     let mut rng = Rng(42);
     let landmarks: Vec<[f64; 2]> = (0..12)
         .map(|_| [100.0 * rng.uniform() - 50.0, 100.0 * rng.uniform() - 50.0])
         .collect();
-    let mut slam = at_origin(Options::default());
+    let mut slam = at_origin(Options {
+        jacobians,
+        ..Options::default()
+    });
     let mut truth = ORIGIN;
     let noise = ObservationNoise::default();
     for step in 0..20_000 {
@@ -193,7 +220,7 @@ fn twenty_thousand_cycles_keep_p_symmetric_and_positive_definite() {
     assert!(min > 0.0, "smallest eigenvalue {min}");
     assert!(!slam.is_empty());
     eprintln!(
-        "20000 cycles: {} landmarks, pose ({:.2}, {:.2}), min eigenvalue {min:.3e}, asymmetry {:.1e}",
+        "20000 cycles ({jacobians:?}): {} landmarks, pose ({:.2}, {:.2}), min eigenvalue {min:.3e}, asymmetry {:.1e}",
         slam.len(),
         x[0],
         x[1],
@@ -702,10 +729,12 @@ fn bearings_are_taken_modulo_two_pi() {
 fn joseph_form_agrees_with_the_downdate_and_stays_symmetric() {
     let (downdate, mut rng) = mapped(5, 6, UpdateMode::Batch);
     let mut joseph = downdate.clone();
-    joseph.set_options(Options {
-        covariance_update: CovarianceUpdate::Joseph,
-        ..downdate.options()
-    });
+    joseph
+        .set_options(Options {
+            covariance_update: CovarianceUpdate::Joseph,
+            ..downdate.options()
+        })
+        .expect("valid options");
     let mut downdate = downdate;
     let obs = noisy_observations(&downdate, 6, &mut rng);
     downdate.observe_known(&obs).unwrap();
