@@ -1,0 +1,86 @@
+//! FastSLAM 2.0 step costs against the map size (issue 22's scale: 100 to 10 000 landmarks),
+//! with 100 particles: a prediction, and an update by one observation of a known landmark
+//! (proposal, landmark update, weights, and the resampling it triggers, which copies every
+//! particle's map). `cargo bench -p fastslam`
+
+// criterion_group! and criterion_main! generate undocumented items.
+#![allow(missing_docs)]
+
+use aekf_slam::models::observe;
+use aekf_slam::{FrontSteered, Observation, Pose, SpeedSteer};
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use fastslam::{FastSlam, Options, Version};
+use std::hint::black_box;
+use std::time::Duration;
+
+/// `landmarks` known landmarks in front of the vehicle (ranges 5–30 m, bearings ±1.5 rad), a
+/// few steps of driving, and the observation of landmark 0 from the mean pose.
+fn mapped(version: Version, landmarks: usize) -> (FastSlam<FrontSteered>, Vec<(u64, Observation)>) {
+    let start = Pose {
+        x: 0.0,
+        y: 0.0,
+        phi: 0.0,
+    };
+    let options = Options {
+        version,
+        ..Options::default()
+    };
+    let mut slam = FastSlam::new(FrontSteered::default(), start, options).unwrap();
+    let obs: Vec<(u64, Observation)> = (0..landmarks as u64)
+        .map(|id| {
+            (
+                id,
+                Observation {
+                    range: 5.0 + (id % 25) as f64,
+                    bearing: -1.5 + 3.0 * (id as f64 / landmarks as f64),
+                },
+            )
+        })
+        .collect();
+    slam.observe_known(&obs).unwrap();
+    for _ in 0..10 {
+        slam.predict(
+            &SpeedSteer {
+                speed: 3.0,
+                steer: 0.1,
+            },
+            0.025,
+        )
+        .unwrap();
+    }
+    let (id, m) = slam.landmarks().next().unwrap();
+    let z = observe(&slam.pose(), m).0;
+    (slam, vec![(id, z)])
+}
+
+fn scale(c: &mut Criterion) {
+    let mut group = c.benchmark_group("fastslam_scale");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(3))
+        .warm_up_time(Duration::from_millis(500));
+    for n in [100usize, 1000, 10_000] {
+        for (name, version) in [("fastslam1", Version::One), ("fastslam2", Version::Two)] {
+            let (mut slam, obs) = mapped(version, n);
+            let mut updating = slam.clone();
+            let control = SpeedSteer {
+                speed: 3.0,
+                steer: 0.05,
+            };
+            group.bench_function(BenchmarkId::new(format!("{name}_predict"), n), |b| {
+                b.iter(|| slam.predict(black_box(&control), 0.025).unwrap())
+            });
+            group.bench_function(BenchmarkId::new(format!("{name}_update_1_obs"), n), |b| {
+                b.iter(|| {
+                    // A prediction first, so FastSLAM 2.0 has a pose covariance to refine.
+                    updating.predict(&control, 0.025).unwrap();
+                    updating.observe_known(black_box(&obs)).unwrap()
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, scale);
+criterion_main!(benches);
