@@ -24,6 +24,6 @@ pub mod scene;
 mod vehicle;
 
 pub use vehicle::{
-    Association, Config, MedianMax, MonteCarlo, RunResult, StepLog, World, WorldError, chi2_band,
-    monte_carlo, run,
+    Association, Config, Filter, MedianMax, MonteCarlo, RunResult, StepLog, World, WorldError,
+    chi2_band, monte_carlo, run,
 };

@@ -1,7 +1,7 @@
 //! The vehicle world: configuration, the run loop, metrics and Monte-Carlo runs.
 
 use crate::matching::{dist2, hungarian};
-use crate::rng::Noise;
+use crate::rng::{Noise, substream};
 use aekf_slam::models::{MotionModel, observe};
 use aekf_slam::{
     Associator, FrontSteered, Gates, Jacobians, Observation, ObservationNoise, Options, Outcome,
@@ -28,6 +28,12 @@ pub enum WorldError {
     /// The filter refused a step.
     #[error(transparent)]
     Filter(#[from] aekf_slam::Error),
+    /// The particle filter refused a step.
+    #[error(transparent)]
+    ParticleFilter(#[from] fastslam::Error),
+    /// A configuration that no filter implements.
+    #[error("{0}")]
+    Unsupported(&'static str),
 }
 
 /// Landmarks and the waypoint loop, in metres. The vehicle starts at (0, 0) heading 0.
@@ -117,6 +123,51 @@ pub struct Config {
     /// ([`Gates::new_landmark_as_point`]); Bailey: off.
     #[serde(default)]
     pub new_landmark_as_point: bool,
+    /// The NIS above which an unpaired observation starts a landmark ([`Gates::new_landmark`];
+    /// Bailey: 25). Between the acceptance gate and this one, an observation is dropped.
+    #[serde(default = "bailey_new_landmark_gate")]
+    pub new_landmark_gate: f64,
+    /// The filter (Bailey's `ekfslam`: the EKF).
+    #[serde(default)]
+    pub filter: Filter,
+}
+
+fn bailey_new_landmark_gate() -> f64 {
+    Gates::default().new_landmark
+}
+
+/// Which filter estimates the map. The world, its noise and the observations are the same for
+/// every filter at a given seed: the particle filters draw from a stream of their own.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum Filter {
+    /// The augmented EKF (`aekf_slam`) with the Jacobian choices of the [`Config`].
+    #[default]
+    Ekf,
+    /// UKF-SLAM: `aekf_slam` with [`Jacobians::Unscented`]. The first-estimates and
+    /// second-order switches must be off (there are no Jacobians to place).
+    Ukf,
+    /// FastSLAM 1.0 (`fastslam`) with this many particles; known or per-particle
+    /// nearest-neighbour association.
+    FastSlam1 {
+        /// Particles (Bailey: 100).
+        particles: usize,
+    },
+    /// FastSLAM 2.0 with this many particles.
+    FastSlam2 {
+        /// Particles (Bailey: 100).
+        particles: usize,
+    },
+}
+
+impl std::fmt::Display for Filter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Ekf => write!(f, "EKF"),
+            Self::Ukf => write!(f, "UKF"),
+            Self::FastSlam1 { particles } => write!(f, "FastSLAM 1.0 ({particles} particles)"),
+            Self::FastSlam2 { particles } => write!(f, "FastSLAM 2.0 ({particles} particles)"),
+        }
+    }
 }
 
 impl Config {
@@ -167,6 +218,8 @@ impl Default for Config {
             first_estimate_jacobians: false,
             second_order: false,
             new_landmark_as_point: false,
+            new_landmark_gate: bailey_new_landmark_gate(),
+            filter: Filter::Ekf,
         }
     }
 }
@@ -296,14 +349,16 @@ pub fn run(
         return Err(WorldError::NoWaypoints);
     }
     let mut noise = Noise::new(seed);
-    let (model, options, gates) = filter_setup(config);
-    let associator = associator(association, gates);
     let start = Pose {
         x: 0.0,
         y: 0.0,
         phi: 0.0,
     };
-    let mut slam = Slam::new(model, start, options)?;
+    let mut slam = estimator(config, association, start, substream(seed, FILTER_STREAM))?;
+    let model = FrontSteered {
+        wheelbase: config.wheelbase,
+        ..FrontSteered::default()
+    };
     let mut truth = start;
     let mut driver = Driver {
         waypoint: 0,
@@ -337,18 +392,153 @@ pub fn run(
         for (id, _) in &visible {
             seen[*id] = true;
         }
-        let outcomes = match &associator {
-            None => slam.observe_known(
-                &visible
-                    .iter()
-                    .map(|(id, z)| (*id as u64, *z))
-                    .collect::<Vec<_>>(),
-            )?,
-            Some(a) => slam.observe(&visible.iter().map(|(_, z)| *z).collect::<Vec<_>>(), a)?,
-        };
-        log.push(step_log(time, &truth, &slam, visible.len(), &outcomes));
+        let outcomes = slam.observe(&visible)?;
+        log.push(step_log(
+            time,
+            &truth,
+            slam.as_ref(),
+            visible.len(),
+            &outcomes,
+        ));
     }
-    Ok(summarise(world, log, &slam, &truth, &seen))
+    Ok(summarise(world, log, slam.as_ref(), &truth, &seen))
+}
+
+/// The particle filters' random stream, apart from the world's.
+const FILTER_STREAM: u64 = 0xfa57;
+
+/// What the run loop needs of a filter.
+trait Estimator {
+    fn predict(&mut self, control: &SpeedSteer, dt: f64) -> Result<(), WorldError>;
+    /// Observations with their true ids (used only by known association).
+    fn observe(&mut self, visible: &[(usize, Observation)]) -> Result<Vec<Outcome>, WorldError>;
+    fn pose(&self) -> Pose;
+    fn pose_covariance(&self) -> aekf_slam::nalgebra::Matrix3<f64>;
+    /// The map: positions and 2 × 2 covariances.
+    fn map(&self) -> Vec<([f64; 2], [[f64; 2]; 2])>;
+}
+
+fn with_ids(visible: &[(usize, Observation)]) -> Vec<(u64, Observation)> {
+    visible.iter().map(|(id, z)| (*id as u64, *z)).collect()
+}
+
+fn without_ids(visible: &[(usize, Observation)]) -> Vec<Observation> {
+    visible.iter().map(|(_, z)| *z).collect()
+}
+
+fn as_array(c: aekf_slam::nalgebra::Matrix2<f64>) -> [[f64; 2]; 2] {
+    [[c[(0, 0)], c[(0, 1)]], [c[(1, 0)], c[(1, 1)]]]
+}
+
+/// The EKF or UKF with its associator (`None`: known ids).
+struct Augmented(Slam<FrontSteered>, Option<Associator>);
+
+impl Estimator for Augmented {
+    fn predict(&mut self, control: &SpeedSteer, dt: f64) -> Result<(), WorldError> {
+        Ok(self.0.predict(control, dt)?)
+    }
+    fn observe(&mut self, visible: &[(usize, Observation)]) -> Result<Vec<Outcome>, WorldError> {
+        Ok(match &self.1 {
+            None => self.0.observe_known(&with_ids(visible))?,
+            Some(a) => self.0.observe(&without_ids(visible), a)?,
+        })
+    }
+    fn pose(&self) -> Pose {
+        self.0.pose()
+    }
+    fn pose_covariance(&self) -> aekf_slam::nalgebra::Matrix3<f64> {
+        self.0.pose_covariance()
+    }
+    fn map(&self) -> Vec<([f64; 2], [[f64; 2]; 2])> {
+        self.0
+            .landmarks()
+            .map(|(id, m)| {
+                (
+                    m,
+                    as_array(self.0.landmark_covariance(id).expect("a mapped id")),
+                )
+            })
+            .collect()
+    }
+}
+
+/// FastSLAM with its gates (`None`: known ids).
+struct Particles(fastslam::FastSlam<FrontSteered>, Option<Gates>);
+
+impl Estimator for Particles {
+    fn predict(&mut self, control: &SpeedSteer, dt: f64) -> Result<(), WorldError> {
+        Ok(self.0.predict(control, dt)?)
+    }
+    fn observe(&mut self, visible: &[(usize, Observation)]) -> Result<Vec<Outcome>, WorldError> {
+        Ok(match &self.1 {
+            None => self.0.observe_known(&with_ids(visible))?,
+            Some(gates) => self.0.observe(&without_ids(visible), gates)?,
+        })
+    }
+    fn pose(&self) -> Pose {
+        self.0.pose()
+    }
+    fn pose_covariance(&self) -> aekf_slam::nalgebra::Matrix3<f64> {
+        self.0.pose_covariance()
+    }
+    fn map(&self) -> Vec<([f64; 2], [[f64; 2]; 2])> {
+        self.0
+            .landmarks()
+            .map(|(id, m)| {
+                (
+                    m,
+                    as_array(self.0.landmark_covariance(id).expect("a mapped id")),
+                )
+            })
+            .collect()
+    }
+}
+
+/// The filter of `config` at `start`, associating by `association`; `seed` drives the
+/// particle filters' own randomness.
+fn estimator(
+    config: &Config,
+    association: Association,
+    start: Pose,
+    seed: u64,
+) -> Result<Box<dyn Estimator>, WorldError> {
+    let (model, mut options, gates) = filter_setup(config);
+    let particles = match config.filter {
+        Filter::Ekf => None,
+        Filter::Ukf => {
+            if config.first_estimate_jacobians || config.second_order {
+                return Err(WorldError::Unsupported(
+                    "the UKF has no Jacobians: turn first_estimate_jacobians and second_order off",
+                ));
+            }
+            options.jacobians = Jacobians::Unscented;
+            None
+        }
+        Filter::FastSlam1 { particles } => Some((fastslam::Version::One, particles)),
+        Filter::FastSlam2 { particles } => Some((fastslam::Version::Two, particles)),
+    };
+    let Some((version, particles)) = particles else {
+        let slam = Slam::new(model, start, options)?;
+        return Ok(Box::new(Augmented(slam, associator(association, gates))));
+    };
+    let gates = match association {
+        Association::Known => None,
+        Association::NearestNeighbour => Some(gates),
+        Association::Jcbb => {
+            return Err(WorldError::Unsupported(
+                "FastSLAM associates per particle by nearest neighbour or known ids, not JCBB",
+            ));
+        }
+    };
+    let options = fastslam::Options {
+        version,
+        particles,
+        noise: options.noise,
+        seed,
+        ..fastslam::Options::default()
+    };
+    let slam = fastslam::FastSlam::new(model, start, options)?;
+    Ok(Box::new(Particles(slam, gates)))
 }
 
 /// The filter's motion model, options and gates: the true noise scaled by
@@ -375,6 +565,7 @@ fn filter_setup(config: &Config) -> (FrontSteered, Options, Gates) {
     };
     let gates = Gates {
         new_landmark_as_point: config.new_landmark_as_point,
+        new_landmark: config.new_landmark_gate,
         ..Gates::default()
     };
     (model, options, gates)
@@ -459,7 +650,7 @@ fn sense(
 fn step_log(
     time: f64,
     truth: &Pose,
-    slam: &Slam<FrontSteered>,
+    slam: &dyn Estimator,
     visible: usize,
     outcomes: &[Outcome],
 ) -> StepLog {
@@ -512,7 +703,7 @@ fn step_log(
 fn summarise(
     world: &World,
     log: Vec<StepLog>,
-    slam: &Slam<FrontSteered>,
+    slam: &dyn Estimator,
     truth: &Pose,
     seen: &[bool],
 ) -> RunResult {
@@ -527,14 +718,8 @@ fn summarise(
             / log.len() as f64)
             .sqrt()
     };
-    let estimated: Vec<[f64; 2]> = slam.landmarks().map(|(_, m)| m).collect();
-    let landmark_covariances = slam
-        .landmarks()
-        .map(|(id, _)| {
-            let c = slam.landmark_covariance(id).expect("a mapped id");
-            [[c[(0, 0)], c[(0, 1)]], [c[(1, 0)], c[(1, 1)]]]
-        })
-        .collect();
+    let (estimated, landmark_covariances): (Vec<[f64; 2]>, Vec<[[f64; 2]; 2]>) =
+        slam.map().into_iter().unzip();
     let assignment = hungarian(&estimated, &world.landmarks);
     let matched: Vec<f64> = assignment
         .iter()

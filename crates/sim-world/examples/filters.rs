@@ -1,0 +1,145 @@
+//! Every filter on Bailey's webmap in one Monte-Carlo table (docs/SLAM.md, "All filters"): the
+//! EKF (textbook and consistent), the UKF, FastSLAM 1.0 and 2.0 with 100 and 1000 particles.
+//! Per row: runs with duplicates, runs lost (final error > 5 m), final pose error and one-to-one
+//! landmark RMS (median and max), the pose ANEES of those runs against the χ² band every 25th
+//! observation step, and the time of one run (seed 1, one thread, best of three).
+//!
+//! `cargo run --release -p sim-world --example filters -- fixtures/bailey-webmap [FIRST LAST]...`
+//! (seed ranges; default `1 20 1000 1199`)
+
+use sim_world::{Association, Config, Filter, MonteCarlo, World, chi2_band, monte_carlo, run};
+use std::time::Instant;
+
+/// The rows: a name, the configuration and the association.
+fn rows() -> Vec<(&'static str, Config, Association)> {
+    let ukf = Config {
+        filter: Filter::Ukf,
+        ..Config::default()
+    };
+    let ukf_point = Config {
+        new_landmark_as_point: true,
+        ..ukf
+    };
+    let particles = |filter| Config {
+        filter,
+        ..Config::default()
+    };
+    vec![
+        (
+            "EKF textbook",
+            Config::default(),
+            Association::NearestNeighbour,
+        ),
+        ("EKF textbook", Config::default(), Association::Jcbb),
+        (
+            "EKF consistent",
+            Config::consistent(),
+            Association::NearestNeighbour,
+        ),
+        ("EKF consistent", Config::consistent(), Association::Jcbb),
+        (
+            "EKF consistent, assumed noise ×2",
+            Config {
+                assumed_noise_scale: 2.0,
+                ..Config::consistent()
+            },
+            Association::Jcbb,
+        ),
+        ("EKF textbook", Config::default(), Association::Known),
+        ("UKF", ukf, Association::Known),
+        ("UKF", ukf, Association::NearestNeighbour),
+        ("UKF", ukf, Association::Jcbb),
+        (
+            "UKF, point-form new-landmark test",
+            ukf_point,
+            Association::Jcbb,
+        ),
+        (
+            "FastSLAM 1.0, 100 particles",
+            particles(Filter::FastSlam1 { particles: 100 }),
+            Association::NearestNeighbour,
+        ),
+        (
+            "FastSLAM 2.0, 100 particles",
+            particles(Filter::FastSlam2 { particles: 100 }),
+            Association::NearestNeighbour,
+        ),
+        (
+            "FastSLAM 2.0, 100 particles",
+            particles(Filter::FastSlam2 { particles: 100 }),
+            Association::Known,
+        ),
+        (
+            "FastSLAM 1.0, 1000 particles",
+            particles(Filter::FastSlam1 { particles: 1000 }),
+            Association::NearestNeighbour,
+        ),
+        (
+            "FastSLAM 2.0, 1000 particles",
+            particles(Filter::FastSlam2 { particles: 1000 }),
+            Association::NearestNeighbour,
+        ),
+    ]
+}
+
+/// `tested steps inside the band of tested, largest ANEES`, every 25th observation step up to
+/// the shortest run.
+fn anees(mc: &MonteCarlo) -> String {
+    let (lo, hi) = chi2_band(3, mc.runs.len());
+    let shortest = mc.runs.iter().map(|r| r.log.len()).min().unwrap_or(0);
+    let values: Vec<f64> = (25..shortest)
+        .step_by(25)
+        .filter_map(|k| mc.mean_nees(k).map(|(m, _)| m))
+        .collect();
+    let inside = values.iter().filter(|v| (lo..=hi).contains(*v)).count();
+    let max = values.iter().copied().fold(0.0, f64::max);
+    format!("{inside} of {} (max {max:.1})", values.len())
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let dir = args
+        .first()
+        .cloned()
+        .unwrap_or_else(|| "fixtures/bailey-webmap".into());
+    let world = World::from_csv_dir(std::path::Path::new(&dir))?;
+    let bounds: Vec<u64> = if args.len() > 1 {
+        args[1..]
+            .iter()
+            .map(|a| a.parse())
+            .collect::<Result<_, _>>()?
+    } else {
+        vec![1, 20, 1000, 1199]
+    };
+    for range in bounds.chunks(2) {
+        let &[first, last] = range else {
+            return Err("seed ranges come in pairs: FIRST LAST".into());
+        };
+        let seeds: Vec<u64> = (first..=last).collect();
+        println!(
+            "\nseeds {first}–{last} ({} runs, 2 loops)\n| filter | association | duplicates | lost | final pose error median (max) | landmark RMS median (max) | pose ANEES steps in the 95 % band | time per run |\n|---|---|---|---|---|---|---|---|",
+            seeds.len()
+        );
+        for (name, config, association) in rows() {
+            let time = (0..3)
+                .map(|_| {
+                    let t = Instant::now();
+                    run(&world, &config, association, 1).map(|_| t.elapsed().as_secs_f64())
+                })
+                .collect::<Result<Vec<_>, _>>()?
+                .into_iter()
+                .fold(f64::INFINITY, f64::min);
+            let mc = monte_carlo(&world, &config, association, &seeds)?;
+            let n = mc.runs.len();
+            println!(
+                "| {name} | {association:?} | {} of {n} | {} | {} | {} | {} | {time:.3} s |",
+                mc.runs_with_duplicates(),
+                mc.runs_lost(5.0),
+                mc.final_pose_error(),
+                mc.landmark_rms(),
+                anees(&mc),
+            );
+        }
+    }
+    Ok(())
+}
