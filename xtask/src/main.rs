@@ -15,7 +15,9 @@ use xtask::report::{claims, seed_sweep_table, segmentation_tables, timing_table}
 use xtask::reproduce::{
     Input, InputReport, pictures, real_inputs, reproduce, synthetic_inputs, timings,
 };
-use xtask::slam::{SceneFit, SlamResult, detected_sets, paper_sets, run_set, summary_table};
+use xtask::slam::{
+    SceneFit, SlamResult, detected_sets, filter_table, paper_sets, run_set, summary_table,
+};
 use xtask::table::{Table, markdown};
 
 type BoxError = Box<dyn std::error::Error>;
@@ -213,6 +215,7 @@ fn reproduce_paper(args: &ReproduceArgs) -> Result<(), BoxError> {
         std::fs::write(out.join(format!("{}.svg", s.set.id)), s.svg())?;
     }
     r.tables.push(summary_table(&r.slam, &fits));
+    r.tables.push(filter_table(&r.slam));
 
     let repeats = args.repeats;
     step(

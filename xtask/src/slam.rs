@@ -18,7 +18,7 @@ use crate::reproduce::{Input, InputReport};
 use crate::table::Table;
 use sim_world::paper::{PAPER_SETS, WAYPOINTS};
 use sim_world::scene::Scene;
-use sim_world::{Association, Config, MonteCarlo, RunResult, World, monte_carlo};
+use sim_world::{Association, Config, Filter, MonteCarlo, RunResult, World, monte_carlo};
 
 /// Seeds of the Monte-Carlo summary.
 const SEEDS: u64 = 50;
@@ -158,7 +158,17 @@ pub struct SlamResult {
     pub textbook: Spread,
     /// Over the same seeds, with `Config::consistent()`.
     pub consistent: Spread,
+    /// Over the same seeds, with the filters of [`OTHER_FILTERS`].
+    pub others: Vec<Spread>,
 }
+
+/// The filters beside the EKF in [`filter_table`]: the UKF, and FastSLAM 1.0 and 2.0 with 100
+/// particles (Bailey's count), all with per-particle or gated nearest neighbour.
+pub const OTHER_FILTERS: [Filter; 3] = [
+    Filter::Ukf,
+    Filter::FastSlam1 { particles: 100 },
+    Filter::FastSlam2 { particles: 100 },
+];
 
 /// The landmark RMS error over Monte-Carlo seeds.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -294,6 +304,16 @@ pub fn run_set(set: LandmarkSet) -> Result<SlamResult, BoxError> {
     };
     let (mut mc, textbook) = runs(Config::default())?;
     let (_, consistent) = runs(Config::consistent())?;
+    let others = OTHER_FILTERS
+        .iter()
+        .map(|&filter| {
+            runs(Config {
+                filter,
+                ..Config::default()
+            })
+            .map(|r| r.1)
+        })
+        .collect::<Result<_, _>>()?;
     // Runs come in seed order: the first is the seed-1 run of the tables.
     let one = mc.runs.swap_remove(0);
     Ok(SlamResult {
@@ -302,7 +322,43 @@ pub fn run_set(set: LandmarkSet) -> Result<SlamResult, BoxError> {
         world,
         textbook,
         consistent,
+        others,
     })
+}
+
+/// "method (where the landmarks come from)".
+fn set_label(r: &SlamResult) -> String {
+    let kind = if r.set.part_centroids.is_some() {
+        "ours, detected in the synthetic scenes"
+    } else {
+        "the paper's coordinates"
+    };
+    format!("{} ({kind})", r.set.method)
+}
+
+/// One row per set: the landmark RMS over the 50 seeds for the EKF (textbook and consistent),
+/// the UKF and both FastSLAMs, each with its complete maps.
+pub fn filter_table(results: &[SlamResult]) -> Table {
+    let mut header = vec![
+        "landmark set".to_string(),
+        "EKF (textbook)".into(),
+        "EKF (consistent)".into(),
+    ];
+    header.extend(OTHER_FILTERS.iter().map(|f| f.to_string()));
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut t = Table::new(
+        "slam_filters",
+        "Landmark RMS by filter and landmark set (50 seeds, nearest-neighbour association)",
+        &header,
+    );
+    let cell = |s: &Spread| format!("{s} ({} of {SEEDS} complete)", s.complete);
+    for r in results {
+        let mut row = vec![set_label(r), cell(&r.textbook), cell(&r.consistent)];
+        row.extend(r.others.iter().map(cell));
+        t.row(row);
+    }
+    t.comment = "Mean ± std of the one-to-one landmark RMS over the seeds, and the runs that map exactly the set's landmarks. The paper leaves UKF and FastSLAM comparisons as future work; the same world, noise and observations for every filter at each seed (docs/SLAM.md, \"All filters\", compares them on Bailey's webmap).".into();
+    t
 }
 
 impl SlamResult {
@@ -440,13 +496,8 @@ pub fn summary_table(results: &[SlamResult], fits: &[SceneFit]) -> Table {
             .unwrap_or_default()
     };
     for r in results {
-        let kind = if r.set.part_centroids.is_some() {
-            "ours, detected in the synthetic scenes"
-        } else {
-            "the paper's coordinates"
-        };
         t.row(vec![
-            format!("{} ({kind})", r.set.method),
+            set_label(r),
             r.set.truth.len().to_string(),
             format!("{:.2} m", r.run.landmark_rms),
             r.textbook.to_string(),

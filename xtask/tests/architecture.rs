@@ -71,14 +71,18 @@ fn sonar_io_knows_no_thresholds() {
 #[test]
 fn the_filter_knows_no_pixels() {
     let deps = dependencies(false);
-    let found = edges(&deps, &["aekf-slam"], &["image", "imageproc", "sonar-io"]);
+    let found = edges(
+        &deps,
+        &["aekf-slam", "fastslam"],
+        &["image", "imageproc", "sonar-io"],
+    );
     assert_eq!(found, Vec::<String>::new());
 }
 
 #[test]
 fn segmentation_knows_no_slam_or_simulation() {
     let deps = dependencies(false);
-    let found = edges(&deps, SEGMENTATION, &["aekf-slam", "sim-world"]);
+    let found = edges(&deps, SEGMENTATION, &["aekf-slam", "fastslam", "sim-world"]);
     assert_eq!(found, Vec::<String>::new());
 }
 
@@ -110,6 +114,7 @@ fn the_checks_see_the_whole_workspace() {
         "sonar-io",
         "sonar-detect",
         "aekf-slam",
+        "fastslam",
         "sonar-cli",
         "xtask",
     ] {

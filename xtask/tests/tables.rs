@@ -4,7 +4,7 @@
 
 use xtask::report::{seed_sweep_table, segmentation_tables};
 use xtask::reproduce::{InputReport, real_inputs, reproduce, synthetic_inputs};
-use xtask::slam::{detected_sets, paper_sets, run_set, summary_table};
+use xtask::slam::{detected_sets, filter_table, paper_sets, run_set, summary_table};
 use xtask::table::{Table, markdown};
 
 #[test]
@@ -72,6 +72,7 @@ fn reproduced_tables_on_synthetic_scenes_and_slam() {
         .collect();
     let mut tables: Vec<_> = results.iter().map(|r| r.table()).collect();
     tables.push(summary_table(&results, &transforms));
+    tables.push(filter_table(&results));
     insta::assert_snapshot!("reproduced_slam_tables", markdown(&tables));
     assert_in_committed_report(&tables);
 }
