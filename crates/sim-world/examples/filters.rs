@@ -6,6 +6,11 @@
 //!
 //! `cargo run --release -p sim-world --example filters -- fixtures/bailey-webmap [FIRST LAST]...`
 //! (seed ranges; default `1 20 1000 1199`)
+//!
+//! With `--targets` instead of seed ranges: issue 22's loop-closure target for the consistent
+//! EKF with JCBB. The assumed-noise scale and the new-landmark gate swept on tuning seeds
+//! 3000–3399, then the true noise and the chosen ×2 (Bailey's `SWITCH_INFLATE_NOISE`) on the
+//! report seeds 61–260, 1000–1199 and 2000–2199, each failing run listed.
 
 use sim_world::{Association, Config, Filter, MonteCarlo, World, chi2_band, monte_carlo, run};
 use std::time::Instant;
@@ -93,7 +98,81 @@ fn anees(mc: &MonteCarlo) -> String {
         .collect();
     let inside = values.iter().filter(|v| (lo..=hi).contains(*v)).count();
     let max = values.iter().copied().fold(0.0, f64::max);
-    format!("{inside} of {} (max {max:.1})", values.len())
+    // A collapsed particle cloud has a near-singular covariance: print such NEES compactly.
+    let max = if max < 1e4 {
+        format!("{max:.1}")
+    } else {
+        format!("{max:.1e}")
+    };
+    format!("{inside} of {} (max {max})", values.len())
+}
+
+/// `duplicates, missing, lost, final pose error` of the consistent EKF with JCBB.
+fn target_row(
+    world: &World,
+    config: &Config,
+    seeds: &[u64],
+) -> Result<String, sim_world::WorldError> {
+    let mc = monte_carlo(world, config, Association::Jcbb, seeds)?;
+    let failing: Vec<String> = mc
+        .runs
+        .iter()
+        .zip(seeds)
+        .filter(|(r, _)| r.mapped != r.seen || r.final_pose_error > 5.0)
+        .map(|(r, s)| {
+            format!(
+                "{s} ({} of {}, {:.1} m)",
+                r.mapped, r.seen, r.final_pose_error
+            )
+        })
+        .collect();
+    Ok(format!(
+        "{} | {} | {} | {} | {}",
+        mc.runs_with_duplicates(),
+        mc.runs_missing_landmarks(),
+        mc.runs_lost(5.0),
+        mc.final_pose_error(),
+        failing.join(", ")
+    ))
+}
+
+fn targets(world: &World) -> Result<(), Box<dyn std::error::Error>> {
+    let tuning: Vec<u64> = (3000..3400).collect();
+    println!(
+        "tuning seeds 3000–3399, consistent EKF, JCBB\n| assumed noise | new-landmark gate | duplicates | missing | lost | final pose error median (max) | failing runs |\n|---|---|---|---|---|---|---|"
+    );
+    let sweep = [1.0, 1.25, 1.5, 1.75, 2.0, 2.5]
+        .map(|scale| (scale, 25.0))
+        .into_iter()
+        .chain([50.0, 100.0, 200.0, 400.0].map(|gate| (1.0, gate)));
+    for (scale, gate) in sweep {
+        let c = Config {
+            assumed_noise_scale: scale,
+            new_landmark_gate: gate,
+            ..Config::consistent()
+        };
+        println!(
+            "| ×{scale} | {gate} | {} |",
+            target_row(world, &c, &tuning)?
+        );
+    }
+    println!(
+        "\nreport seeds, consistent EKF, JCBB\n| seeds | assumed noise | duplicates | missing | lost | final pose error median (max) | failing runs |\n|---|---|---|---|---|---|---|"
+    );
+    for (first, last) in [(61u64, 260u64), (1000, 1199), (2000, 2199)] {
+        let seeds: Vec<u64> = (first..=last).collect();
+        for scale in [1.0, 2.0] {
+            let c = Config {
+                assumed_noise_scale: scale,
+                ..Config::consistent()
+            };
+            println!(
+                "| {first}–{last} | ×{scale} | {} |",
+                target_row(world, &c, &seeds)?
+            );
+        }
+    }
+    Ok(())
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -103,6 +182,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .cloned()
         .unwrap_or_else(|| "fixtures/bailey-webmap".into());
     let world = World::from_csv_dir(std::path::Path::new(&dir))?;
+    if args.get(1).map(String::as_str) == Some("--targets") {
+        return targets(&world);
+    }
     let bounds: Vec<u64> = if args.len() > 1 {
         args[1..]
             .iter()

@@ -144,10 +144,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "{name}: known association, 50 runs, one loop: pose ANEES (band [{lo:.3}, {hi:.3}])"
         );
         let shortest = mc.runs.iter().map(|r| r.log.len()).min().unwrap_or(0);
+        // "After k observations" is log entry k − 1, as Bailey's NEES(k) is his k-th.
         for k in [
             25, 50, 100, 150, 200, 250, 300, 400, 500, 600, 700, 750, 800, 900, 1000,
         ] {
-            if let Some((m, n)) = mc.mean_nees(k) {
+            if let Some((m, n)) = mc.mean_nees(k - 1) {
                 println!(
                     "  after {k:>4} observations: {m:.3} ({n} runs){}",
                     if (lo..=hi).contains(&m) {
@@ -159,8 +160,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         let last = (25..=shortest).step_by(25).last().unwrap_or(0);
-        if let Some((m, n)) = mc.mean_nees(last) {
+        if let Some((m, n)) = mc.mean_nees(last - 1) {
             println!("  after {last:>4} observations (the lap's end): {m:.3} ({n} runs)");
+        }
+        // Bailey's simulator observes every 0.225 s (docs/SLAM.md): his k-th observation is at
+        // the time of our (9k/8)-th.
+        for (k, bailey) in [(100usize, 2.10), (250, 2.77), (500, 4.54), (750, 7.12)] {
+            let ours = (k * 9).div_ceil(8);
+            if let Some((m, _)) = mc.mean_nees(ours - 1) {
+                println!(
+                    "  at Bailey's observation {k} ({:.1} s): ours after {ours} observations {m:.3}, Bailey {bailey}",
+                    0.225 * k as f64
+                );
+            }
         }
         std::fs::write(
             out.join(format!("webmap_{name}_anees_50.svg")),

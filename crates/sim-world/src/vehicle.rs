@@ -426,8 +426,17 @@ fn without_ids(visible: &[(usize, Observation)]) -> Vec<Observation> {
     visible.iter().map(|(_, z)| *z).collect()
 }
 
-fn as_array(c: aekf_slam::nalgebra::Matrix2<f64>) -> [[f64; 2]; 2] {
-    [[c[(0, 0)], c[(0, 1)]], [c[(1, 0)], c[(1, 1)]]]
+/// Each mapped landmark's position with its 2 × 2 covariance.
+fn with_covariances<E: std::fmt::Debug>(
+    landmarks: impl Iterator<Item = (u64, [f64; 2])>,
+    covariance: impl Fn(u64) -> Result<aekf_slam::nalgebra::Matrix2<f64>, E>,
+) -> Vec<([f64; 2], [[f64; 2]; 2])> {
+    landmarks
+        .map(|(id, m)| {
+            let c = covariance(id).expect("a mapped id");
+            (m, [[c[(0, 0)], c[(0, 1)]], [c[(1, 0)], c[(1, 1)]]])
+        })
+        .collect()
 }
 
 /// The EKF or UKF with its associator (`None`: known ids).
@@ -450,15 +459,7 @@ impl Estimator for Augmented {
         self.0.pose_covariance()
     }
     fn map(&self) -> Vec<([f64; 2], [[f64; 2]; 2])> {
-        self.0
-            .landmarks()
-            .map(|(id, m)| {
-                (
-                    m,
-                    as_array(self.0.landmark_covariance(id).expect("a mapped id")),
-                )
-            })
-            .collect()
+        with_covariances(self.0.landmarks(), |id| self.0.landmark_covariance(id))
     }
 }
 
@@ -482,15 +483,7 @@ impl Estimator for Particles {
         self.0.pose_covariance()
     }
     fn map(&self) -> Vec<([f64; 2], [[f64; 2]; 2])> {
-        self.0
-            .landmarks()
-            .map(|(id, m)| {
-                (
-                    m,
-                    as_array(self.0.landmark_covariance(id).expect("a mapped id")),
-                )
-            })
-            .collect()
+        with_covariances(self.0.landmarks(), |id| self.0.landmark_covariance(id))
     }
 }
 
