@@ -10,9 +10,12 @@
 //! With `--targets` instead of seed ranges: issue 22's loop-closure target for the consistent
 //! EKF with JCBB. The assumed-noise scale and the new-landmark gate swept on tuning seeds
 //! 3000–3399, then the true noise and the chosen ×2 (Bailey's `SWITCH_INFLATE_NOISE`) on the
-//! report seeds 61–260, 1000–1199 and 2000–2199, each failing run listed.
+//! report seeds 61–260, 1000–1199 and 2000–2199, each failing run listed and explained (which
+//! landmark it mapped twice, seen from how far, with what pose error).
 
-use sim_world::{Association, Config, Filter, MonteCarlo, World, chi2_band, monte_carlo, run};
+use sim_world::{
+    Association, Config, Filter, MonteCarlo, RunResult, World, chi2_band, monte_carlo, run,
+};
 use std::time::Instant;
 
 /// The rows: a name, the configuration and the association.
@@ -107,18 +110,23 @@ fn anees(mc: &MonteCarlo) -> String {
     format!("{inside} of {} (max {max})", values.len())
 }
 
-/// `duplicates, missing, lost, final pose error` of the consistent EKF with JCBB.
+/// The runs that map a duplicate, miss a landmark or end more than 5 m off, with their seeds.
+fn failing<'a>(mc: &'a MonteCarlo, seeds: &'a [u64]) -> impl Iterator<Item = (&'a RunResult, u64)> {
+    mc.runs
+        .iter()
+        .zip(seeds.iter().copied())
+        .filter(|(r, _)| r.mapped != r.seen || r.final_pose_error > 5.0)
+}
+
+/// `duplicates | missing | lost | final pose error | failing runs` of the consistent EKF with
+/// JCBB, and the runs.
 fn target_row(
     world: &World,
     config: &Config,
     seeds: &[u64],
-) -> Result<String, sim_world::WorldError> {
+) -> Result<(String, MonteCarlo), sim_world::WorldError> {
     let mc = monte_carlo(world, config, Association::Jcbb, seeds)?;
-    let failing: Vec<String> = mc
-        .runs
-        .iter()
-        .zip(seeds)
-        .filter(|(r, _)| r.mapped != r.seen || r.final_pose_error > 5.0)
+    let listed: Vec<String> = failing(&mc, seeds)
         .map(|(r, s)| {
             format!(
                 "{s} ({} of {}, {:.1} m)",
@@ -126,14 +134,64 @@ fn target_row(
             )
         })
         .collect();
-    Ok(format!(
+    let row = format!(
         "{} | {} | {} | {} | {}",
         mc.runs_with_duplicates(),
         mc.runs_missing_landmarks(),
         mc.runs_lost(5.0),
         mc.final_pose_error(),
-        failing.join(", ")
-    ))
+        listed.join(", ")
+    );
+    Ok((row, mc))
+}
+
+/// Why a run failed: each later copy of a true landmark (the estimates nearest to it, in the
+/// order the filter started them) with the observation that started it, the true range from
+/// the vehicle then, and the pose error then; or, with no copy, the peak pose error.
+fn explain(world: &World, run: &RunResult) -> String {
+    let started: Vec<usize> = run
+        .log
+        .iter()
+        .enumerate()
+        .flat_map(|(k, s)| std::iter::repeat_n(k, s.new_landmarks))
+        .collect();
+    let distance = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+    let error = |k: usize| {
+        let s = &run.log[k];
+        distance([s.truth[0], s.truth[1]], [s.estimate[0], s.estimate[1]])
+    };
+    let mut copies: Vec<Vec<usize>> = vec![Vec::new(); world.landmarks.len()];
+    for (i, (m, _)) in run.landmarks.iter().enumerate() {
+        let nearest = (0..world.landmarks.len()).min_by(|&a, &b| {
+            distance(*m, world.landmarks[a]).total_cmp(&distance(*m, world.landmarks[b]))
+        });
+        if let Some(j) = nearest {
+            copies[j].push(i);
+        }
+    }
+    let twins: Vec<String> = copies
+        .iter()
+        .enumerate()
+        .flat_map(|(j, c)| c.iter().skip(1).map(move |&i| (j, i)))
+        .filter_map(|(j, i)| {
+            let k = *started.get(i)?;
+            let truth = run.log[k].truth;
+            Some(format!(
+                "({:.1}, {:.1}) again at observation {}, from {:.1} m, pose error {:.1} m",
+                world.landmarks[j][0],
+                world.landmarks[j][1],
+                k + 1,
+                distance([truth[0], truth[1]], world.landmarks[j]),
+                error(k)
+            ))
+        })
+        .collect();
+    if twins.is_empty() {
+        let peak = (0..run.log.len()).map(error).fold(0.0, f64::max);
+        format!("no copy; peak pose error {peak:.1} m")
+    } else {
+        twins.join("; ")
+    }
 }
 
 fn targets(world: &World) -> Result<(), Box<dyn std::error::Error>> {
@@ -153,12 +211,13 @@ fn targets(world: &World) -> Result<(), Box<dyn std::error::Error>> {
         };
         println!(
             "| ×{scale} | {gate} | {} |",
-            target_row(world, &c, &tuning)?
+            target_row(world, &c, &tuning)?.0
         );
     }
     println!(
         "\nreport seeds, consistent EKF, JCBB\n| seeds | assumed noise | duplicates | missing | lost | final pose error median (max) | failing runs |\n|---|---|---|---|---|---|---|"
     );
+    let mut explained = Vec::new();
     for (first, last) in [(61u64, 260u64), (1000, 1199), (2000, 2199)] {
         let seeds: Vec<u64> = (first..=last).collect();
         for scale in [1.0, 2.0] {
@@ -166,11 +225,14 @@ fn targets(world: &World) -> Result<(), Box<dyn std::error::Error>> {
                 assumed_noise_scale: scale,
                 ..Config::consistent()
             };
-            println!(
-                "| {first}–{last} | ×{scale} | {} |",
-                target_row(world, &c, &seeds)?
-            );
+            let (row, mc) = target_row(world, &c, &seeds)?;
+            println!("| {first}–{last} | ×{scale} | {row} |");
+            explained.extend(failing(&mc, &seeds).map(|(r, s)| (scale, s, explain(world, r))));
         }
+    }
+    println!("\nfailing report runs\n| assumed noise | seed | what went wrong |\n|---|---|---|");
+    for (scale, seed, why) in explained {
+        println!("| ×{scale} | {seed} | {why} |");
     }
     Ok(())
 }
