@@ -28,7 +28,8 @@
 //! landmark twice would keep its weight while its neighbours that paired are judged, and
 //! duplicates would survive resampling. Weights are kept as logarithms; after an update with associated observations
 //! the particles are resampled (stratified, as Bailey) when the effective sample size falls
-//! below [`Options::resample_below`] of their number. Randomness is a ChaCha8 stream seeded by
+//! below [`Options::resample_below`] of their number. Particles share their maps in chunks of
+//! 64 landmarks, copied on write, so resampling copies pointers rather than maps. Randomness is a ChaCha8 stream seeded by
 //! [`Options::seed`]: the same inputs give the same filter on every machine.
 //!
 //! ```
@@ -48,6 +49,7 @@
 //! ```
 
 mod error;
+mod map;
 mod particle;
 mod rng;
 
@@ -149,7 +151,7 @@ impl<M: MotionModel<C>, const C: usize> FastSlam<M, C> {
                 ..pose
             },
             pose_cov: [[0.0; 3]; 3],
-            landmarks: Vec::new(),
+            landmarks: map::Map::default(),
             next_id: 0,
         };
         Ok(Self {

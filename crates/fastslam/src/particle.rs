@@ -1,5 +1,6 @@
 //! One particle: a pose hypothesis with its own map of independent 2 × 2 landmark EKFs.
 
+use crate::map::Map;
 use aekf_slam::models::{inverse_observe, observe};
 use aekf_slam::{Observation, Pose, wrap};
 
@@ -22,7 +23,7 @@ pub(crate) struct Particle {
     /// FastSLAM 2.0: the pose covariance predicted since the pose was last sampled (zero in
     /// FastSLAM 1.0, whose predictions sample).
     pub pose_cov: Mat<3>,
-    pub landmarks: Vec<Landmark>,
+    pub landmarks: Map,
     /// Above every id this particle assigned (per-particle association).
     pub next_id: u64,
 }
@@ -150,7 +151,7 @@ impl Particle {
         let Some((_, _, s_inv)) = nis(&lin.s_landmark, &lin.innovation) else {
             return;
         };
-        let lm = &mut self.landmarks[k];
+        let lm = self.landmarks.get_mut(k);
         // P Hᵀ (2 × 2), K = P Hᵀ S⁻¹.
         let pht: Mat<2> = std::array::from_fn(|i| {
             std::array::from_fn(|j| (0..2).map(|a| lm.cov[i][a] * lin.hf[j][a]).sum())
