@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::models::{MotionModel, Observation};
-use crate::slam::{Slam, check_observation};
+use crate::slam::Slam;
 use crate::update::{Block, block_innovation_covariance, innovation_covariance_only};
 
 /// What happened to one observation.
@@ -222,7 +222,7 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
         associator: &Associator,
     ) -> Result<Vec<Outcome>> {
         for (i, z) in observations.iter().enumerate() {
-            check_observation(i, z)?;
+            z.validate(i)?;
         }
         associator.validate()?;
         let (pairs, mut outcomes) = match *associator {
@@ -267,7 +267,7 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
             return invalid("known-association gate", gate, "must be > 0");
         }
         for (i, (id, z)) in observations.iter().enumerate() {
-            check_observation(i, z)?;
+            z.validate(i)?;
             if self.assigned.contains(id) {
                 return Err(Error::IdCollision(*id));
             }

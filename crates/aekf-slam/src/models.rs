@@ -1,5 +1,6 @@
 //! Motion and observation models with their exact Jacobians.
 
+use crate::error::{Error, Result};
 use nalgebra::{Matrix2, Matrix3, Matrix3x2, SMatrix, SVector, Vector2};
 use std::f64::consts::PI;
 
@@ -202,6 +203,36 @@ pub struct Observation {
     pub range: f64,
     /// Bearing, rad.
     pub bearing: f64,
+}
+
+impl Observation {
+    /// Range finite and positive, bearing finite (any finite bearing is taken modulo 2π);
+    /// `index` names the observation in its batch in the error.
+    pub fn validate(&self, index: usize) -> Result<()> {
+        if self.range.is_finite() && self.range > 0.0 && self.bearing.is_finite() {
+            Ok(())
+        } else {
+            Err(Error::InvalidObservation {
+                index,
+                range: self.range,
+                bearing: self.bearing,
+            })
+        }
+    }
+}
+
+/// A time step finite and positive and a control with finite components, as every filter's
+/// prediction requires.
+pub fn check_step<const C: usize>(dt: f64, components: &SVector<f64, C>) -> Result<()> {
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(Error::InvalidTimeStep(dt));
+    }
+    if components.iter().any(|v| !v.is_finite()) {
+        return Err(Error::NonFiniteControl(
+            components.iter().copied().collect(),
+        ));
+    }
+    Ok(())
 }
 
 /// `h(pose, m)` and its Jacobians: `(z, ∂z/∂pose (2×3), ∂z/∂m (2×2))`.

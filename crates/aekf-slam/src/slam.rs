@@ -3,7 +3,8 @@
 use crate::covariance::Covariance;
 use crate::error::{Error, Result};
 use crate::models::{
-    Motion, MotionModel, Observation, Pose, inverse_observe, observe, observe_point, wrap,
+    Motion, MotionModel, Observation, Pose, check_step, inverse_observe, observe, observe_point,
+    wrap,
 };
 use crate::unscented;
 use crate::update::{Block, apply, prepare, update};
@@ -29,8 +30,19 @@ impl Default for ObservationNoise {
 }
 
 impl ObservationNoise {
-    pub(crate) fn matrix(&self) -> [[f64; 2]; 2] {
+    /// `R = diag(σ_r², σ_θ²)`.
+    pub fn matrix(&self) -> [[f64; 2]; 2] {
         [[self.range.powi(2), 0.0], [0.0, self.bearing.powi(2)]]
+    }
+
+    /// Both σ finite and positive ([`Error::InvalidNoise`] otherwise).
+    pub fn validate(&self) -> Result<()> {
+        for (name, value) in [("range", self.range), ("bearing", self.bearing)] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(Error::InvalidNoise { name, value });
+            }
+        }
+        Ok(())
     }
 }
 
@@ -80,11 +92,7 @@ pub struct Options {
 impl Options {
     /// Noise finite and positive; [`Options::second_order`] off under [`Jacobians::Unscented`].
     fn validate(&self) -> Result<()> {
-        for (name, value) in [("range", self.noise.range), ("bearing", self.noise.bearing)] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(Error::InvalidNoise { name, value });
-            }
-        }
+        self.noise.validate()?;
         if self.second_order && self.jacobians == Jacobians::Unscented {
             return Err(Error::IncompatibleOptions(
                 "second_order adds what the unscented transform already carries; turn one off",
@@ -224,15 +232,7 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
     /// [`Jacobians::FirstEstimates`], `G_v` spans the displacement from the pose predicted
     /// before the last update.
     pub fn predict(&mut self, control: &M::Control, dt: f64) -> Result<()> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(Error::InvalidTimeStep(dt));
-        }
-        let components = M::components(control);
-        if components.iter().any(|v| !v.is_finite()) {
-            return Err(Error::NonFiniteControl(
-                components.iter().copied().collect(),
-            ));
-        }
+        check_step(dt, &M::components(control))?;
         let (pose, gv, new_vv) = if self.options.jacobians == Jacobians::Unscented {
             unscented::motion(&self.motion, &self.pose(), &self.pose_block(), control, dt)
         } else {
@@ -320,7 +320,7 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
     /// Adds a landmark seen at `z` with the full cross-covariances:
     /// `P_mm = G_v P_vv G_vᵀ + G_z R G_zᵀ`, `P_m· = G_v P_v·`. Returns its new id.
     pub fn augment(&mut self, z: &Observation) -> Result<u64> {
-        check_observation(0, z)?;
+        z.validate(0)?;
         let id = self.next_id;
         self.augment_with_id(z, id);
         self.assigned.insert(id);
@@ -607,18 +607,6 @@ pub(crate) fn second_order_terms(d: [f64; 2], c: [[f64; 2]; 2]) -> ([f64; 2], [[
     let covariance =
         std::array::from_fn(|a| std::array::from_fn(|b| 0.5 * (hc[a] * hc[b]).trace()));
     (bias, covariance)
-}
-
-pub(crate) fn check_observation(index: usize, z: &Observation) -> Result<()> {
-    if z.range.is_finite() && z.range > 0.0 && z.bearing.is_finite() {
-        Ok(())
-    } else {
-        Err(Error::InvalidObservation {
-            index,
-            range: z.range,
-            bearing: z.bearing,
-        })
-    }
 }
 
 #[cfg(test)]

@@ -65,28 +65,39 @@ fn difference<const M: usize>(a: &[f64; M], b: &[f64; M], angle: Option<usize>) 
 /// The transform's mean and covariance from `centre = f(x̄)` and the images of each sigma pair
 /// `(f(x̄ + offset), f(x̄ − offset))`; component `angle` of the output is an angle. The mean's
 /// angle is left unwrapped (the caller wraps it).
-pub(crate) fn moments<const M: usize>(
+pub(crate) fn moments<'a, const M: usize>(
     centre: &[f64; M],
-    pairs: &[([f64; M], [f64; M])],
+    pairs: impl Iterator<Item = &'a ([f64; M], [f64; M])> + Clone,
     angle: Option<usize>,
 ) -> ([f64; M], [[f64; M]; M]) {
-    let n = pairs.len() as f64;
+    let n = pairs.clone().count() as f64;
     let (w0, w) = (KAPPA / (n + KAPPA), 0.5 / (n + KAPPA));
-    let deviations: Vec<[f64; M]> = pairs
-        .iter()
-        .flat_map(|(plus, minus)| [plus, minus])
-        .map(|z| difference(z, centre, angle))
-        .collect();
-    let shift: [f64; M] = std::array::from_fn(|i| deviations.iter().map(|d| w * d[i]).sum::<f64>());
+    // Two passes over the images, each deviation taken in the same order, with no buffer: the
+    // association scores call this for every landmark. Sums start at −0.0, as `Iterator::sum`.
+    let deviations = || {
+        pairs
+            .clone()
+            .flat_map(|(plus, minus)| [plus, minus])
+            .map(|z| difference(z, centre, angle))
+    };
+    let mut shift = [-0.0; M];
+    for d in deviations() {
+        for (s, v) in shift.iter_mut().zip(d) {
+            *s += w * v;
+        }
+    }
     let mean = std::array::from_fn(|i| centre[i] + shift[i]);
-    let mut cov = [[0.0; M]; M];
+    let mut cov = [[-0.0; M]; M];
+    for d in deviations() {
+        for (i, row) in cov.iter_mut().enumerate() {
+            for (j, c) in row.iter_mut().enumerate() {
+                *c += w * (d[i] - shift[i]) * (d[j] - shift[j]);
+            }
+        }
+    }
     for (i, row) in cov.iter_mut().enumerate() {
         for (j, c) in row.iter_mut().enumerate() {
-            *c = w0 * shift[i] * shift[j]
-                + deviations
-                    .iter()
-                    .map(|d| w * (d[i] - shift[i]) * (d[j] - shift[j]))
-                    .sum::<f64>();
+            *c += w0 * shift[i] * shift[j];
         }
     }
     (mean, cov)
@@ -179,8 +190,8 @@ pub(crate) fn motion<M: MotionModel<C>, const C: usize>(
     let control_pairs = pairs_over(&u0, &lq, n, |c| {
         step(pose, &M::from_components(&SVector::from(*c)))
     });
-    let all: Vec<_> = pose_pairs.iter().chain(&control_pairs).copied().collect();
-    let (mean, cov) = moments(&step(pose, control), &all, Some(2));
+    let all = pose_pairs.iter().chain(&control_pairs);
+    let (mean, cov) = moments(&step(pose, control), all, Some(2));
     let d: [[f64; 3]; 3] = std::array::from_fn(|j| d_column(&pose_pairs[j], n, Some(2)));
     let gv = regression(&lv, &d);
     let new_pose = Pose {
@@ -206,7 +217,7 @@ pub(crate) fn observation(
     let mean = [pose.x, pose.y, pose.phi, m[0], m[1]];
     let l = psd_cholesky(p);
     let pairs = pairs_over(&mean, &l, 5, f);
-    let (z, cov) = moments(&f(&mean), &pairs, Some(1));
+    let (z, cov) = moments(&f(&mean), pairs.iter(), Some(1));
     let d: [[f64; 2]; 5] = std::array::from_fn(|j| d_column(&pairs[j], 5, Some(1)));
     ([z[0], wrap(z[1])], regression(&l, &d), residual(&cov, &d))
 }
@@ -233,8 +244,8 @@ pub(crate) fn new_landmark(
             },
         )
     });
-    let all: Vec<_> = pose_pairs.iter().chain(&noise_pairs).copied().collect();
-    let (m, cov) = moments(&seen_from(pose, z), &all, None);
+    let all = pose_pairs.iter().chain(&noise_pairs);
+    let (m, cov) = moments(&seen_from(pose, z), all, None);
     let d: [[f64; 2]; 3] = std::array::from_fn(|j| d_column(&pose_pairs[j], n, None));
     (m, regression(&lv, &d), cov)
 }
@@ -263,7 +274,7 @@ mod tests {
                 )
             })
             .collect();
-        let (m, cov) = moments(&f(&mean), &pairs, None);
+        let (m, cov) = moments(&f(&mean), pairs.iter(), None);
         let d: [[f64; 2]; 3] = std::array::from_fn(|j| d_column(&pairs[j], 3, None));
         let h = regression(&l, &d);
         for r in 0..2 {

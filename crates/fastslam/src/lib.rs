@@ -136,14 +136,7 @@ impl<M: MotionModel<C>, const C: usize> FastSlam<M, C> {
                 requirement: "must be in [0, 1]",
             });
         }
-        for (name, value) in [
-            ("range", options.noise.range),
-            ("bearing", options.noise.bearing),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(aekf_slam::Error::InvalidNoise { name, value }.into());
-            }
-        }
+        options.noise.validate()?;
         let particle = Particle {
             log_weight: 0.0,
             pose: Pose {
@@ -172,13 +165,8 @@ impl<M: MotionModel<C>, const C: usize> FastSlam<M, C> {
     /// FastSLAM 2.0 moves it by the control given and grows its pose covariance,
     /// `P_v ← G_v P_v G_vᵀ + G_u Q G_uᵀ`.
     pub fn predict(&mut self, control: &M::Control, dt: f64) -> Result<()> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(aekf_slam::Error::InvalidTimeStep(dt).into());
-        }
         let u = M::components(control);
-        if u.iter().any(|v| !v.is_finite()) {
-            return Err(aekf_slam::Error::NonFiniteControl(u.iter().copied().collect()).into());
-        }
+        aekf_slam::models::check_step(dt, &u)?;
         let q = self.motion.noise(control);
         match self.options.version {
             Version::One => {
@@ -217,7 +205,7 @@ impl<M: MotionModel<C>, const C: usize> FastSlam<M, C> {
     /// particle weighted highest after the update.
     pub fn observe_known(&mut self, observations: &[(u64, Observation)]) -> Result<Vec<Outcome>> {
         for (i, (_, z)) in observations.iter().enumerate() {
-            check_observation(i, z)?;
+            z.validate(i)?;
         }
         let known = match &mut self.ids {
             Ids::PerParticle => {
@@ -251,7 +239,7 @@ impl<M: MotionModel<C>, const C: usize> FastSlam<M, C> {
             new,
             penalty: 0.0,
         };
-        Ok(self.update(&zs, &vec![shared; self.particles.len()]))
+        Ok(self.update(&zs, |_| &shared))
     }
 
     /// Observations associated in each particle by its own gated nearest neighbour (see the
@@ -260,7 +248,7 @@ impl<M: MotionModel<C>, const C: usize> FastSlam<M, C> {
     /// are those of the particle weighted highest after the update.
     pub fn observe(&mut self, observations: &[Observation], gates: &Gates) -> Result<Vec<Outcome>> {
         for (i, z) in observations.iter().enumerate() {
-            check_observation(i, z)?;
+            z.validate(i)?;
         }
         if !(gates.accept > 0.0 && gates.new_landmark >= gates.accept) {
             return Err(aekf_slam::Error::InvalidAssociator {
@@ -274,25 +262,35 @@ impl<M: MotionModel<C>, const C: usize> FastSlam<M, C> {
             Ids::Known(_) => return Err(Error::MixedAssociation { used: "known ids" }),
             _ => self.ids = Ids::PerParticle,
         }
-        let r = noise_matrix(&self.options.noise);
+        let r = self.options.noise.matrix();
         let per_particle: Vec<_> = self
             .particles
             .iter()
             .map(|p| nearest_neighbours(p, observations, gates, &r))
             .collect();
-        Ok(self.update(observations, &per_particle))
+        Ok(self.update(observations, |i| &per_particle[i]))
     }
 
     /// Weights and updates every particle with its association, then resamples if the
     /// weights have spread; the outcomes of the particle weighted highest.
-    fn update(&mut self, zs: &[Observation], per_particle: &[Associated]) -> Vec<Outcome> {
-        let r = noise_matrix(&self.options.noise);
+    fn update<'a>(
+        &mut self,
+        zs: &[Observation],
+        association: impl Fn(usize) -> &'a Associated,
+    ) -> Vec<Outcome> {
+        let r = self.options.noise.matrix();
         let version = self.options.version;
-        let mut outcomes = Vec::with_capacity(self.particles.len());
-        for (p, a) in self.particles.iter_mut().zip(per_particle) {
+        // The outcomes of the particle weighted highest so far (the first among equals, as
+        // `best`), and a buffer for the current one: two allocations per update, not one per
+        // particle.
+        let (mut best, mut best_weight) = (Vec::new(), f64::NEG_INFINITY);
+        let mut out = Vec::with_capacity(zs.len());
+        for (index, p) in self.particles.iter_mut().enumerate() {
+            let a = association(index);
             let (pairs, new) = (&a.pairs, &a.new);
             p.log_weight += a.penalty;
-            let mut out = vec![Outcome::Rejected { nis: f64::INFINITY }; zs.len()];
+            out.clear();
+            out.resize(zs.len(), Outcome::Rejected { nis: f64::INFINITY });
             for &(i, k) in pairs {
                 let lin = linearise(&p.pose, &p.pose_cov, &p.landmarks[k], &zs[i], &r);
                 let nis = nis(&lin.s, &lin.innovation).map_or(f64::INFINITY, |n| n.0);
@@ -325,21 +323,19 @@ impl<M: MotionModel<C>, const C: usize> FastSlam<M, C> {
                 p.add_landmark(id, &zs[i], &r);
                 out[i] = Outcome::NewLandmark { id };
             }
-            outcomes.push(out);
+            if index == 0 || p.log_weight > best_weight {
+                best_weight = p.log_weight;
+                std::mem::swap(&mut best, &mut out);
+            }
         }
-        let best = self.best();
         self.resample();
-        outcomes.swap_remove(best)
+        best
     }
 
     /// Normalises the weights, and resamples (stratified) when the effective sample size is
     /// below the threshold.
     fn resample(&mut self) {
-        let max = self
-            .particles
-            .iter()
-            .map(|p| p.log_weight)
-            .fold(f64::NEG_INFINITY, f64::max);
+        let max = self.max_log_weight();
         if !max.is_finite() {
             // Every particle lost all support: keep them, equally weighted.
             self.particles.iter_mut().for_each(|p| p.log_weight = 0.0);
@@ -380,6 +376,14 @@ impl<M: MotionModel<C>, const C: usize> FastSlam<M, C> {
             .collect();
     }
 
+    /// The largest log weight (−∞ when no particle has support).
+    fn max_log_weight(&self) -> f64 {
+        self.particles
+            .iter()
+            .map(|p| p.log_weight)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
     /// Index of the particle with the highest weight (the first among equals).
     fn best(&self) -> usize {
         let mut best = 0;
@@ -393,11 +397,7 @@ impl<M: MotionModel<C>, const C: usize> FastSlam<M, C> {
 
     /// Normalised weights.
     fn weights(&self) -> Vec<f64> {
-        let max = self
-            .particles
-            .iter()
-            .map(|p| p.log_weight)
-            .fold(f64::NEG_INFINITY, f64::max);
+        let max = self.max_log_weight();
         let w: Vec<f64> = self
             .particles
             .iter()
@@ -415,9 +415,13 @@ impl<M: MotionModel<C>, const C: usize> FastSlam<M, C> {
 
     /// The weighted mean pose (the heading as a circular mean).
     pub fn pose(&self) -> Pose {
-        let w = self.weights();
+        self.mean_pose(&self.weights())
+    }
+
+    /// The mean pose under normalised weights `w`.
+    fn mean_pose(&self, w: &[f64]) -> Pose {
         let (mut x, mut y, mut s, mut c) = (0.0, 0.0, 0.0, 0.0);
-        for (p, w) in self.particles.iter().zip(&w) {
+        for (p, w) in self.particles.iter().zip(w) {
             x += w * p.pose.x;
             y += w * p.pose.y;
             s += w * p.pose.phi.sin();
@@ -433,9 +437,10 @@ impl<M: MotionModel<C>, const C: usize> FastSlam<M, C> {
     /// The pose covariance of the particle cloud: `Σ wᵢ (P_vᵢ + dᵢ dᵢᵀ)`, `dᵢ` each pose's offset
     /// from the mean (heading wrapped).
     pub fn pose_covariance(&self) -> Matrix3<f64> {
-        let mean = self.pose();
+        let w = self.weights();
+        let mean = self.mean_pose(&w);
         let mut cov = Matrix3::zeros();
-        for (p, w) in self.particles.iter().zip(self.weights()) {
+        for (p, w) in self.particles.iter().zip(w) {
             let d = nalgebra::Vector3::new(
                 p.pose.x - mean.x,
                 p.pose.y - mean.y,
@@ -517,7 +522,7 @@ fn nearest_neighbours(
 
 /// One particle's association: pairings `(observation, landmark index)`, new landmarks
 /// `(observation, id)`, and the log weight of the observations its map does not explain.
-#[derive(Clone, Debug, Default)]
+#[derive(Debug)]
 struct Associated {
     pairs: Vec<(usize, usize)>,
     new: Vec<(usize, u64)>,
@@ -545,24 +550,6 @@ fn range_alone_exceeds(
         + uy * uy * (pv[1][1] + pf[1][1])
         + r[0][0];
     v * v > gate * s_rr
-}
-
-fn check_observation(index: usize, z: &Observation) -> Result<()> {
-    if z.range.is_finite() && z.range > 0.0 && z.bearing.is_finite() {
-        Ok(())
-    } else {
-        Err(aekf_slam::Error::InvalidObservation {
-            index,
-            range: z.range,
-            bearing: z.bearing,
-        }
-        .into())
-    }
-}
-
-/// `R = diag(σ_r², σ_θ²)`.
-fn noise_matrix(noise: &ObservationNoise) -> Mat<2> {
-    [[noise.range.powi(2), 0.0], [0.0, noise.bearing.powi(2)]]
 }
 
 #[cfg(test)]
