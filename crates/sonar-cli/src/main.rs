@@ -9,11 +9,6 @@ mod inspect;
 mod output;
 
 use clap::{Parser, Subcommand};
-
-/// Image-sized buffers are allocated and freed per stage; glibc returns those above 32 MB to
-/// the kernel each time and the next stage page-faults them in again. mimalloc keeps them.
-#[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use detect::{DetectOptions, Detected, detect_file};
 use error::CliError;
 use rayon::prelude::*;
