@@ -2,7 +2,8 @@
 
 use crate::choice;
 use crate::error::CliError;
-use serde::Serialize;
+use crate::spill::Spill;
+use serde::{Deserialize, Serialize};
 use sonar_detect::{
     Channels, Detection, Detector, ImageDetections, ImprovedOtsuParams, InputKind, Method, Preset,
     ReadOptions, RuleDecision, default_preset,
@@ -181,7 +182,7 @@ impl DetectOptions {
 }
 
 /// One region of one image.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Row {
     /// Input file.
     pub file: String,
@@ -316,8 +317,8 @@ struct How {
 
 /// What `detect` found in one input.
 pub struct Detected {
-    /// One row per region.
-    pub rows: Vec<Row>,
+    /// One row per region, on disk until the batch is written.
+    pub rows: Spill,
     /// Said on standard error: damage, pings without ground range, nothing to detect.
     pub warnings: Vec<String>,
     /// Images segmented.
@@ -338,7 +339,7 @@ pub fn detect_file(
     let file = path.display().to_string();
     let kind = InputKind::of(path);
     let detector = options.detector(kind)?;
-    let mut rows = Vec::new();
+    let mut rows = Spill::new()?;
     let report = detector.detect_file(path, &options.read_options(), |found| {
         let source = found.source.to_string();
         progress(path, found.first_row + found.image.height() as usize);
@@ -352,12 +353,9 @@ pub fn detect_file(
             level: found.segmentation.level,
             rule: found.segmentation.rule,
         };
-        rows.extend(
-            found
-                .detections
-                .iter()
-                .map(|d| Row::new(&file, &source, d, &how)),
-        );
+        for d in &found.detections {
+            rows.push(&Row::new(&file, &source, d, &how))?;
+        }
         Ok::<(), CliError>(())
     });
     let report = match report {

@@ -7,6 +7,7 @@ mod error;
 mod formats;
 mod inspect;
 mod output;
+mod spill;
 
 use clap::{Parser, Subcommand};
 use detect::{DetectOptions, Detected, detect_file};
@@ -289,7 +290,7 @@ fn detect(
     }
     let start = std::time::Instant::now();
     let results = run_batch(&files, options);
-    let (mut rows, mut failures, mut images, mut records) = (Vec::new(), Vec::new(), 0, 0);
+    let (mut spills, mut failures, mut images, mut records) = (Vec::new(), Vec::new(), 0, 0);
     for result in results {
         match result {
             Ok(found) => {
@@ -298,14 +299,21 @@ fn detect(
                 }
                 images += found.images;
                 records += found.records;
-                rows.extend(found.rows);
+                spills.push(found.rows);
             }
             Err(message) => failures.push(message),
         }
     }
     let path = output.unwrap_or(Path::new("<stdout>"));
-    output::write_to(output, |sink| format.write(&rows, sink, path))?;
-    let landmarks = rows.iter().filter(|r| r.landmark).count();
+    output::write_to(output, |sink| {
+        let mut rows = Vec::with_capacity(spills.len());
+        for spill in &mut spills {
+            rows.push(spill.rows()?);
+        }
+        format.write(rows.into_iter().flatten(), sink, path)
+    })?;
+    let landmarks: usize = spills.iter().map(spill::Spill::landmarks).sum();
+    let regions: usize = spills.iter().map(spill::Spill::len).sum();
     let seconds = start.elapsed().as_secs_f64();
     let rate = if records > 0 {
         format!(
@@ -321,7 +329,7 @@ fn detect(
     eprintln!(
         "sonar-landmarks: {} inputs, {images} images, {} regions ({landmarks} landmarks), {} failed, in {seconds:.2} s{rate}{memory}",
         files.len(),
-        rows.len(),
+        regions,
         failures.len(),
     );
     if !failures.is_empty() {

@@ -87,7 +87,7 @@ pub fn write_to(
     match output {
         Some(path) => write_atomically(path, write),
         None => {
-            let mut stdout = std::io::stdout().lock();
+            let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
             write(&mut stdout)?;
             stdout.flush().map_err(|source| CliError::Write {
                 path: "<stdout>".into(),

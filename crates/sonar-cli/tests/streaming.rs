@@ -39,15 +39,12 @@ const WINDOWS: [&str; 4] = ["--window-pings", "256", "--window-overlap", "64"];
 
 #[test]
 fn memory_stays_flat_as_the_line_grows() {
-    // Memory must not grow with the line (that would be 3× from 6× to 18×). It is not exactly
-    // flat: the allocator keeps freed pages for a while (mimalloc's delayed purge), more so on a
-    // busy machine, so the bound leaves room for that (docs/PERFORMANCE.md measures it).
-    let (six, settled) = detect_long_line(6, &WINDOWS);
+    // Flat within 10 % from one line to eighteen (growing with the line would be 18×): one
+    // window's images at a time, and the rows on disk until they are written.
+    let (_, one) = detect_long_line(1, &WINDOWS);
+    let (six, _) = detect_long_line(6, &WINDOWS);
     let (eighteen, long) = detect_long_line(18, &WINDOWS);
-    assert!(
-        long <= 1.5 * settled,
-        "peak {long} bytes at 18×, {settled} at 6×"
-    );
+    assert!(long <= 1.1 * one, "peak {long} bytes at 18×, {one} at 1×");
     // Windows fall differently on each copy, so the rows grow about, not exactly, threefold.
     let ratio = eighteen.len() as f64 / six.len() as f64;
     assert!(
@@ -58,10 +55,7 @@ fn memory_stays_flat_as_the_line_grows() {
     );
     // The whole line as one image grows with it.
     let (_, whole) = detect_long_line(6, &["--window-pings", "0"]);
-    assert!(
-        whole > 2.0 * settled,
-        "whole line {whole} bytes, windows {settled}"
-    );
+    assert!(whole > 2.0 * one, "whole line {whole} bytes, windows {one}");
 }
 
 #[test]
@@ -116,7 +110,12 @@ fn a_hundred_lines_stream_in_the_memory_of_one() {
                 mib(*peak)
             );
         }
-        // Bounded, not flat: growing with the line would be 10× from 10× to 100×.
-        assert!(runs[2].2 <= 1.5 * runs[1].2, "100× against 10×: {runs:?}");
+        // Growing with the line would be 10× from 10× to 100×. The default windows (1024
+        // pings) are longer than the 1× line, which therefore needs less than one window.
+        assert!(runs[2].2 <= 1.1 * runs[1].2, "100× against 10×: {runs:?}");
+        if !extra.is_empty() {
+            // Windows shorter than the line: flat from the first line on.
+            assert!(runs[2].2 <= 1.1 * runs[0].2, "100× against 1×: {runs:?}");
+        }
     }
 }
