@@ -2,7 +2,7 @@
 
 use crate::choice;
 use crate::error::CliError;
-use crate::spill::Spill;
+use crate::spill::{Spill, SpillWriter};
 use serde::{Deserialize, Serialize};
 use sonar_detect::{
     Channels, Detection, Detector, ImageDetections, ImprovedOtsuParams, InputKind, Method, Preset,
@@ -339,7 +339,7 @@ pub fn detect_file(
     let file = path.display().to_string();
     let kind = InputKind::of(path);
     let detector = options.detector(kind)?;
-    let mut rows = Spill::new()?;
+    let mut rows = SpillWriter::new()?;
     let report = detector.detect_file(path, &options.read_options(), |found| {
         let source = found.source.to_string();
         progress(path, found.first_row + found.image.height() as usize);
@@ -362,7 +362,7 @@ pub fn detect_file(
         Ok(report) => report,
         Err(CliError::Detect(e @ sonar_detect::Error::NothingToDetect { .. })) => {
             return Ok(Detected {
-                rows,
+                rows: rows.finish()?,
                 warnings: vec![e.to_string()],
                 images: 0,
                 records: 0,
@@ -389,7 +389,7 @@ pub fn detect_file(
         ));
     }
     Ok(Detected {
-        rows,
+        rows: rows.finish()?,
         warnings,
         images: report.images,
         records: report.records,

@@ -306,11 +306,7 @@ fn detect(
     }
     let path = output.unwrap_or(Path::new("<stdout>"));
     output::write_to(output, |sink| {
-        let mut rows = Vec::with_capacity(spills.len());
-        for spill in &mut spills {
-            rows.push(spill.rows()?);
-        }
-        format.write(rows.into_iter().flatten(), sink, path)
+        format.write(spills.iter().flat_map(spill::Spill::rows), sink, path)
     })?;
     let landmarks: usize = spills.iter().map(spill::Spill::landmarks).sum();
     let regions: usize = spills.iter().map(spill::Spill::len).sum();

@@ -10,15 +10,13 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Rows written as CSV to a temporary file, removed when the spill is dropped.
-pub struct Spill {
-    path: PathBuf,
+/// Rows being written as CSV to a temporary file ([`SpillWriter::finish`] closes it).
+pub struct SpillWriter {
+    spill: Spill,
     writer: csv::Writer<BufWriter<File>>,
-    rows: usize,
-    landmarks: usize,
 }
 
-impl Spill {
+impl SpillWriter {
     /// An empty spill in the system's temporary directory.
     pub fn new() -> Result<Self, CliError> {
         static NEXT: AtomicUsize = AtomicUsize::new(0);
@@ -34,45 +32,67 @@ impl Spill {
         })?;
         Ok(Self {
             writer: csv::Writer::from_writer(BufWriter::new(file)),
-            path,
-            rows: 0,
-            landmarks: 0,
+            spill: Spill {
+                path,
+                rows: 0,
+                landmarks: 0,
+            },
         })
     }
 
     /// Appends `row`.
     pub fn push(&mut self, row: &Row) -> Result<(), CliError> {
-        self.writer.serialize(row).map_err(|e| self.csv_error(e))?;
-        self.rows += 1;
-        self.landmarks += usize::from(row.landmark);
+        self.writer
+            .serialize(row)
+            .map_err(|e| csv_error(&self.spill.path, e))?;
+        self.spill.rows += 1;
+        self.spill.landmarks += usize::from(row.landmark);
         Ok(())
     }
 
-    /// Rows pushed.
+    /// Flushes and closes the file (a batch of thousands of inputs must not hold thousands of
+    /// files open), leaving the rows to read back.
+    pub fn finish(mut self) -> Result<Spill, CliError> {
+        self.writer.flush().map_err(|source| CliError::Write {
+            path: self.spill.path.clone(),
+            source,
+        })?;
+        Ok(self.spill)
+    }
+}
+
+/// One input's rows on disk; the file is removed when the spill is dropped.
+pub struct Spill {
+    path: PathBuf,
+    rows: usize,
+    landmarks: usize,
+}
+
+impl Spill {
+    /// Rows written.
     pub fn len(&self) -> usize {
         self.rows
     }
 
-    /// Rows pushed that are reported as detections.
+    /// Rows written that are reported as detections.
     pub fn landmarks(&self) -> usize {
         self.landmarks
     }
 
-    /// Every row pushed, in order, read back one at a time.
-    pub fn rows(&mut self) -> Result<impl Iterator<Item = Result<Row, CliError>> + '_, CliError> {
-        self.writer.flush().map_err(|source| CliError::Write {
-            path: self.path.clone(),
-            source,
-        })?;
-        let reader = csv::Reader::from_path(&self.path).map_err(|e| self.csv_error(e))?;
+    /// Every row, in order, read back one at a time; the file is opened when the first is
+    /// asked for, and a file that cannot be read is one error item.
+    pub fn rows(&self) -> impl Iterator<Item = Result<Row, CliError>> + '_ {
         let path: &Path = &self.path;
-        Ok(reader
-            .into_deserialize()
-            .map(move |row| row.map_err(|source| csv_error(path, source))))
-    }
-
-    fn csv_error(&self, source: csv::Error) -> CliError {
-        csv_error(&self.path, source)
+        let (reader, error) = match csv::Reader::from_path(path) {
+            Ok(reader) => (Some(reader.into_deserialize()), None),
+            Err(e) => (None, Some(Err(csv_error(path, e)))),
+        };
+        error.into_iter().chain(
+            reader
+                .into_iter()
+                .flatten()
+                .map(move |row| row.map_err(|source| csv_error(path, source))),
+        )
     }
 }
 
@@ -128,16 +148,36 @@ mod tests {
     #[test]
     fn rows_come_back_exactly_and_the_file_goes() {
         let rows = [row(7, true, Some(9)), row(u64::MAX, false, None)];
-        let mut spill = Spill::new().unwrap();
+        let mut writer = SpillWriter::new().unwrap();
         for r in &rows {
-            spill.push(r).unwrap();
+            writer.push(r).unwrap();
         }
+        let spill = writer.finish().unwrap();
         assert_eq!((spill.len(), spill.landmarks()), (2, 1));
-        let back: Vec<Row> = spill.rows().unwrap().map(Result::unwrap).collect();
+        let back: Vec<Row> = spill.rows().map(Result::unwrap).collect();
         assert_eq!(back, rows);
         let path = spill.path.clone();
         assert!(path.exists());
         drop(spill);
         assert!(!path.exists());
+    }
+
+    #[test]
+    fn an_unfinished_spill_is_removed_too() {
+        let mut writer = SpillWriter::new().unwrap();
+        writer.push(&row(1, false, None)).unwrap();
+        let path = writer.spill.path.clone();
+        drop(writer);
+        assert!(!path.exists());
+    }
+
+    #[test]
+    fn a_missing_file_is_one_error_naming_it() {
+        let spill = SpillWriter::new().unwrap().finish().unwrap();
+        std::fs::remove_file(&spill.path).unwrap();
+        let rows: Vec<_> = spill.rows().collect();
+        assert_eq!(rows.len(), 1);
+        let message = rows[0].as_ref().unwrap_err().to_string();
+        assert!(message.contains("sonar-landmarks-"), "{message}");
     }
 }

@@ -634,3 +634,32 @@ fn a_georeferenced_mosaic_puts_the_wreck_where_detect_places_it() {
         stderr(&o)
     );
 }
+
+#[test]
+fn a_batch_larger_than_the_open_file_limit_keeps_every_row() {
+    // Each input's rows wait in a temporary file, closed once the input is done: 80 inputs
+    // under a limit of 32 open files.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("many-inputs");
+    std::fs::create_dir_all(&dir).unwrap();
+    for k in 0..80 {
+        std::fs::copy(p("sdvds/tile.png"), dir.join(format!("tile{k:02}.png"))).unwrap();
+    }
+    let command = "ulimit -n 32 && exec \"$0\" detect \"$1\" --format csv";
+    let o = Command::new("sh")
+        .args(["-c", command, env!("CARGO_BIN_EXE_sonar-landmarks")])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let one = run(&["detect", &p("sdvds/tile.png"), "--format", "csv"]);
+    let per_tile = stdout(&one).lines().count() - 1;
+    let text = stdout(&o);
+    assert_eq!(text.lines().count() - 1, 80 * per_tile);
+    // In input order.
+    let files: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert!(files.is_sorted(), "{files:?}");
+}
