@@ -1,5 +1,6 @@
 //! Single-thread timings of the histogram + Otsu on 1 Mpx and 8 Mpx sonar-like images, and
-//! of the improved Otsu end to end on the Scotsman waterfall. Run: `cargo bench -p seg-otsu`.
+//! of the improved Otsu end to end on the Scotsman waterfall; the improved Otsu at 8 Mpx on
+//! one and on two threads (Canny's row bands). Run: `cargo bench -p seg-otsu`.
 
 // criterion_group! and criterion_main! generate undocumented items.
 #![allow(missing_docs)]
@@ -47,6 +48,14 @@ fn improved(c: &mut Criterion) {
     group.bench_function("scotsman_stbd_1024x461", |b| {
         b.iter(|| improved_otsu(black_box(&img), &params).unwrap())
     });
+    let large = test_fixtures::sonar_like_image(4096, 2048, 1);
+    group.throughput(Throughput::Elements(4096 * 2048));
+    for threads in [1, 2] {
+        let params = ImprovedOtsuParams { threads, ..params };
+        group.bench_function(BenchmarkId::new("8Mpx_threads", threads), |b| {
+            b.iter(|| improved_otsu(black_box(&large), &params).unwrap())
+        });
+    }
     group.finish();
 }
 

@@ -108,6 +108,9 @@ pub struct ImprovedOtsuParams {
     pub gamma: f64,
     /// Tie rule of both Otsu steps; MATLAB's mean by default.
     pub ties: TieRule,
+    /// Threads for Canny's row bands on large images ([`CannyParams::threads`]; 1 in every
+    /// preset). The result is the same bits for every count.
+    pub threads: usize,
 }
 
 impl ImprovedOtsuParams {
@@ -128,6 +131,7 @@ impl ImprovedOtsuParams {
             presmooth_sigma: 0.5,
             gamma: 1.415,
             ties: TieRule::Mean,
+            threads: 1,
         }
     }
 
@@ -235,6 +239,7 @@ pub fn improved_otsu(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<I
         sigma: params.canny_sigma,
         thin: false,
         precision: CannyPrecision::Exact,
+        threads: params.threads,
     };
     let edges = canny_smoothed_mask(b.view(), &kernel, &canny_params)?;
     let small_contours = count_small_components(

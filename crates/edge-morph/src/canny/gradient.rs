@@ -40,6 +40,7 @@ impl RowSource for &FloatImage {
 /// `b` ∈ {0, 1} every term is `k` or 0, and adding 0.0 changes nothing, so a pixel's value
 /// depends only on which of its neighbours are set. For a 3×3 kernel those 9 bits index a
 /// table of the 512 sums, computed in the same order.
+#[derive(Clone)]
 pub(crate) struct SmoothedMask<'a> {
     mask: MaskView<'a>,
     kernel: &'a [f64],
@@ -216,13 +217,13 @@ impl<S: RowSource> GradientRows<S> {
         self.largest_input
     }
 
-    /// Starts a new pass from row 0.
-    pub(crate) fn restart(&mut self) {
-        self.next_source = 0;
+    /// Starts a new pass at row `y` (a row band's first row; 0 for the whole image).
+    pub(crate) fn start_at(&mut self, y: usize) {
+        self.next_source = y.saturating_sub(self.taps() / 2);
     }
 
     /// Writes the gradient of row `y` into `dx` and `dy`. Within a pass, rows are asked for in
-    /// increasing order.
+    /// increasing order from the row it started at.
     pub(crate) fn row(&mut self, y: usize, dx: &mut [f64], dy: &mut [f64]) {
         let w = self.width;
         if let Some(cache) = &mut self.cache {

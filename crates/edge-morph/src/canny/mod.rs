@@ -28,7 +28,8 @@ use crate::float_image::FloatImage;
 use crate::gaussian::{check_sigma, numpy_sum};
 use crate::mask::{Mask, MaskView};
 use gradient::{CACHE_BYTES, GradientRows, RowSource, SmoothedMask};
-use suppress::{Neighbourhood, StrongPixels, hysteresis, suppress_row};
+use std::ops::Range;
+use suppress::{Neighbourhood, hysteresis, suppress_row};
 
 /// How Canny chooses its two thresholds (on the magnitude normalised to [0, 1]).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -70,6 +71,10 @@ pub struct CannyParams {
     pub thin: bool,
     /// Exact (default) or fast gradient magnitude.
     pub precision: CannyPrecision,
+    /// Threads to compute row bands of the image on at once (1, the default: this thread
+    /// only; 0 counts as 1). The edges are the same bits for every count. Images small enough
+    /// to keep their derivative planes (2 Mpx) always use one thread.
+    pub threads: usize,
 }
 
 impl Default for CannyParams {
@@ -79,6 +84,7 @@ impl Default for CannyParams {
             sigma: std::f64::consts::SQRT_2,
             thin: false,
             precision: CannyPrecision::Exact,
+            threads: 1,
         }
     }
 }
@@ -118,10 +124,11 @@ pub fn canny(image: &FloatImage, params: &CannyParams) -> Result<CannyOutput> {
 /// Canny of a binary mask smoothed by a square `kernel` with replicated borders: the same bits
 /// as `canny(&filter_replicate(&FloatImage::from_mask(..), kernel)?, params)` (the improved
 /// Otsu's step 2), without either `f64` image. Extra memory is one byte per pixel for the
-/// kept pixels, one bit for the strong ones, the hysteresis runs, and rings of `2·⌈4σ⌉ + 1`
-/// rows of `f64` (26 rows at σ = √2): about 1.2 bytes per pixel on a large image, where the
-/// whole-image computation needs about 40. Images up to 2 Mpx also keep their two derivative
-/// planes (16 bytes per pixel) to save the second pass's convolutions.
+/// kept pixels (the strong ones marked in the same bytes), the hysteresis stack, and rings of
+/// `2·⌈4σ⌉ + 1` rows of `f64` (26 rows at σ = √2) per row band ([`CannyParams::threads`]):
+/// about 1.1 bytes per pixel on a large image, where the whole-image computation needs about
+/// 40. Images up to 2 Mpx also keep their two derivative planes (16 bytes per pixel) to save
+/// the second pass's convolutions.
 ///
 /// ```
 /// use edge_morph::{CannyParams, CannyThresholds, FloatImage, Mask, canny, canny_smoothed_mask,
@@ -144,21 +151,37 @@ pub fn canny_smoothed_mask(
     canny_rows(SmoothedMask::new(mask, kernel, side), params)
 }
 
-fn canny_rows<S: RowSource>(source: S, params: &CannyParams) -> Result<CannyOutput> {
-    canny_rows_caching(source, params, CACHE_BYTES)
+fn canny_rows<S: RowSource + Clone + Send>(source: S, params: &CannyParams) -> Result<CannyOutput> {
+    let cached = 2 * source.width() * source.height() * std::mem::size_of::<f64>() <= CACHE_BYTES;
+    let bands = if cached { 1 } else { params.threads.max(1) };
+    canny_in_bands(source, params, CACHE_BYTES, bands)
 }
 
-/// [`canny_rows`] keeping the derivative planes when they fit in `cache_bytes`.
-fn canny_rows_caching<S: RowSource>(
+/// [`canny_rows`] in `bands` row bands (each on its own thread when there are several),
+/// keeping the derivative planes when they fit in `cache_bytes` and there is one band.
+///
+/// Every pass is split by rows: the maximum is the largest of the bands' maxima, the
+/// histogram the sum of theirs, and each band suppresses into its own rows of the candidate
+/// mask, reading the gradient of one row beyond each end. Each value is computed from the
+/// same terms in the same order as in one band, so the result is the same bits.
+fn canny_in_bands<S: RowSource + Clone + Send>(
     source: S,
     params: &CannyParams,
     cache_bytes: usize,
+    bands: usize,
 ) -> Result<CannyOutput> {
     check_sigma(params.sigma)?;
     let thresholds = validate(params.thresholds)?;
     let (g, d) = gaussian_and_derivative(params.sigma);
-    let mut gradient = GradientRows::new(source, g, d, cache_bytes);
-    let (w, h) = (gradient.width(), gradient.height());
+    let (w, h) = (source.width(), source.height());
+    let bands = bands.clamp(1, h.max(1));
+    let rows: Vec<Range<usize>> = (0..bands)
+        .map(|b| b * h / bands..(b + 1) * h / bands)
+        .collect();
+    let cache_bytes = if bands == 1 { cache_bytes } else { 0 };
+    let mut gradients: Vec<GradientRows<S>> = (0..bands)
+        .map(|_| GradientRows::new(source.clone(), g.clone(), d.clone(), cache_bytes))
+        .collect();
     let norm = match params.precision {
         CannyPrecision::Exact => f64::hypot,
         CannyPrecision::Fast => |x: f64, y: f64| (x * x + y * y).sqrt(),
@@ -166,21 +189,41 @@ fn canny_rows_caching<S: RowSource>(
     let max = if w == 0 || h == 0 {
         0.0
     } else {
-        largest_magnitude(&mut gradient, norm)
+        on_threads(bands_of(&mut gradients, &rows), |(gradient, rows)| {
+            largest_magnitude(gradient, norm, rows)
+        })
+        .into_iter()
+        .fold(0.0, f64::max)
     };
-    let taps = gradient.taps();
-    let rounding_bound = (taps * taps) as f64 * f64::EPSILON * gradient.largest_input();
+    let taps = g.len();
+    let largest_input = gradients
+        .iter()
+        .map(GradientRows::largest_input)
+        .fold(0.0, f64::max);
+    let rounding_bound = (taps * taps) as f64 * f64::EPSILON * largest_input;
     // DECISION (module docs, step 2): a maximum within rounding noise means no gradient.
     let max = (max > rounding_bound).then_some(max);
     let (low, high) = match thresholds {
         CannyThresholds::Automatic => {
             let mut counts = [0u64; 64];
             match max {
-                Some(max) => for_each_magnitude_row(&mut gradient, norm, max, |_, _, m| {
-                    for &v in m {
-                        counts[magnitude_bin(v)] += 1;
+                Some(max) => {
+                    let bands = bands_of(&mut gradients, &rows);
+                    let band_counts = on_threads(bands, |(gradient, rows)| {
+                        let mut counts = [0u64; 64];
+                        for_each_magnitude_row(gradient, norm, max, rows, |_, _, m| {
+                            for &v in m {
+                                counts[magnitude_bin(v)] += 1;
+                            }
+                        });
+                        counts
+                    });
+                    for band in band_counts {
+                        for (total, c) in counts.iter_mut().zip(band) {
+                            *total += c;
+                        }
                     }
-                }),
+                }
                 None => counts[0] = (w * h) as u64,
             }
             automatic_thresholds(&counts)
@@ -189,18 +232,21 @@ fn canny_rows_caching<S: RowSource>(
         CannyThresholds::Pair { low, high } => (low, high),
     };
     let mut candidates = Mask::new(w, h);
-    let mut strong = StrongPixels::new(w * h);
     if let Some(max) = max {
-        suppress_non_maxima(
-            &mut gradient,
-            norm,
-            max,
-            (low, high),
-            &mut candidates,
-            &mut strong,
-        );
+        let mut band_bytes = Vec::with_capacity(bands);
+        let mut rest = candidates.bytes_mut();
+        for band in &rows {
+            let (mine, others) = rest.split_at_mut(band.len() * w);
+            band_bytes.push(mine);
+            rest = others;
+        }
+        let bands = bands_of(&mut gradients, &rows).into_iter().zip(band_bytes);
+        on_threads(bands.collect(), |((gradient, rows), keep)| {
+            suppress_non_maxima(gradient, norm, max, (low, high), rows, keep)
+        });
     }
-    let mut edges = hysteresis(candidates, &strong);
+    drop(gradients);
+    let mut edges = hysteresis(candidates, &rows);
     if params.thin {
         edges = crate::thin::thin_once(edges.view());
     }
@@ -225,19 +271,47 @@ const TIE_MARGIN: f64 = 1e-12;
 /// every pixel is a candidate for the maximum.
 const TINY_SQUARED: f64 = 1e-250;
 
-/// Pass 1: `max norm(dx, dy)` over the image, evaluating `norm` only for the pixels whose
+/// Each band's gradient rows with its row range.
+fn bands_of<'a, S>(
+    gradients: &'a mut [GradientRows<S>],
+    rows: &[Range<usize>],
+) -> Vec<(&'a mut GradientRows<S>, Range<usize>)> {
+    gradients.iter_mut().zip(rows.iter().cloned()).collect()
+}
+
+/// Runs `job` on every item, each on its own scoped thread when there are several, and
+/// returns the results in order (a panic in a job is resumed here).
+pub(crate) fn on_threads<I: Send, T: Send>(items: Vec<I>, job: impl Fn(I) -> T + Sync) -> Vec<T> {
+    if items.len() <= 1 {
+        return items.into_iter().map(job).collect();
+    }
+    let job = &job;
+    std::thread::scope(|scope| {
+        let running: Vec<_> = items
+            .into_iter()
+            .map(|item| scope.spawn(move || job(item)))
+            .collect();
+        running
+            .into_iter()
+            .map(|band| band.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    })
+}
+
+/// Pass 1: `max norm(dx, dy)` over the image rows `rows`, evaluating `norm` only for the pixels whose
 /// `dx² + dy²` is within [`TIE_MARGIN`] of the largest seen so far (the exact maximum is
 /// among them; in the suppression pass, which needs every magnitude, `hypot` is 14 % of
 /// `detect`'s time on an 8 Mpx image, by `perf`).
 fn largest_magnitude<S: RowSource>(
     gradient: &mut GradientRows<S>,
     norm: fn(f64, f64) -> f64,
+    rows: Range<usize>,
 ) -> f64 {
     let w = gradient.width();
     let (mut dx, mut dy) = (vec![0.0; w], vec![0.0; w]);
     let (mut best_squared, mut best) = (0.0f64, 0.0f64);
-    gradient.restart();
-    for y in 0..gradient.height() {
+    gradient.start_at(rows.start);
+    for y in rows {
         gradient.row(y, &mut dx, &mut dy);
         let row_squared = dx
             .iter()
@@ -261,17 +335,18 @@ fn largest_magnitude<S: RowSource>(
     best
 }
 
-/// Calls `visit(dx, dy, m)` for every row in order, `m` the magnitude divided by `max`.
+/// Calls `visit(dx, dy, m)` for each of `rows` in order, `m` the magnitude divided by `max`.
 fn for_each_magnitude_row<S: RowSource>(
     gradient: &mut GradientRows<S>,
     norm: fn(f64, f64) -> f64,
     max: f64,
+    rows: Range<usize>,
     mut visit: impl FnMut(&[f64], &[f64], &[f64]),
 ) {
     let w = gradient.width();
     let (mut dx, mut dy, mut m) = (vec![0.0; w], vec![0.0; w], vec![0.0; w]);
-    gradient.restart();
-    for y in 0..gradient.height() {
+    gradient.start_at(rows.start);
+    for y in rows {
         gradient.row(y, &mut dx, &mut dy);
         normalised_magnitude(&dx, &dy, norm, max, &mut m);
         visit(&dx, &dy, &m);
@@ -292,37 +367,37 @@ fn normalised_magnitude(
     }
 }
 
-/// The last pass: non-maximum suppression of every interior row, with the three rows it
-/// needs kept in a ring.
+/// The last pass: non-maximum suppression of the interior rows among `rows`, into `keep`
+/// (the bytes of `rows`), with the three rows it needs kept in a ring.
 fn suppress_non_maxima<S: RowSource>(
     gradient: &mut GradientRows<S>,
     norm: fn(f64, f64) -> f64,
     max: f64,
     thresholds: (f64, f64),
-    candidates: &mut Mask,
-    strong: &mut StrongPixels,
+    rows: Range<usize>,
+    keep: &mut [u8],
 ) {
     let (w, h) = (gradient.width(), gradient.height());
-    if w < 3 || h < 3 {
+    let (first, end) = (rows.start.max(1), rows.end.min(h.saturating_sub(1)));
+    if w < 3 || first >= end {
         return;
     }
     // Ring of three rows of (dx, dy, m), row y in slot y % 3.
-    let mut rows: [[Vec<f64>; 3]; 3] =
+    let mut ring: [[Vec<f64>; 3]; 3] =
         std::array::from_fn(|_| std::array::from_fn(|_| vec![0.0; w]));
-    gradient.restart();
-    let compute = |gradient: &mut GradientRows<S>, rows: &mut [[Vec<f64>; 3]; 3], y: usize| {
-        let [dx, dy, m] = &mut rows[y % 3];
+    gradient.start_at(first - 1);
+    let compute = |gradient: &mut GradientRows<S>, ring: &mut [[Vec<f64>; 3]; 3], y: usize| {
+        let [dx, dy, m] = &mut ring[y % 3];
         gradient.row(y, dx, dy);
         normalised_magnitude(dx, dy, norm, max, m);
     };
-    compute(gradient, &mut rows, 0);
-    compute(gradient, &mut rows, 1);
-    let keep = candidates.bytes_mut();
-    for y in 1..h - 1 {
-        compute(gradient, &mut rows, y + 1);
-        let [_, _, up] = &rows[(y - 1) % 3];
-        let [gx, gy, row] = &rows[y % 3];
-        let [_, _, down] = &rows[(y + 1) % 3];
+    compute(gradient, &mut ring, first - 1);
+    compute(gradient, &mut ring, first);
+    for y in first..end {
+        compute(gradient, &mut ring, y + 1);
+        let [_, _, up] = &ring[(y - 1) % 3];
+        let [gx, gy, row] = &ring[y % 3];
+        let [_, _, down] = &ring[(y + 1) % 3];
         let neighbourhood = Neighbourhood {
             up,
             row,
@@ -330,13 +405,8 @@ fn suppress_non_maxima<S: RowSource>(
             gx,
             gy,
         };
-        suppress_row(
-            &neighbourhood,
-            thresholds,
-            &mut keep[y * w..(y + 1) * w],
-            strong,
-            y * w,
-        );
+        let at = (y - rows.start) * w;
+        suppress_row(&neighbourhood, thresholds, &mut keep[at..at + w]);
     }
 }
 
@@ -461,6 +531,18 @@ mod tests {
 
     use proptest::prelude::*;
 
+    /// Automatic thresholds, or the scalar `t`.
+    fn automatic_or_scalar(automatic: bool, t: f64) -> CannyParams {
+        CannyParams {
+            thresholds: if automatic {
+                CannyThresholds::Automatic
+            } else {
+                CannyThresholds::Scalar(t)
+            },
+            ..Default::default()
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
 
@@ -494,7 +576,7 @@ mod tests {
                 rows.row(y, &mut dx, &mut dy);
                 brute = dx.iter().zip(&dy).fold(brute, |m, (&x, &y)| m.max(x.hypot(y)));
             }
-            prop_assert_eq!(largest_magnitude(&mut rows, f64::hypot), brute);
+            prop_assert_eq!(largest_magnitude(&mut rows, f64::hypot, 0..h), brute);
         }
 
         /// Keeping the derivative planes (small images) and recomputing them (large ones) give
@@ -507,17 +589,32 @@ mod tests {
             automatic in any::<bool>(),
         ) {
             let image = FloatImage::from_vec(w, h, pixels).unwrap();
-            let params = CannyParams {
-                thresholds: if automatic {
-                    CannyThresholds::Automatic
-                } else {
-                    CannyThresholds::Scalar(0.3)
-                },
-                ..Default::default()
-            };
-            let cached = canny_rows_caching(&image, &params, usize::MAX).unwrap();
-            let recomputed = canny_rows_caching(&image, &params, 0).unwrap();
+            let params = automatic_or_scalar(automatic, 0.3);
+            let cached = canny_in_bands(&image, &params, usize::MAX, 1).unwrap();
+            let recomputed = canny_in_bands(&image, &params, 0, 1).unwrap();
             prop_assert_eq!(cached, recomputed);
+        }
+
+        /// Row bands on several threads give the same edges and thresholds as one band, for
+        /// any number of bands (more bands than rows included), on images and on smoothed
+        /// masks, whatever the threshold kind.
+        #[test]
+        fn row_bands_give_the_same_edges_as_one_band(
+            (w, h, pixels) in (0usize..30, 0usize..40).prop_flat_map(|(w, h)| {
+                (Just(w), Just(h), prop::collection::vec(prop_oneof![Just(0.0), Just(1.0), 0.0f64..1.0], w * h))
+            }),
+            bands in 2usize..9,
+            automatic in any::<bool>(),
+        ) {
+            let image = FloatImage::from_vec(w, h, pixels).unwrap();
+            let params = automatic_or_scalar(automatic, 0.2);
+            let one = canny_in_bands(&image, &params, 0, 1).unwrap();
+            prop_assert_eq!(&canny_in_bands(&image, &params, 0, bands).unwrap(), &one);
+            let mask = Mask::from_fn(w, h, |x, y| image.pixels()[y * w + x] > 0.5);
+            let kernel = crate::gaussian_kernel_2d(3, 0.5).unwrap();
+            let source = SmoothedMask::new(mask.view(), &kernel, 3);
+            let one = canny_in_bands(source.clone(), &params, 0, 1).unwrap();
+            prop_assert_eq!(canny_in_bands(source, &params, 0, bands).unwrap(), one);
         }
     }
 }
