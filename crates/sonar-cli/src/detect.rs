@@ -52,6 +52,11 @@ pub struct DetectOptions {
     /// SDVDs tiles at the same recall, docs/DETECTION.md). Off by default.
     #[arg(long)]
     pub min_contrast: Option<f64>,
+    /// Threads for row bands of one large image (the improved Otsu's Canny, above 2 Mpx; the
+    /// result is the same for every count). Default: every core when there is one input, else
+    /// 1, since several inputs already run in parallel.
+    #[arg(long, value_name = "N")]
+    pub image_threads: Option<std::num::NonZeroUsize>,
     /// XTF: which side-scan channels.
     #[arg(long, value_parser = choice::parser::<Channels>(), default_value = "both")]
     pub channel: Channels,
@@ -128,6 +133,7 @@ impl DetectOptions {
         params.canny_high = self.canny_high.unwrap_or(params.canny_high);
         params.gamma = self.gamma.unwrap_or(params.gamma);
         params.limit_per_megapixel = self.limit_per_mpx.or(params.limit_per_megapixel);
+        params.threads = self.image_threads.map_or(1, std::num::NonZeroUsize::get);
         let mut detector = Detector::new(self.method, preset).with_params(params);
         if let Some(x) = self.open_area.or(self.min_area) {
             detector = detector.with_open_area(x)?;

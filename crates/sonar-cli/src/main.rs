@@ -270,6 +270,13 @@ fn detect(
 ) -> Result<ExitCode, CliError> {
     options.validate()?;
     let (files, mut warnings) = expand(inputs);
+    let mut options = options.clone();
+    if files.len() == 1 {
+        options.image_threads = options
+            .image_threads
+            .or(std::thread::available_parallelism().ok());
+    }
+    let options = &options;
     warnings.extend(options.warnings());
     for w in &warnings {
         eprintln!("sonar-landmarks: warning: {w}");
