@@ -663,3 +663,27 @@ fn a_batch_larger_than_the_open_file_limit_keeps_every_row() {
         .collect();
     assert!(files.is_sorted(), "{files:?}");
 }
+
+#[test]
+fn one_large_image_gives_the_same_rows_on_one_thread_and_on_three() {
+    // 2.3 Mpx: above the size that keeps Canny's derivative planes, so the bands are used.
+    let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join("large-speckle.png");
+    test_fixtures::sonar_like_image(2048, 1100, 7)
+        .save(&path)
+        .unwrap();
+    let rows = |threads: &str| {
+        let o = run(&[
+            "detect",
+            path.to_str().unwrap(),
+            "--method",
+            "improved-otsu",
+            "--image-threads",
+            threads,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stdout(&o)
+    };
+    let one = rows("1");
+    assert!(one.lines().count() > 1, "{one}");
+    assert_eq!(rows("3"), one);
+}
