@@ -32,6 +32,9 @@ pub struct Measurement {
     /// Ours only: seconds for the pipeline on two copies of the image at once (rayon), per run.
     #[serde(default)]
     pub two_at_once: Vec<f64>,
+    /// Ours only: seconds for the pipeline on one image with Canny's row bands on two threads.
+    #[serde(default)]
+    pub two_threads: Vec<f64>,
 }
 
 /// Median and range of `v` (sorted copy).
@@ -84,13 +87,14 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
             })
             .collect()
     };
-    let pipeline = || -> Result<(), String> {
-        let r = improved_otsu(&image, &params).map_err(|e| e.to_string())?;
+    let pipeline_with = |params: &ImprovedOtsuParams| -> Result<(), String> {
+        let r = improved_otsu(&image, params).map_err(|e| e.to_string())?;
         std::hint::black_box(
             landmark_centroids(r.binary.view(), &alg2).map_err(|e| e.to_string())?,
         );
         Ok(())
     };
+    let pipeline = || pipeline_with(&params);
     let mut seconds = BTreeMap::new();
     seconds.insert(
         "otsu".into(),
@@ -120,6 +124,11 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
         let (a, b) = rayon::join(pipeline, pipeline);
         Ok(a.and(b)?)
     })?;
+    let banded = ImprovedOtsuParams {
+        threads: 2,
+        ..params
+    };
+    let two_threads = timed(&|| Ok(pipeline_with(&banded)?))?;
     let results = BTreeMap::from([
         ("otsu".to_string(), report.otsu.level.grey()),
         ("n_x".to_string(), report.small_contours as f64),
@@ -135,6 +144,7 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
         seconds,
         peak_rss_bytes,
         two_at_once,
+        two_threads,
     })
 }
 
@@ -493,7 +503,7 @@ fn agreement_table(runs: &[ImageRun], s: &mut String) {
 
 /// Pipeline time and peak memory per megapixel, and two images at once.
 fn scaling_table(runs: &[ImageRun], s: &mut String) {
-    s.push_str("\nScaling (pipeline time and peak resident memory of each process, per Mpx):\n\n| image | Mpx | ours ms/Mpx | OpenCV ms/Mpx | scikit-image ms/Mpx | ours peak MiB | ours MiB/Mpx | OpenCV peak MiB | scikit-image peak MiB | ours, two images at once (2 threads) / one |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("\nScaling (pipeline time and peak resident memory of each process, per Mpx):\n\n| image | Mpx | ours ms/Mpx | OpenCV ms/Mpx | scikit-image ms/Mpx | ours peak MiB | ours MiB/Mpx | OpenCV peak MiB | scikit-image peak MiB | ours, two images at once (2 threads) / one | ours, one image on 2 threads: speed-up |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
     let per_mpx = |m: Option<&Measurement>, mpx: f64| {
         m.and_then(|m| m.median("pipeline"))
             .map_or("—".into(), |t| format!("{:.1}", t * 1e3 / mpx))
@@ -507,8 +517,9 @@ fn scaling_table(runs: &[ImageRun], s: &mut String) {
         let two = summary(&r.ours.two_at_once)
             .zip(r.ours.median("pipeline"))
             .map_or("—".into(), |((t, _, _), one)| format!("{:.2}", t / one));
+        let banded = banded_speedup(&r.ours).map_or("—".into(), |x| format!("{x:.2}×"));
         s.push_str(&format!(
-            "| {} | {mpx:.1} | {} | {} | {} | {} | {} | {} | {} | {two} |\n",
+            "| {} | {mpx:.1} | {} | {} | {} | {} | {} | {} | {} | {two} | {banded} |\n",
             r.image.name,
             per_mpx(Some(&r.ours), mpx),
             per_mpx(r.opencv.as_ref(), mpx),
@@ -523,35 +534,73 @@ fn scaling_table(runs: &[ImageRun], s: &mut String) {
         ));
     }
     s.push_str(
-        "\nThe last column is the time for the pipeline on two copies of the image at once \
-         (`rayon::join`) over the time for one: 1.0 would be perfect use of both cores. Our \
-         stages themselves are single-threaded; parallelism is over images, as in \
-         `sonar-landmarks detect`.\n\n",
+        "\n\"Two images at once\" is the time for the pipeline on two copies of the image at \
+         once (`rayon::join`) over the time for one: 1.0 would be perfect use of both cores, as \
+         `sonar-landmarks detect` uses them on a batch. \"One image on 2 threads\" is the \
+         single-thread pipeline's time over its time with Canny's row bands on two threads \
+         (`ImprovedOtsuParams::threads`; the same output, and images that keep their \
+         derivative planes, up to 2 Mpx, stay on one thread): what `detect` does with one \
+         input.\n\n",
     );
 }
 
-/// The speed goals, each met or missed.
+/// The single-thread pipeline's median time over its median with Canny on two threads.
+fn banded_speedup(ours: &Measurement) -> Option<f64> {
+    let (two, _, _) = summary(&ours.two_threads)?;
+    Some(ours.median("pipeline")? / two)
+}
+
+/// Issue 21's targets, each met or missed, with by how much.
 fn goals(runs: &[ImageRun], s: &mut String) {
-    s.push_str("Goals (single thread, whole pipeline, images of at least 1 Mpx): at least 2× faster than OpenCV and 20× faster than scikit-image.\n\n");
-    for r in runs.iter().filter(|r| r.image.megapixels() >= 1.0) {
+    s.push_str("Targets (issue 21; one thread unless said, the whole pipeline, every image):\n\n");
+    let verdict = |x: Option<f64>, goal: f64| match x {
+        Some(x) if x >= goal => format!("{x:.2}× faster: met"),
+        Some(x) if x >= 1.0 => format!("{x:.2}× faster: missed"),
+        Some(x) => format!("{:.2}× slower: missed", 1.0 / x),
+        None => "not measured".into(),
+    };
+    for r in runs {
         let speedup = |peer: Option<&Measurement>| {
             peer.and_then(|p| p.median("pipeline"))
                 .zip(r.ours.median("pipeline"))
                 .map(|(p, o)| p / o)
         };
-        let verdict = |x: Option<f64>, goal: f64| match x {
-            Some(x) if x >= goal => format!("{x:.2}× faster: met"),
-            Some(x) if x >= 1.0 => format!("{x:.2}× faster: missed"),
-            Some(x) => format!("{:.2}× slower: missed", 1.0 / x),
-            None => "not measured".into(),
+        let memory = match (
+            r.ours.peak_rss_bytes,
+            r.opencv.as_ref().and_then(|m| m.peak_rss_bytes),
+        ) {
+            (Some(ours), Some(theirs)) => format!(
+                "{:.0} MiB against {:.0}: {}",
+                ours as f64 / 1048576.0,
+                theirs as f64 / 1048576.0,
+                if ours <= theirs { "met" } else { "missed" }
+            ),
+            _ => "not measured".into(),
         };
         s.push_str(&format!(
-            "- {}: vs OpenCV {}; vs scikit-image {}.\n",
+            "- {}: at least 2× faster than OpenCV: {}; peak memory at or below OpenCV's: {memory}; \
+             20× faster than scikit-image (an earlier goal): {}.\n",
             r.image.name,
             verdict(speedup(r.opencv.as_ref()), 2.0),
             verdict(speedup(r.skimage.as_ref()), 20.0)
         ));
     }
+    for r in runs
+        .iter()
+        .filter(|r| (7.0..10.0).contains(&r.image.megapixels()))
+    {
+        let banded = banded_speedup(&r.ours);
+        let line = match banded {
+            Some(x) if x >= 1.7 => format!("{x:.2}×: met"),
+            Some(x) => format!("{x:.2}×: missed"),
+            None => "not measured".into(),
+        };
+        s.push_str(&format!(
+            "- {}: at least 1.7× on 2 threads (row bands): {line}.\n",
+            r.image.name
+        ));
+    }
+    s.push_str("- The whole process (the CLI against the same job in OpenCV) is not timed here.\n");
 }
 
 /// Replaces the text between the bench-peers markers of `doc` (appending the section when
@@ -601,6 +650,7 @@ mod tests {
             ]),
             peak_rss_bytes: None,
             two_at_once: Vec::new(),
+            two_threads: Vec::new(),
         };
         assert_eq!(m.median("pipeline"), Some(0.25));
         assert_eq!(m.median("otsu"), None);
