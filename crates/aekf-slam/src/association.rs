@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::models::{MotionModel, Observation};
-use crate::slam::Slam;
+use crate::slam::{Jacobians, Slam};
 use crate::update::{Block, block_innovation_covariance, innovation_covariance_only};
 
 /// What happened to one observation.
@@ -159,9 +159,25 @@ pub fn chi2_quantile_even(dof: usize, p: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
-/// NIS and `ln det S` of one observation block against `P`, in stack-allocated 2 × 2
+/// The NIS of one observation block, and the Cholesky pivots of its `S` for `ln det S`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Scored {
+    nis: f64,
+    pivots: [f64; 2],
+}
+
+impl Scored {
+    /// `ln det S`, computed only for the candidates that pass a gate (two logarithms).
+    fn log_det(&self) -> f64 {
+        2.0 * [self.pivots[0].ln(), self.pivots[1].ln()]
+            .iter()
+            .sum::<f64>()
+    }
+}
+
+/// NIS and Cholesky pivots of one observation block against `P`, in stack-allocated 2 × 2
 /// matrices: the same factorisation as [`nis`] on the same `S`.
-fn block_nis(p: &crate::covariance::Covariance, block: &Block) -> Option<(f64, f64)> {
+fn block_nis(p: &crate::covariance::Covariance, block: &Block) -> Option<Scored> {
     let s = block_innovation_covariance(p, block);
     // nalgebra's Cholesky factor and lower-triangular solve of a 2 × 2, written out operation
     // for operation (the proptest below checks the bits against the general path): a factor
@@ -172,9 +188,16 @@ fn block_nis(p: &crate::covariance::Covariance, block: &Block) -> Option<(f64, f
     let l11 = pivot(s[1][1] + (-l10) * l10)?;
     let y0 = block.innovation[0] / l00;
     let y1 = (block.innovation[1] + (-y0) * l10) / l11;
-    let log_det = 2.0 * [l00.ln(), l11.ln()].iter().sum::<f64>();
-    Some((y0 * y0 + y1 * y1, log_det))
+    Some(Scored {
+        nis: y0 * y0 + y1 * y1,
+        pivots: [l00, l11],
+    })
 }
+
+/// Relative room left between a bound on the NIS and a gate for the rounding of the two
+/// computations (which differ in the order of their sums: about 1e-14 relative, as `S` is at
+/// least the observation noise).
+const BOUND_MARGIN: f64 = 1e-6;
 
 /// NIS and `ln det S` of one block.
 fn nis(s: &nalgebra::DMatrix<f64>, v: &[f64]) -> Option<(f64, f64)> {
@@ -186,10 +209,52 @@ fn nis(s: &nalgebra::DMatrix<f64>, v: &[f64]) -> Option<(f64, f64)> {
 }
 
 impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
-    /// `(NIS, ln det S)` of observation `z` against landmark index `k`.
-    fn score(&self, k: usize, z: &Observation) -> Option<(f64, f64, Block)> {
+    /// The NIS of observation `z` against landmark index `k`, with its block.
+    fn score(&self, k: usize, z: &Observation) -> Option<(Scored, Block)> {
         let (block, _) = self.block(k, z);
-        block_nis(&self.p, &block).map(|(n, d)| (n, d, block))
+        block_nis(&self.p, &block).map(|scored| (scored, block))
+    }
+
+    /// Whether the range–bearing NIS of `z` against landmark `k` provably exceeds `limit`, from
+    /// the range row alone: for a positive definite `S`, `vᵀ S⁻¹ v ≥ v_r² / S_rr`
+    /// (Cauchy–Schwarz). It costs a fraction of a score (no bearing, no factorisation), and most
+    /// of a map is far beyond every gate from any one observation. Only for Jacobians at the
+    /// current estimate without second-order terms, whose range row this repeats; never true
+    /// otherwise, or for an infinite `limit`.
+    fn beyond(&self, k: usize, z: &Observation, limit: f64) -> bool {
+        if !limit.is_finite()
+            || self.options.jacobians != Jacobians::Current
+            || self.options.second_order
+        {
+            return false;
+        }
+        let c = 3 + 2 * k;
+        // The same range and innovation as `observe` computes, bit for bit.
+        let (dx, dy) = (self.x[c] - self.x[0], self.x[c + 1] - self.x[1]);
+        let d = (dx * dx + dy * dy).sqrt();
+        let v = z.range - d;
+        let h = [-dx / d, -dy / d, dx / d, dy / d];
+        let cols = [0, 1, c, c + 1];
+        let mut s_rr = self.options.noise.matrix()[0][0];
+        for (hi, &ci) in h.iter().zip(&cols) {
+            let row = self.p.row(ci);
+            for (hj, &cj) in h.iter().zip(&cols) {
+                s_rr += hi * hj * row[cj];
+            }
+        }
+        s_rr > 0.0 && v * v / s_rr > limit * (1.0 + BOUND_MARGIN)
+    }
+
+    /// The gate beyond which a landmark cannot change an observation's outcome: it is neither
+    /// accepted (below `accept`) nor the smallest NIS that decides a new landmark. With
+    /// [`Gates::new_landmark_as_point`] that smallest NIS may come from the point form, which
+    /// the range row does not bound: no skipping.
+    fn skip_limit(gates: &Gates, accept: f64) -> f64 {
+        if gates.new_landmark_as_point {
+            f64::INFINITY
+        } else {
+            accept.max(gates.new_landmark)
+        }
     }
 
     /// The NIS that decides whether `z` may start a landmark, against landmark `k` whose
@@ -200,7 +265,7 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
             return nis_polar;
         }
         let block = self.point_block(k, z);
-        block_nis(&self.p, &block).map_or(nis_polar, |(n, _)| n.min(nis_polar))
+        block_nis(&self.p, &block).map_or(nis_polar, |s| s.nis.min(nis_polar))
     }
 
     /// Associates, updates with the associated observations (in the configured mode), then adds
@@ -277,7 +342,7 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
         for (i, (id, z)) in observations.iter().enumerate() {
             match self.index_of(*id) {
                 Ok(k) => {
-                    let nis = self.score(k, z).map_or(f64::INFINITY, |s| s.0);
+                    let nis = self.score(k, z).map_or(f64::INFINITY, |s| s.0.nis);
                     if nis < gate {
                         pairs.push((i, k, *z));
                         outcomes.push(Outcome::Associated { id: *id, nis });
@@ -303,17 +368,22 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
         gates: &Gates,
     ) -> (Vec<(usize, usize, Observation)>, Vec<Outcome>) {
         let mut pairs = Vec::new();
+        let limit = Self::skip_limit(gates, gates.accept);
         let outcomes = observations
             .iter()
             .enumerate()
             .map(|(i, z)| {
                 let (mut best, mut best_k, mut outer) = (f64::INFINITY, None, f64::INFINITY);
                 for k in 0..self.ids.len() {
-                    let Some((nis, log_det, _)) = self.score(k, z) else {
+                    if self.beyond(k, z, limit) {
+                        continue;
+                    }
+                    let Some((scored, _)) = self.score(k, z) else {
                         continue;
                     };
-                    if nis < gates.accept && nis + log_det < best {
-                        best = nis + log_det;
+                    let nis = scored.nis;
+                    if nis < gates.accept && nis + scored.log_det() < best {
+                        best = nis + scored.log_det();
                         best_k = Some((k, nis));
                     }
                     outer = outer.min(self.new_landmark_nis(k, z, nis, gates));
@@ -342,6 +412,7 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
         max_nodes: usize,
     ) -> (Vec<(usize, usize, Observation)>, Vec<Outcome>) {
         let individual_gate = chi2_quantile_even(2, confidence);
+        let limit = Self::skip_limit(gates, individual_gate);
         // Individually compatible candidates per observation, and each one's smallest NIS.
         let mut candidates = Vec::with_capacity(observations.len());
         let mut nearest = Vec::with_capacity(observations.len());
@@ -349,9 +420,13 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
             let mut c = Vec::new();
             let mut outer = f64::INFINITY;
             for k in 0..self.ids.len() {
-                let Some((own, _, block)) = self.score(k, z) else {
+                if self.beyond(k, z, limit) {
+                    continue;
+                }
+                let Some((scored, block)) = self.score(k, z) else {
                     continue;
                 };
+                let own = scored.nis;
                 if own < individual_gate {
                     c.push((k, block));
                 }
@@ -377,7 +452,7 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
             .map(|i| match best.get(i).copied().flatten() {
                 Some(c) => {
                     let (k, block) = candidates[i][c];
-                    let nis = block_nis(&self.p, &block).map_or(f64::INFINITY, |v| v.0);
+                    let nis = block_nis(&self.p, &block).map_or(f64::INFINITY, |v| v.nis);
                     pairs.push((i, k, observations[i]));
                     Outcome::Associated {
                         id: self.ids[k],
@@ -465,6 +540,36 @@ mod tests {
     use crate::update::{Block, innovation_covariance_only};
     use proptest::prelude::*;
 
+    #[test]
+    fn a_landmark_far_from_the_observation_is_skipped_and_a_near_one_is_not() {
+        use crate::models::{FrontSteered, Observation, Pose};
+        let origin = Pose {
+            x: 0.0,
+            y: 0.0,
+            phi: 0.0,
+        };
+        let mut slam =
+            crate::Slam::new(FrontSteered::default(), origin, crate::Options::default()).unwrap();
+        slam.augment(&Observation {
+            range: 10.0,
+            bearing: 0.0,
+        })
+        .unwrap();
+        let (far, near) = (
+            Observation {
+                range: 30.0,
+                bearing: 0.0,
+            },
+            Observation {
+                range: 10.05,
+                bearing: 0.0,
+            },
+        );
+        assert!(slam.beyond(0, &far, 25.0));
+        assert!(!slam.beyond(0, &near, 25.0));
+        assert!(!slam.beyond(0, &far, f64::INFINITY));
+    }
+
     proptest! {
         /// The closed-form 2 × 2 score is the general one, bit for bit, including where `S` is
         /// not positive definite (negative noise).
@@ -491,7 +596,39 @@ mod tests {
                 noise: [[noise.0, 0.0], [0.0, noise.1]],
             };
             let general = nis(&innovation_covariance_only(&p, &[block]), &block.innovation);
-            prop_assert_eq!(block_nis(&p, &block), general);
+            let scored = block_nis(&p, &block).map(|s| (s.nis, s.log_det()));
+            prop_assert_eq!(scored, general);
+        }
+
+        /// The range-row bound never skips a landmark whose NIS is within the limit: after
+        /// random landmarks and motion, every landmark `beyond` says exceeds a limit has a
+        /// larger NIS (or no positive definite `S`).
+        #[test]
+        fn the_range_bound_skips_only_landmarks_beyond_the_limit(
+            landmarks in prop::collection::vec((0.5..40.0f64, -3.1..3.1f64), 1..12),
+            controls in prop::collection::vec((0.0..4.0f64, -0.5..0.5f64), 0..40),
+            observations in prop::collection::vec((0.1..50.0f64, -3.1..3.1f64), 1..8),
+            limit in prop_oneof![Just(4.0), Just(5.991), Just(25.0), 0.01..100.0f64],
+        ) {
+            use crate::models::{FrontSteered, Observation, Pose, SpeedSteer};
+            let origin = Pose { x: 0.0, y: 0.0, phi: 0.0 };
+            let mut slam =
+                crate::Slam::new(FrontSteered::default(), origin, crate::Options::default()).unwrap();
+            for &(range, bearing) in &landmarks {
+                slam.augment(&Observation { range, bearing }).unwrap();
+            }
+            for &(speed, steer) in &controls {
+                slam.predict(&SpeedSteer { speed, steer }, 0.1).unwrap();
+            }
+            for &(range, bearing) in &observations {
+                let z = Observation { range, bearing };
+                for k in 0..landmarks.len() {
+                    if slam.beyond(k, &z, limit) {
+                        let nis = slam.score(k, &z).map_or(f64::INFINITY, |s| s.0.nis);
+                        prop_assert!(nis > limit, "landmark {k}: NIS {nis}, limit {limit}");
+                    }
+                }
+            }
         }
     }
 }
