@@ -109,7 +109,8 @@ pub struct ImprovedOtsuParams {
     /// Tie rule of both Otsu steps; MATLAB's mean by default.
     pub ties: TieRule,
     /// Threads for Canny's row bands on large images ([`CannyParams::threads`]; 1 in every
-    /// preset). The result is the same bits for every count.
+    /// preset), and for `sonar-detect`'s XTF channels side by side. The result is the same
+    /// bits for every count.
     pub threads: usize,
 }
 

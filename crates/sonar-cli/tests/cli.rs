@@ -671,19 +671,36 @@ fn one_large_image_gives_the_same_rows_on_one_thread_and_on_three() {
     test_fixtures::sonar_like_image(2048, 1100, 7)
         .save(&path)
         .unwrap();
-    let rows = |threads: &str| {
-        let o = run(&[
-            "detect",
-            path.to_str().unwrap(),
-            "--method",
-            "improved-otsu",
-            "--image-threads",
-            threads,
-        ]);
-        assert!(o.status.success(), "{}", stderr(&o));
-        stdout(&o)
-    };
-    let one = rows("1");
+    let args = [path.to_str().unwrap(), "--method", "improved-otsu"];
+    let one = rows_on_threads(&args, "1");
     assert!(one.lines().count() > 1, "{one}");
-    assert_eq!(rows("3"), one);
+    assert_eq!(rows_on_threads(&args, "3"), one);
+}
+
+/// The CSV rows of `detect` with `args` on `threads` image threads (it must succeed).
+fn rows_on_threads(args: &[&str], threads: &str) -> String {
+    let mut all = vec!["detect"];
+    all.extend_from_slice(args);
+    all.extend(["--image-threads", threads]);
+    let o = run(&all);
+    assert!(o.status.success(), "{}", stderr(&o));
+    stdout(&o)
+}
+
+#[test]
+fn an_xtf_lines_channels_side_by_side_give_the_rows_of_one_at_a_time() {
+    let line = p("xtf/scotsman-iver2.xtf");
+    let args = [
+        line.as_str(),
+        "--window-pings",
+        "256",
+        "--window-overlap",
+        "64",
+    ];
+    let one = rows_on_threads(&args, "1");
+    assert!(
+        one.contains(",port,") && one.contains(",starboard,"),
+        "{one}"
+    );
+    assert_eq!(rows_on_threads(&args, "2"), one);
 }

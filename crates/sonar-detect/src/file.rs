@@ -270,16 +270,40 @@ impl Detector {
         report: &mut FileReport,
         each: &mut impl FnMut(ImageDetections) -> Result<(), E>,
     ) -> Result<(), E> {
-        for channel in channels {
-            if options.channels.selects(channel.kind) && !channel.image.samples().is_empty() {
-                let (found, unusable) = self.detect_channel(path, window, channel, options)?;
-                each(found)?;
-                report.images += 1;
-                report.pings_without_ground_range =
-                    usize::max(report.pings_without_ground_range, unusable);
-            }
+        let selected: Vec<&ChannelWaterfall> = channels
+            .iter()
+            .filter(|c| options.channels.selects(c.kind) && !c.image.samples().is_empty())
+            .collect();
+        let detect =
+            |channel: &ChannelWaterfall| self.detect_channel(path, window, channel, options);
+        let mut hand_out = |result: Result<(ImageDetections, usize)>| -> Result<(), E> {
+            let (found, unusable) = result?;
+            each(found)?;
+            report.images += 1;
+            report.pings_without_ground_range =
+                usize::max(report.pings_without_ground_range, unusable);
+            Ok(())
+        };
+        if self.params().threads > 1 && selected.len() > 1 {
+            // Threads to spare (`ImprovedOtsuParams::threads`): the channels of a window are
+            // segmented side by side, then handed out in channel order.
+            let results: Vec<_> = std::thread::scope(|scope| {
+                let running: Vec<_> = selected
+                    .iter()
+                    .map(|&channel| scope.spawn(move || detect(channel)))
+                    .collect();
+                running
+                    .into_iter()
+                    .map(|r| r.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                    .collect()
+            });
+            results.into_iter().try_for_each(hand_out)
+        } else {
+            // One at a time, each handed out before the next is segmented.
+            selected
+                .iter()
+                .try_for_each(|&channel| hand_out(detect(channel)))
         }
-        Ok(())
     }
 
     /// Every frame of an ARIS recording (or the one asked for), up to any damage.
