@@ -8,46 +8,20 @@
 #![allow(missing_docs)]
 
 use aekf_slam::{
-    Associator, FrontSteered, Gates, Jacobians, Observation, Options, Pose, Slam, SpeedSteer,
+    Associator, FrontSteered, Gates, Jacobians, Observation, Options, Slam, SpeedSteer,
     models::observe,
 };
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
 
+#[path = "common/scene.rs"]
+mod scene;
+
 fn mapped(landmarks: usize) -> Slam<FrontSteered> {
-    let mut slam = Slam::new(
-        FrontSteered::default(),
-        Pose {
-            x: 0.0,
-            y: 0.0,
-            phi: 0.0,
-        },
-        Options::default(),
-    )
-    .unwrap();
-    let obs: Vec<(u64, Observation)> = (0..landmarks as u64)
-        .map(|id| {
-            (
-                id,
-                Observation {
-                    range: 5.0 + (id % 25) as f64,
-                    bearing: -1.5 + 3.0 * (id as f64 / landmarks as f64),
-                },
-            )
-        })
-        .collect();
-    slam.observe_known(&obs).unwrap();
-    for _ in 0..10 {
-        slam.predict(
-            &SpeedSteer {
-                speed: 3.0,
-                steer: 0.1,
-            },
-            0.025,
-        )
-        .unwrap();
-    }
+    let mut slam = Slam::new(FrontSteered::default(), scene::START, Options::default()).unwrap();
+    slam.observe_known(&scene::landmark_fan(landmarks)).unwrap();
+    scene::drive(|control, dt| slam.predict(control, dt).unwrap());
     slam
 }
 

@@ -7,47 +7,25 @@
 #![allow(missing_docs)]
 
 use aekf_slam::models::observe;
-use aekf_slam::{FrontSteered, Observation, Pose, SpeedSteer};
+use aekf_slam::{FrontSteered, Observation, SpeedSteer};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use fastslam::{FastSlam, Options, Version};
 use std::hint::black_box;
 use std::time::Duration;
 
-/// `landmarks` known landmarks in front of the vehicle (ranges 5–30 m, bearings ±1.5 rad), a
-/// few steps of driving, and the observation of landmark 0 from the mean pose.
+#[path = "../../aekf-slam/benches/common/scene.rs"]
+mod scene;
+
+/// The shared scene (`landmarks` known landmarks in front of the vehicle, a few steps of
+/// driving) and the observation of landmark 0 from the mean pose.
 fn mapped(version: Version, landmarks: usize) -> (FastSlam<FrontSteered>, Vec<(u64, Observation)>) {
-    let start = Pose {
-        x: 0.0,
-        y: 0.0,
-        phi: 0.0,
-    };
     let options = Options {
         version,
         ..Options::default()
     };
-    let mut slam = FastSlam::new(FrontSteered::default(), start, options).unwrap();
-    let obs: Vec<(u64, Observation)> = (0..landmarks as u64)
-        .map(|id| {
-            (
-                id,
-                Observation {
-                    range: 5.0 + (id % 25) as f64,
-                    bearing: -1.5 + 3.0 * (id as f64 / landmarks as f64),
-                },
-            )
-        })
-        .collect();
-    slam.observe_known(&obs).unwrap();
-    for _ in 0..10 {
-        slam.predict(
-            &SpeedSteer {
-                speed: 3.0,
-                steer: 0.1,
-            },
-            0.025,
-        )
-        .unwrap();
-    }
+    let mut slam = FastSlam::new(FrontSteered::default(), scene::START, options).unwrap();
+    slam.observe_known(&scene::landmark_fan(landmarks)).unwrap();
+    scene::drive(|control, dt| slam.predict(control, dt).unwrap());
     let (id, m) = slam.landmarks().next().unwrap();
     let z = observe(&slam.pose(), m).0;
     (slam, vec![(id, z)])

@@ -439,53 +439,47 @@ fn with_covariances<E: std::fmt::Debug>(
         .collect()
 }
 
-/// The EKF or UKF with its associator (`None`: known ids).
-struct Augmented(Slam<FrontSteered>, Option<Associator>);
+/// An [`Estimator`] for a filter type whose methods have the same names and shapes as the
+/// others' (`Slam` and `FastSlam`), holding what it associates by (`None`: known ids).
+macro_rules! estimator {
+    ($(#[$doc:meta])* $name:ident($filter:ty, $association:ty)) => {
+        $(#[$doc])*
+        struct $name($filter, Option<$association>);
 
-impl Estimator for Augmented {
-    fn predict(&mut self, control: &SpeedSteer, dt: f64) -> Result<(), WorldError> {
-        Ok(self.0.predict(control, dt)?)
-    }
-    fn observe(&mut self, visible: &[(usize, Observation)]) -> Result<Vec<Outcome>, WorldError> {
-        Ok(match &self.1 {
-            None => self.0.observe_known(&with_ids(visible))?,
-            Some(a) => self.0.observe(&without_ids(visible), a)?,
-        })
-    }
-    fn pose(&self) -> Pose {
-        self.0.pose()
-    }
-    fn pose_covariance(&self) -> aekf_slam::nalgebra::Matrix3<f64> {
-        self.0.pose_covariance()
-    }
-    fn map(&self) -> Vec<([f64; 2], [[f64; 2]; 2])> {
-        with_covariances(self.0.landmarks(), |id| self.0.landmark_covariance(id))
-    }
+        impl Estimator for $name {
+            fn predict(&mut self, control: &SpeedSteer, dt: f64) -> Result<(), WorldError> {
+                Ok(self.0.predict(control, dt)?)
+            }
+            fn observe(
+                &mut self,
+                visible: &[(usize, Observation)],
+            ) -> Result<Vec<Outcome>, WorldError> {
+                Ok(match &self.1 {
+                    None => self.0.observe_known(&with_ids(visible))?,
+                    Some(association) => self.0.observe(&without_ids(visible), association)?,
+                })
+            }
+            fn pose(&self) -> Pose {
+                self.0.pose()
+            }
+            fn pose_covariance(&self) -> aekf_slam::nalgebra::Matrix3<f64> {
+                self.0.pose_covariance()
+            }
+            fn map(&self) -> Vec<([f64; 2], [[f64; 2]; 2])> {
+                with_covariances(self.0.landmarks(), |id| self.0.landmark_covariance(id))
+            }
+        }
+    };
 }
 
-/// FastSLAM with its gates (`None`: known ids).
-struct Particles(fastslam::FastSlam<FrontSteered>, Option<Gates>);
-
-impl Estimator for Particles {
-    fn predict(&mut self, control: &SpeedSteer, dt: f64) -> Result<(), WorldError> {
-        Ok(self.0.predict(control, dt)?)
-    }
-    fn observe(&mut self, visible: &[(usize, Observation)]) -> Result<Vec<Outcome>, WorldError> {
-        Ok(match &self.1 {
-            None => self.0.observe_known(&with_ids(visible))?,
-            Some(gates) => self.0.observe(&without_ids(visible), gates)?,
-        })
-    }
-    fn pose(&self) -> Pose {
-        self.0.pose()
-    }
-    fn pose_covariance(&self) -> aekf_slam::nalgebra::Matrix3<f64> {
-        self.0.pose_covariance()
-    }
-    fn map(&self) -> Vec<([f64; 2], [[f64; 2]; 2])> {
-        with_covariances(self.0.landmarks(), |id| self.0.landmark_covariance(id))
-    }
-}
+estimator!(
+    /// The EKF or UKF with its associator.
+    Augmented(Slam<FrontSteered>, Associator)
+);
+estimator!(
+    /// FastSLAM with its gates.
+    Particles(fastslam::FastSlam<FrontSteered>, Gates)
+);
 
 /// The filter of `config` at `start`, associating by `association`; `seed` drives the
 /// particle filters' own randomness.

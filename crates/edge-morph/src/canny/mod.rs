@@ -233,13 +233,7 @@ fn canny_in_bands<S: RowSource + Clone + Send>(
     };
     let mut candidates = Mask::new(w, h);
     if let Some(max) = max {
-        let mut band_bytes = Vec::with_capacity(bands);
-        let mut rest = candidates.bytes_mut();
-        for band in &rows {
-            let (mine, others) = rest.split_at_mut(band.len() * w);
-            band_bytes.push(mine);
-            rest = others;
-        }
+        let band_bytes = band_rows_mut(candidates.bytes_mut(), w, &rows);
         let bands = bands_of(&mut gradients, &rows).into_iter().zip(band_bytes);
         on_threads(bands.collect(), |((gradient, rows), keep)| {
             suppress_non_maxima(gradient, norm, max, (low, high), rows, keep)
@@ -270,6 +264,22 @@ const TIE_MARGIN: f64 = 1e-12;
 /// Below this `dx² + dy²` the squares may be subnormal and lose their relative accuracy, so
 /// every pixel is a candidate for the maximum.
 const TINY_SQUARED: f64 = 1e-250;
+
+/// The bytes of each band's rows (rows of `w` bytes), as disjoint slices of `bytes`.
+pub(crate) fn band_rows_mut<'a>(
+    mut bytes: &'a mut [u8],
+    w: usize,
+    bands: &[Range<usize>],
+) -> Vec<&'a mut [u8]> {
+    bands
+        .iter()
+        .map(|band| {
+            let (mine, others) = std::mem::take(&mut bytes).split_at_mut(band.len() * w);
+            bytes = others;
+            mine
+        })
+        .collect()
+}
 
 /// Each band's gradient rows with its row range.
 fn bands_of<'a, S>(

@@ -85,14 +85,7 @@ const KEPT: u8 = 2;
 pub(crate) fn hysteresis(mut candidates: Mask, bands: &[Range<usize>]) -> Mask {
     let w = candidates.width();
     let bytes = candidates.bytes_mut();
-    let mut band_bytes = Vec::with_capacity(bands.len());
-    let mut rest = &mut bytes[..];
-    for band in bands {
-        let (mine, others) = rest.split_at_mut(band.len() * w);
-        band_bytes.push(mine);
-        rest = others;
-    }
-    super::on_threads(band_bytes, |band| {
+    super::on_threads(super::band_rows_mut(bytes, w, bands), |band| {
         let mut stack = Vec::new();
         let mut from = 0;
         while let Some(offset) = band[from..].iter().position(|&b| b == STRONG) {
