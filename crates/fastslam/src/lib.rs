@@ -531,7 +531,10 @@ struct Associated {
 
 /// Whether the range alone puts the NIS of `z` against `landmark` above `gate`: for a positive
 /// definite `S`, `NIS ≥ v_r² / S_rr`. Cheaper than the full NIS (no bearing, no 2 × 2 inverse),
-/// and it skips only landmarks that neither gate could pair, so association is unchanged.
+/// and it skips only landmarks that neither gate could pair, so association is unchanged. The
+/// bound is computed apart from the NIS (its own range and sums), so it must clear the gate
+/// by a relative 1e-6, far more than their rounding can differ (the same rule as
+/// `aekf-slam`'s association).
 fn range_alone_exceeds(
     p: &Particle,
     landmark: &particle::Landmark,
@@ -549,7 +552,7 @@ fn range_alone_exceeds(
         + 2.0 * ux * uy * (pv[0][1] + pf[0][1])
         + uy * uy * (pv[1][1] + pf[1][1])
         + r[0][0];
-    v * v > gate * s_rr
+    v * v > gate * s_rr * (1.0 + 1e-6)
 }
 
 #[cfg(test)]
