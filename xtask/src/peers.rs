@@ -538,8 +538,7 @@ fn scaling_table(runs: &[ImageRun], s: &mut String) {
          once (`rayon::join`) over the time for one: 1.0 would be perfect use of both cores, as \
          `sonar-landmarks detect` uses them on a batch. \"One image on 2 threads\" is the \
          single-thread pipeline's time over its time with Canny's row bands on two threads \
-         (`ImprovedOtsuParams::threads`; the same output, and images that keep their \
-         derivative planes, up to 2 Mpx, stay on one thread): what `detect` does with one \
+         (`ImprovedOtsuParams::threads`; the same output): what `detect` does with one \
          input.\n\n",
     );
 }

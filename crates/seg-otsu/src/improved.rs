@@ -108,7 +108,7 @@ pub struct ImprovedOtsuParams {
     pub gamma: f64,
     /// Tie rule of both Otsu steps; MATLAB's mean by default.
     pub ties: TieRule,
-    /// Threads for Canny's row bands on large images ([`CannyParams::threads`]; 1 in every
+    /// Threads for Canny's row bands ([`CannyParams::threads`]; 1 in every
     /// preset), and for `sonar-detect`'s XTF channels side by side. The result is the same
     /// bits for every count.
     pub threads: usize,

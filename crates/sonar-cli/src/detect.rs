@@ -52,8 +52,8 @@ pub struct DetectOptions {
     /// SDVDs tiles at the same recall, docs/DETECTION.md). Off by default.
     #[arg(long)]
     pub min_contrast: Option<f64>,
-    /// Threads for one input: an XTF window's two channels side by side, and row bands of a
-    /// large image (the improved Otsu's Canny, above 2 Mpx); the result is the same for every
+    /// Threads for one input: an XTF window's two channels side by side, and row bands of an
+    /// image (the improved Otsu's Canny); the result is the same for every
     /// count. Default: every core when there is one input, else 1, since several inputs
     /// already run in parallel.
     #[arg(long, value_name = "N")]

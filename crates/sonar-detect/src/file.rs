@@ -5,6 +5,7 @@ use crate::error::{Error, Result};
 use crate::georef::{Geometry, Georef};
 use edge_morph::Region;
 use image::GrayImage;
+use seg_otsu::ImprovedOtsuParams;
 use sonar_io::xtf::{
     ChannelKind, ChannelWaterfall, FileHeader, PingHeader, PingWindows, SampleOrder, WindowSpec,
 };
@@ -286,7 +287,13 @@ impl Detector {
         };
         if self.params().threads > 1 && selected.len() > 1 {
             // Threads to spare (`ImprovedOtsuParams::threads`): the channels of a window are
-            // segmented side by side, then handed out in channel order.
+            // segmented side by side, sharing the threads, then handed out in channel order.
+            let shared = self.with_params(ImprovedOtsuParams {
+                threads: (self.params().threads / selected.len()).max(1),
+                ..*self.params()
+            });
+            let detect =
+                |channel: &ChannelWaterfall| shared.detect_channel(path, window, channel, options);
             let results: Vec<_> = std::thread::scope(|scope| {
                 let running: Vec<_> = selected
                     .iter()

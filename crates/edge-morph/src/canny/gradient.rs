@@ -166,8 +166,9 @@ pub(crate) struct GradientRows<S> {
 }
 
 /// Images whose two derivative planes fit in this many bytes (2 Mpx) keep them from the first
-/// pass: there the planes still sit in the caches, and recomputing cost up to a third of
-/// Canny's time; above it each pass recomputes, and memory stays `O(taps · width)`.
+/// pass when Canny needs several (automatic thresholds): there the planes still sit in the
+/// caches, and recomputing cost up to a third of Canny's time; above it each pass recomputes,
+/// and memory stays `O(taps · width)`.
 pub(crate) const CACHE_BYTES: usize = 32 << 20;
 
 impl<S: RowSource> GradientRows<S> {

@@ -29,7 +29,7 @@ use crate::gaussian::{check_sigma, numpy_sum};
 use crate::mask::{Mask, MaskView};
 use gradient::{CACHE_BYTES, GradientRows, RowSource, SmoothedMask};
 use std::ops::Range;
-use suppress::{Neighbourhood, hysteresis, suppress_row};
+use suppress::{GradientRow, MARGIN, Neighbourhood, Pending, Screen, hysteresis, suppress_row};
 
 /// How Canny chooses its two thresholds (on the magnitude normalised to [0, 1]).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -55,8 +55,11 @@ pub enum CannyPrecision {
     /// `hypot(dx, dy)` (glibc), as MATLAB and the numpy reference: bit-exact with them.
     #[default]
     Exact,
-    /// `sqrt(dx² + dy²)`: within 1 ulp of `hypot` and several times cheaper (it vectorises).
-    /// Edge maps can differ only where two magnitudes tie to the last bit.
+    /// `sqrt(dx² + dy²)` (`hypot` where the squares would overflow or underflow): within 1 ulp
+    /// of `hypot`, and cheaper where the largest magnitude is sought. Edge maps can differ only
+    /// where two magnitudes tie to the last bit. The suppression of `Exact` screens with the
+    /// same root and calls `hypot` only where a comparison is that close, so the two now cost
+    /// about the same.
     Fast,
 }
 
@@ -72,8 +75,8 @@ pub struct CannyParams {
     /// Exact (default) or fast gradient magnitude.
     pub precision: CannyPrecision,
     /// Threads to compute row bands of the image on at once (1, the default: this thread
-    /// only; 0 counts as 1). The edges are the same bits for every count. Images small enough
-    /// to keep their derivative planes (2 Mpx) always use one thread.
+    /// only; 0 counts as 1). The edges are the same bits for every count. With automatic
+    /// thresholds, images small enough to keep their derivative planes (2 Mpx) use one thread.
     pub threads: usize,
 }
 
@@ -104,9 +107,10 @@ pub struct CannyOutput {
 /// 3 pixels have no interior and so no edges; a constant image has none either.
 ///
 /// The gradient is computed in row strips (see [`canny_smoothed_mask`] for the memory this
-/// takes), twice: once for its maximum, which normalises the magnitude, and once for the
-/// suppression (three times with [`CannyThresholds::Automatic`], whose histogram needs the
-/// maximum too). Every value is the same bits as in a whole-image computation.
+/// takes), once: the suppression screens each row with `sqrt(dx² + dy²)` as it comes and
+/// settles on MATLAB's `hypot(dx, dy) / max` when the maximum is known (three times with
+/// [`CannyThresholds::Automatic`], whose histogram needs the maximum first). Every decision
+/// is the one MATLAB's values give, bit for bit.
 ///
 /// ```
 /// use edge_morph::{CannyParams, CannyThresholds, FloatImage, canny};
@@ -124,11 +128,12 @@ pub fn canny(image: &FloatImage, params: &CannyParams) -> Result<CannyOutput> {
 /// Canny of a binary mask smoothed by a square `kernel` with replicated borders: the same bits
 /// as `canny(&filter_replicate(&FloatImage::from_mask(..), kernel)?, params)` (the improved
 /// Otsu's step 2), without either `f64` image. Extra memory is one byte per pixel for the
-/// kept pixels (the strong ones marked in the same bytes), the hysteresis stack, and rings of
-/// `2·⌈4σ⌉ + 1` rows of `f64` (26 rows at σ = √2) per row band ([`CannyParams::threads`]):
-/// about 1.1 bytes per pixel on a large image, where the whole-image computation needs about
-/// 40. Images up to 2 Mpx also keep their two derivative planes (16 bytes per pixel) to save
-/// the second pass's convolutions.
+/// kept pixels (the strong ones marked in the same bytes), 8 bytes per suppression candidate
+/// until the maximum is known (a sixth of the pixels on speckle), the hysteresis stack, and
+/// rings of `2·⌈4σ⌉ + 1` rows of `f64` (26 rows at σ = √2) per row band
+/// ([`CannyParams::threads`]): about 2.5 bytes per pixel on speckle, where the whole-image
+/// computation needs about 40. With automatic thresholds, images up to 2 Mpx also keep their
+/// two derivative planes (16 bytes per pixel) to save the later passes' convolutions.
 ///
 /// ```
 /// use edge_morph::{CannyParams, CannyThresholds, FloatImage, Mask, canny, canny_smoothed_mask,
@@ -152,13 +157,23 @@ pub fn canny_smoothed_mask(
 }
 
 fn canny_rows<S: RowSource + Clone + Send>(source: S, params: &CannyParams) -> Result<CannyOutput> {
-    let cached = 2 * source.width() * source.height() * std::mem::size_of::<f64>() <= CACHE_BYTES;
+    let automatic = params.thresholds == CannyThresholds::Automatic;
+    let planes = 2 * source.width() * source.height() * std::mem::size_of::<f64>();
+    let cached = automatic && planes <= CACHE_BYTES;
     let bands = if cached { 1 } else { params.threads.max(1) };
-    canny_in_bands(source, params, CACHE_BYTES, bands)
+    canny_in_bands(source, params, CACHE_BYTES, bands, MARGIN)
 }
 
 /// [`canny_rows`] in `bands` row bands (each on its own thread when there are several),
-/// keeping the derivative planes when they fit in `cache_bytes` and there is one band.
+/// keeping the derivative planes when they fit in `cache_bytes`, there is one band and the
+/// thresholds are automatic (the one case with more than one pass over the gradient).
+///
+/// With a scalar or a pair of thresholds there is one pass: the suppression screens each row
+/// as it is computed, with `sqrt(dx² + dy²)` unnormalised, and the maximum it needs is known at
+/// the end of the pass; the candidates then keep or drop on `hypot / max`, and the close calls
+/// ([`Screen`]; within `margin`, relative, or every pixel for infinity) are decided again from
+/// `hypot` ([`CannyPrecision::Exact`]). Automatic thresholds first find the maximum and the
+/// histogram, in two more passes.
 ///
 /// Every pass is split by rows: the maximum is the largest of the bands' maxima, the
 /// histogram the sum of theirs, and each band suppresses into its own rows of the candidate
@@ -169,6 +184,7 @@ fn canny_in_bands<S: RowSource + Clone + Send>(
     params: &CannyParams,
     cache_bytes: usize,
     bands: usize,
+    margin: f64,
 ) -> Result<CannyOutput> {
     check_sigma(params.sigma)?;
     let thresholds = validate(params.thresholds)?;
@@ -178,66 +194,89 @@ fn canny_in_bands<S: RowSource + Clone + Send>(
     let rows: Vec<Range<usize>> = (0..bands)
         .map(|b| b * h / bands..(b + 1) * h / bands)
         .collect();
-    let cache_bytes = if bands == 1 { cache_bytes } else { 0 };
+    let automatic = thresholds == CannyThresholds::Automatic;
+    let cache_bytes = if bands == 1 && automatic {
+        cache_bytes
+    } else {
+        0
+    };
     let mut gradients: Vec<GradientRows<S>> = (0..bands)
         .map(|_| GradientRows::new(source.clone(), g.clone(), d.clone(), cache_bytes))
         .collect();
     let norm = match params.precision {
         CannyPrecision::Exact => f64::hypot,
-        CannyPrecision::Fast => |x: f64, y: f64| (x * x + y * y).sqrt(),
+        CannyPrecision::Fast => root_or_hypot,
     };
-    let max = if w == 0 || h == 0 {
-        0.0
-    } else {
-        on_threads(bands_of(&mut gradients, &rows), |(gradient, rows)| {
-            largest_magnitude(gradient, norm, rows)
-        })
-        .into_iter()
-        .fold(0.0, f64::max)
+    // Below a maximum within the convolutions' rounding noise there is no gradient (DECISION,
+    // module docs, step 2); `largest_input` is known once every row has been read.
+    let rounding_bound = |gradients: &[GradientRows<S>]| {
+        let largest_input = gradients
+            .iter()
+            .map(GradientRows::largest_input)
+            .fold(0.0, f64::max);
+        (g.len() * g.len()) as f64 * f64::EPSILON * largest_input
     };
-    let taps = g.len();
-    let largest_input = gradients
-        .iter()
-        .map(GradientRows::largest_input)
-        .fold(0.0, f64::max);
-    let rounding_bound = (taps * taps) as f64 * f64::EPSILON * largest_input;
-    // DECISION (module docs, step 2): a maximum within rounding noise means no gradient.
-    let max = (max > rounding_bound).then_some(max);
     let (low, high) = match thresholds {
         CannyThresholds::Automatic => {
+            let max = if w == 0 || h == 0 {
+                0.0
+            } else {
+                on_threads(bands_of(&mut gradients, &rows), |(gradient, rows)| {
+                    let mut largest = Largest::default();
+                    for_each_gradient_row(gradient, rows, |dx, dy| largest.add_row(dx, dy, norm));
+                    largest.value
+                })
+                .into_iter()
+                .fold(0.0, f64::max)
+            };
             let mut counts = [0u64; 64];
-            match max {
-                Some(max) => {
-                    let bands = bands_of(&mut gradients, &rows);
-                    let band_counts = on_threads(bands, |(gradient, rows)| {
-                        let mut counts = [0u64; 64];
-                        for_each_magnitude_row(gradient, norm, max, rows, |_, _, m| {
-                            for &v in m {
-                                counts[magnitude_bin(v)] += 1;
-                            }
-                        });
-                        counts
-                    });
-                    for band in band_counts {
-                        for (total, c) in counts.iter_mut().zip(band) {
-                            *total += c;
+            if max > rounding_bound(&gradients) {
+                let bands = bands_of(&mut gradients, &rows);
+                let band_counts = on_threads(bands, |(gradient, rows)| {
+                    let mut counts = [0u64; 64];
+                    let mut m = vec![0.0; w];
+                    for_each_gradient_row(gradient, rows, |dx, dy| {
+                        for ((m, &x), &y) in m.iter_mut().zip(dx).zip(dy) {
+                            *m = norm(x, y) / max;
                         }
+                        for &v in &m {
+                            counts[magnitude_bin(v)] += 1;
+                        }
+                    });
+                    counts
+                });
+                for band in band_counts {
+                    for (total, c) in counts.iter_mut().zip(band) {
+                        *total += c;
                     }
                 }
-                None => counts[0] = (w * h) as u64,
+            } else {
+                counts[0] = (w * h) as u64;
             }
             automatic_thresholds(&counts)
         }
         CannyThresholds::Scalar(t) => (0.4 * t, t),
         CannyThresholds::Pair { low, high } => (low, high),
     };
+    let screen = Screen {
+        margin: (params.precision == CannyPrecision::Exact).then_some(margin),
+        low,
+    };
     let mut candidates = Mask::new(w, h);
-    if let Some(max) = max {
-        let band_bytes = band_rows_mut(candidates.bytes_mut(), w, &rows);
-        let bands = bands_of(&mut gradients, &rows).into_iter().zip(band_bytes);
-        on_threads(bands.collect(), |((gradient, rows), keep)| {
-            suppress_non_maxima(gradient, norm, max, (low, high), rows, keep)
+    let band_bytes = band_rows_mut(candidates.bytes_mut(), w, &rows);
+    let bands = bands_of(&mut gradients, &rows).into_iter().zip(band_bytes);
+    let suppressed = on_threads(bands.collect(), |((gradient, rows), keep)| {
+        let (largest, pending) = suppress_non_maxima(gradient, screen, norm, rows, keep);
+        (largest, pending, keep)
+    });
+    let max = suppressed.iter().map(|(m, _, _)| *m).fold(0.0, f64::max);
+    if max > rounding_bound(&gradients) {
+        on_threads(suppressed, |(_, pending, keep)| {
+            pending.resolve(keep, max, (low, high))
         });
+    } else {
+        drop(suppressed);
+        candidates.bytes_mut().fill(0);
     }
     drop(gradients);
     let mut edges = hysteresis(candidates, &rows);
@@ -308,116 +347,138 @@ pub(crate) fn on_threads<I: Send, T: Send>(items: Vec<I>, job: impl Fn(I) -> T +
     })
 }
 
-/// Pass 1: `max norm(dx, dy)` over the image rows `rows`, evaluating `norm` only for the pixels whose
-/// `dx² + dy²` is within [`TIE_MARGIN`] of the largest seen so far (the exact maximum is
-/// among them; in the suppression pass, which needs every magnitude, `hypot` is 14 % of
-/// `detect`'s time on an 8 Mpx image, by `perf`).
-fn largest_magnitude<S: RowSource>(
-    gradient: &mut GradientRows<S>,
-    norm: fn(f64, f64) -> f64,
-    rows: Range<usize>,
-) -> f64 {
-    let w = gradient.width();
-    let (mut dx, mut dy) = (vec![0.0; w], vec![0.0; w]);
-    let (mut best_squared, mut best) = (0.0f64, 0.0f64);
-    gradient.start_at(rows.start);
-    for y in rows {
-        gradient.row(y, &mut dx, &mut dy);
+/// `max norm(dx, dy)` over gradient rows, evaluating `norm` only for the pixels whose
+/// `dx² + dy²` is within [`TIE_MARGIN`] of the largest seen so far (the exact maximum is among
+/// them; `hypot` for every pixel was 14 % of `detect`'s time on an 8 Mpx image, by `perf`).
+#[derive(Default)]
+struct Largest {
+    squared: f64,
+    value: f64,
+}
+
+impl Largest {
+    fn add_row(&mut self, dx: &[f64], dy: &[f64], norm: fn(f64, f64) -> f64) {
         let row_squared = dx
             .iter()
-            .zip(&dy)
+            .zip(dy)
             .fold(0.0f64, |m, (&x, &y)| m.max(x * x + y * y));
-        best_squared = best_squared.max(row_squared);
-        let floor = if best_squared < TINY_SQUARED {
+        self.squared = self.squared.max(row_squared);
+        let floor = if self.squared < TINY_SQUARED {
             0.0
         } else {
-            best_squared.min(f64::MAX) * (1.0 - TIE_MARGIN)
+            self.squared.min(f64::MAX) * (1.0 - TIE_MARGIN)
         };
         if row_squared < floor {
-            continue;
+            return;
         }
-        for (&x, &y) in dx.iter().zip(&dy) {
+        for (&x, &y) in dx.iter().zip(dy) {
             if x * x + y * y >= floor {
-                best = best.max(norm(x, y));
+                self.value = self.value.max(norm(x, y));
             }
         }
     }
-    best
 }
 
-/// Calls `visit(dx, dy, m)` for each of `rows` in order, `m` the magnitude divided by `max`.
-fn for_each_magnitude_row<S: RowSource>(
+/// Calls `visit(dx, dy)` for each of `rows` in order.
+fn for_each_gradient_row<S: RowSource>(
     gradient: &mut GradientRows<S>,
-    norm: fn(f64, f64) -> f64,
-    max: f64,
     rows: Range<usize>,
-    mut visit: impl FnMut(&[f64], &[f64], &[f64]),
+    mut visit: impl FnMut(&[f64], &[f64]),
 ) {
     let w = gradient.width();
-    let (mut dx, mut dy, mut m) = (vec![0.0; w], vec![0.0; w], vec![0.0; w]);
+    let (mut dx, mut dy) = (vec![0.0; w], vec![0.0; w]);
     gradient.start_at(rows.start);
     for y in rows {
         gradient.row(y, &mut dx, &mut dy);
-        normalised_magnitude(&dx, &dy, norm, max, &mut m);
-        visit(&dx, &dy, &m);
+        visit(&dx, &dy);
     }
 }
 
-/// `m[i] = norm(dx[i], dy[i]) / max`.
-#[inline]
-fn normalised_magnitude(
-    dx: &[f64],
-    dy: &[f64],
-    norm: fn(f64, f64) -> f64,
-    max: f64,
-    m: &mut [f64],
-) {
+/// `m[i] = sqrt(dx[i]² + dy[i]²)`, or `hypot(dx[i], dy[i])` where the sum of squares is not
+/// normal and finite (there the root loses its relative accuracy): the suppression's
+/// screening magnitude ([`Screen`]). The first loop vectorises.
+fn screening_magnitude(dx: &[f64], dy: &[f64], m: &mut [f64]) {
     for ((m, &x), &y) in m.iter_mut().zip(dx).zip(dy) {
-        *m = norm(x, y) / max;
+        *m = (x * x + y * y).sqrt();
+    }
+    for ((m, &x), &y) in m.iter_mut().zip(dx).zip(dy) {
+        if !(TINY_SQUARED..=HUGE_SQUARED).contains(&(x * x + y * y)) {
+            *m = x.hypot(y);
+        }
+    }
+}
+
+/// Above this `dx² + dy²` the squares may overflow.
+const HUGE_SQUARED: f64 = 1e300;
+
+/// `sqrt(x² + y²)` where the sum of squares is normal and finite, else `hypot(x, y)`.
+fn root_or_hypot(x: f64, y: f64) -> f64 {
+    let squared = x * x + y * y;
+    if (TINY_SQUARED..=HUGE_SQUARED).contains(&squared) {
+        squared.sqrt()
+    } else {
+        x.hypot(y)
     }
 }
 
 /// The last pass: non-maximum suppression of the interior rows among `rows`, into `keep`
-/// (the bytes of `rows`), with the three rows it needs kept in a ring.
+/// (the bytes of `rows`), with the three rows it needs kept in a ring. Returns the largest
+/// `norm(dx, dy)` of the band's rows and what waits for the image's largest.
 fn suppress_non_maxima<S: RowSource>(
     gradient: &mut GradientRows<S>,
+    screen: Screen,
     norm: fn(f64, f64) -> f64,
-    max: f64,
-    thresholds: (f64, f64),
     rows: Range<usize>,
     keep: &mut [u8],
-) {
+) -> (f64, Pending) {
     let (w, h) = (gradient.width(), gradient.height());
-    let (first, end) = (rows.start.max(1), rows.end.min(h.saturating_sub(1)));
-    if w < 3 || first >= end {
-        return;
+    let mut largest = Largest::default();
+    let mut pending = Pending::default();
+    if w < 3 || h < 3 {
+        // No interior, so no candidates, and the maximum is not needed.
+        return (0.0, pending);
     }
+    let (first, end) = (rows.start.max(1), rows.end.min(h - 1));
     // Ring of three rows of (dx, dy, m), row y in slot y % 3.
     let mut ring: [[Vec<f64>; 3]; 3] =
         std::array::from_fn(|_| std::array::from_fn(|_| vec![0.0; w]));
-    gradient.start_at(first - 1);
-    let compute = |gradient: &mut GradientRows<S>, ring: &mut [[Vec<f64>; 3]; 3], y: usize| {
+    let compute = |gradient: &mut GradientRows<S>,
+                   ring: &mut [[Vec<f64>; 3]; 3],
+                   largest: &mut Largest,
+                   y: usize| {
         let [dx, dy, m] = &mut ring[y % 3];
         gradient.row(y, dx, dy);
-        normalised_magnitude(dx, dy, norm, max, m);
+        if rows.contains(&y) {
+            largest.add_row(dx, dy, norm);
+        }
+        screening_magnitude(dx, dy, m);
     };
-    compute(gradient, &mut ring, first - 1);
-    compute(gradient, &mut ring, first);
+    gradient.start_at(first - 1);
+    compute(gradient, &mut ring, &mut largest, first - 1);
+    compute(gradient, &mut ring, &mut largest, first);
     for y in first..end {
-        compute(gradient, &mut ring, y + 1);
-        let [_, _, up] = &ring[(y - 1) % 3];
-        let [gx, gy, row] = &ring[y % 3];
-        let [_, _, down] = &ring[(y + 1) % 3];
+        compute(gradient, &mut ring, &mut largest, y + 1);
+        let row = |y: usize| {
+            let [dx, dy, m] = &ring[y % 3];
+            GradientRow { dx, dy, m }
+        };
         let neighbourhood = Neighbourhood {
-            up,
-            row,
-            down,
-            gx,
-            gy,
+            up: row(y - 1),
+            row: row(y),
+            down: row(y + 1),
         };
         let at = (y - rows.start) * w;
-        suppress_row(&neighbourhood, thresholds, &mut keep[at..at + w]);
+        let band_row = &mut keep[at..at + w];
+        suppress_row(
+            &neighbourhood,
+            screen,
+            largest.value,
+            at,
+            band_row,
+            &mut pending,
+        );
     }
+    (largest.value, pending)
 }
 
 fn validate(t: CannyThresholds) -> Result<CannyThresholds> {
@@ -556,7 +617,7 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
 
-        /// Pass 1's shortcut (`hypot` only near the largest `dx² + dy²`) finds the same
+        /// The shortcut of [`Largest`] (`hypot` only near the largest `dx² + dy²`) finds the same
         /// maximum as `hypot` everywhere, on inputs full of ties and on wide dynamic ranges.
         #[test]
         fn the_largest_magnitude_is_the_largest_hypot(
@@ -586,7 +647,9 @@ mod tests {
                 rows.row(y, &mut dx, &mut dy);
                 brute = dx.iter().zip(&dy).fold(brute, |m, (&x, &y)| m.max(x.hypot(y)));
             }
-            prop_assert_eq!(largest_magnitude(&mut rows, f64::hypot, 0..h), brute);
+            let mut largest = Largest::default();
+            for_each_gradient_row(&mut rows, 0..h, |dx, dy| largest.add_row(dx, dy, f64::hypot));
+            prop_assert_eq!(largest.value, brute);
         }
 
         /// Keeping the derivative planes (small images) and recomputing them (large ones) give
@@ -600,9 +663,38 @@ mod tests {
         ) {
             let image = FloatImage::from_vec(w, h, pixels).unwrap();
             let params = automatic_or_scalar(automatic, 0.3);
-            let cached = canny_in_bands(&image, &params, usize::MAX, 1).unwrap();
-            let recomputed = canny_in_bands(&image, &params, 0, 1).unwrap();
+            let cached = canny_in_bands(&image, &params, usize::MAX, 1, MARGIN).unwrap();
+            let recomputed = canny_in_bands(&image, &params, 0, 1, MARGIN).unwrap();
             prop_assert_eq!(cached, recomputed);
+        }
+
+        /// Screening the suppression with `sqrt(dx² + dy²)` and deciding close calls again from
+        /// `hypot` keeps exactly the pixels that `hypot` everywhere keeps: on smoothed masks
+        /// (full of exact ties), on grey images and on wide dynamic ranges.
+        #[test]
+        fn screened_suppression_keeps_what_hypot_keeps(
+            (w, h, pixels) in (3usize..32, 3usize..32).prop_flat_map(|(w, h)| {
+                let value = prop_oneof![
+                    4 => Just(0.0),
+                    4 => Just(1.0),
+                    2 => 0.0f64..1.0,
+                    1 => -1e200f64..1e200,
+                    1 => -1e-200f64..1e-200,
+                ];
+                (Just(w), Just(h), prop::collection::vec(value, w * h))
+            }),
+            t in 0.05f64..0.9,
+        ) {
+            let image = FloatImage::from_vec(w, h, pixels).unwrap();
+            let params = automatic_or_scalar(false, t);
+            let screened = canny_in_bands(&image, &params, 0, 1, MARGIN).unwrap();
+            let hypot = canny_in_bands(&image, &params, 0, 1, f64::INFINITY).unwrap();
+            prop_assert_eq!(&screened, &hypot);
+            let mask = Mask::from_fn(w, h, |x, y| image.pixels()[y * w + x] > 0.5);
+            let kernel = crate::gaussian_kernel_2d(3, 0.5).unwrap();
+            let source = SmoothedMask::new(mask.view(), &kernel, 3);
+            let screened = canny_in_bands(source.clone(), &params, 0, 1, MARGIN).unwrap();
+            prop_assert_eq!(screened, canny_in_bands(source, &params, 0, 1, f64::INFINITY).unwrap());
         }
 
         /// Row bands on several threads give the same edges and thresholds as one band, for
@@ -618,13 +710,13 @@ mod tests {
         ) {
             let image = FloatImage::from_vec(w, h, pixels).unwrap();
             let params = automatic_or_scalar(automatic, 0.2);
-            let one = canny_in_bands(&image, &params, 0, 1).unwrap();
-            prop_assert_eq!(&canny_in_bands(&image, &params, 0, bands).unwrap(), &one);
+            let one = canny_in_bands(&image, &params, 0, 1, MARGIN).unwrap();
+            prop_assert_eq!(&canny_in_bands(&image, &params, 0, bands, MARGIN).unwrap(), &one);
             let mask = Mask::from_fn(w, h, |x, y| image.pixels()[y * w + x] > 0.5);
             let kernel = crate::gaussian_kernel_2d(3, 0.5).unwrap();
             let source = SmoothedMask::new(mask.view(), &kernel, 3);
-            let one = canny_in_bands(source.clone(), &params, 0, 1).unwrap();
-            prop_assert_eq!(canny_in_bands(source, &params, 0, bands).unwrap(), one);
+            let one = canny_in_bands(source.clone(), &params, 0, 1, MARGIN).unwrap();
+            prop_assert_eq!(canny_in_bands(source, &params, 0, bands, MARGIN).unwrap(), one);
         }
     }
 }

@@ -10,63 +10,225 @@ pub(crate) const WEAK: u8 = 1;
 /// cost no memory of their own.
 pub(crate) const STRONG: u8 = 3;
 
-/// The magnitude rows around row `y` (normalised) and the raw derivatives of row `y`.
-pub(crate) struct Neighbourhood<'a> {
-    pub up: &'a [f64],
-    pub row: &'a [f64],
-    pub down: &'a [f64],
-    pub gx: &'a [f64],
-    pub gy: &'a [f64],
+/// One row of the gradient: the derivatives and the screening magnitude the suppression
+/// compares (`sqrt(dx² + dy²)`, unnormalised; see [`Screen`]).
+#[derive(Clone, Copy)]
+pub(crate) struct GradientRow<'a> {
+    pub dx: &'a [f64],
+    pub dy: &'a [f64],
+    pub m: &'a [f64],
 }
 
-/// Interpolated non-maximum suppression of interior row `y`: marks in `keep` (the row's
-/// bytes) the pixels that are local maxima along the gradient and `> low` as [`WEAK`], or as
-/// [`STRONG`] when they are `> high`. Border columns are never kept.
-pub(crate) fn suppress_row(n: &Neighbourhood<'_>, (low, high): (f64, f64), keep: &mut [u8]) {
-    let Neighbourhood {
-        up,
-        row,
-        down,
-        gx,
-        gy,
-    } = *n;
-    let w = row.len();
-    for x in 1..w.saturating_sub(1) {
-        let m = row[x];
-        if m <= low {
+/// The gradient rows around row `y`.
+pub(crate) struct Neighbourhood<'a> {
+    pub up: GradientRow<'a>,
+    pub row: GradientRow<'a>,
+    pub down: GradientRow<'a>,
+}
+
+/// A suppression candidate, marked in the band's bytes until the maximum is known.
+const CANDIDATE: u8 = 4;
+
+/// How the suppression of one pass decides before the magnitude's maximum is known.
+///
+/// MATLAB compares `m = hypot(dx, dy) / max`, and `max` is known only once every row has been
+/// seen. The suppression screens instead with the unnormalised `s = sqrt(dx² + dy²)`: within
+/// 6 ε (relative) of `hypot(dx, dy) / max · max` where `dx² + dy²` is normal and finite (two
+/// squares, a sum, a root, the division each round by half an ulp, and glibc's `hypot` is
+/// within one ulp). The interpolated neighbours add non-negative terms with three more
+/// roundings, so no compared quantity moves by more than 12 ε of itself, and a comparison
+/// whose two sides differ by more than `margin` (relative to the larger; [`MARGIN`] leaves
+/// ample room over 24 ε) comes out the same on MATLAB's values. A pixel below `low · max`
+/// for the largest magnitude seen so far is below it for the final one too.
+#[derive(Clone, Copy)]
+pub(crate) struct Screen {
+    /// `Some(margin)`: close calls are decided again from `hypot` ([`CannyPrecision::Exact`]);
+    /// `None`: the screening magnitudes decide alone ([`CannyPrecision::Fast`]).
+    ///
+    /// [`CannyPrecision::Exact`]: super::CannyPrecision::Exact
+    /// [`CannyPrecision::Fast`]: super::CannyPrecision::Fast
+    pub margin: Option<f64>,
+    /// The low threshold (on the normalised magnitude).
+    pub low: f64,
+}
+
+/// The relative slack below which a screened comparison is decided again from `hypot`.
+pub(crate) const MARGIN: f64 = 1e-12;
+
+/// Screening magnitudes outside this range are close calls: there products may lose their
+/// relative accuracy (subnormal) or overflow.
+const SCREEN_RANGE: std::ops::RangeInclusive<f64> = 1e-290..=1e290;
+
+/// What a band's suppression leaves for when the maximum is known ([`Pending::resolve`]).
+#[derive(Default)]
+pub(crate) struct Pending {
+    /// The magnitude (unnormalised) of each [`CANDIDATE`] pixel of the band, in raster order,
+    /// a slice per row: on speckle a sixth of the pixels are candidates, and one growing
+    /// vector would hold up to twice their 8 bytes each at its last doubling.
+    magnitudes: Vec<Box<[f64]>>,
+    /// The current row's magnitudes.
+    row: Vec<f64>,
+    close_calls: Vec<CloseCall>,
+}
+
+/// A pixel whose screened comparisons were too close to call: its derivatives and the
+/// `hypot` magnitudes of its 3 × 3 neighbourhood, row-major.
+struct CloseCall {
+    at: usize,
+    gradient: (f64, f64),
+    magnitudes: [f64; 9],
+}
+
+/// Interpolated non-maximum suppression of interior row `y`, whose bytes in the band start at
+/// `at`: marks the local maxima along the gradient that may be `> low` as [`CANDIDATE`]s,
+/// or leaves them in `pending`. Border columns are never kept.
+pub(crate) fn suppress_row(
+    n: &Neighbourhood<'_>,
+    screen: Screen,
+    largest_so_far: f64,
+    at: usize,
+    keep: &mut [u8],
+    pending: &mut Pending,
+) {
+    let rows = [n.up, n.row, n.down];
+    let screening = |r: usize, c: usize| rows[r].m[c];
+    let margin = screen.margin.unwrap_or(0.0);
+    let floor = screen.low * largest_so_far * (1.0 - 2.0 * margin);
+    let interior = n.row.m.len().saturating_sub(1);
+    for (x, &centre) in n.row.m.iter().enumerate().take(interior).skip(1) {
+        if centre <= floor {
             continue;
         }
-        let (ix, iy) = (gx[x], gy[x]);
-        // A pixel may fall in two sectors on their boundary; it is kept if either keeps it.
-        let mut is_max = false;
-        if (iy <= 0.0 && ix > -iy) || (iy >= 0.0 && ix < -iy) {
-            let d = (iy / ix).abs();
-            let g1 = row[x + 1] * (1.0 - d) + up[x + 1] * d;
-            let g2 = row[x - 1] * (1.0 - d) + down[x - 1] * d;
-            is_max |= m >= g1 && m >= g2;
-        }
-        if (ix > 0.0 && -iy >= ix) || (ix < 0.0 && -iy <= ix) {
-            let d = (ix / iy).abs();
-            let g1 = up[x] * (1.0 - d) + up[x + 1] * d;
-            let g2 = down[x] * (1.0 - d) + down[x - 1] * d;
-            is_max |= m >= g1 && m >= g2;
-        }
-        if (ix <= 0.0 && ix > iy) || (ix >= 0.0 && ix < iy) {
-            let d = (ix / iy).abs();
-            let g1 = up[x] * (1.0 - d) + up[x - 1] * d;
-            let g2 = down[x] * (1.0 - d) + down[x + 1] * d;
-            is_max |= m >= g1 && m >= g2;
-        }
-        if (iy < 0.0 && ix <= iy) || (iy > 0.0 && ix >= iy) {
-            let d = (iy / ix).abs();
-            let g1 = row[x - 1] * (1.0 - d) + up[x - 1] * d;
-            let g2 = row[x + 1] * (1.0 - d) + down[x + 1] * d;
-            is_max |= m >= g1 && m >= g2;
-        }
-        if is_max {
-            keep[x] = if m > high { STRONG } else { WEAK };
+        let gradient = (n.row.dx[x], n.row.dy[x]);
+        let mut slack = Slack::new(margin);
+        slack.note(centre, 0.0);
+        let is_max = local_maximum(screening, x, gradient, &mut slack);
+        if slack.close && screen.margin.is_some() {
+            let mut magnitudes = [0.0; 9];
+            for (i, m) in magnitudes.iter_mut().enumerate() {
+                let (row, c) = (rows[i / 3], x + i % 3 - 1);
+                *m = row.dx[c].hypot(row.dy[c]);
+            }
+            pending.close_calls.push(CloseCall {
+                at: at + x,
+                gradient,
+                magnitudes,
+            });
+        } else if is_max {
+            keep[x] = CANDIDATE;
+            let exact = screen
+                .margin
+                .map_or(centre, |_| gradient.0.hypot(gradient.1));
+            pending.row.push(exact);
         }
     }
+    pending.magnitudes.push(pending.row.as_slice().into());
+    pending.row.clear();
+}
+
+impl Pending {
+    /// Turns the band's candidates and close calls into [`WEAK`] and [`STRONG`] pixels (or
+    /// nothing), as MATLAB decides them on `m / max`: kept when `> low` and a local maximum,
+    /// strong when `> high`.
+    pub(crate) fn resolve(self, keep: &mut [u8], max: f64, (low, high): (f64, f64)) {
+        let mark = |m: f64| {
+            if m > high {
+                STRONG
+            } else if m > low {
+                WEAK
+            } else {
+                0
+            }
+        };
+        let mut magnitudes = self.magnitudes.iter().flat_map(|row| row.iter());
+        for (byte, &m) in keep
+            .iter_mut()
+            .filter(|b| **b == CANDIDATE)
+            .zip(&mut magnitudes)
+        {
+            *byte = mark(m / max);
+        }
+        debug_assert!(magnitudes.next().is_none(), "one magnitude per candidate");
+        for call in self.close_calls {
+            let m = |r: usize, c: usize| call.magnitudes[3 * r + c] / max;
+            let centre = m(1, 1);
+            if centre > low && local_maximum(m, 1, call.gradient, &mut Slack::new(0.0)) {
+                keep[call.at] = mark(centre);
+            }
+        }
+    }
+}
+
+/// Records whether any comparison came within a relative margin of the other way, or out of
+/// [`SCREEN_RANGE`] (or met a NaN).
+struct Slack {
+    margin: f64,
+    close: bool,
+}
+
+impl Slack {
+    fn new(margin: f64) -> Self {
+        Self {
+            margin,
+            close: false,
+        }
+    }
+
+    fn note(&mut self, a: f64, b: f64) {
+        let scale = a.abs().max(b.abs());
+        let clear = (a - b).abs() > self.margin * scale;
+        self.close |= !(clear && SCREEN_RANGE.contains(&scale));
+    }
+
+    fn at_least(&mut self, a: f64, b: f64) -> bool {
+        self.note(a, b);
+        a >= b
+    }
+}
+
+/// Whether pixel `x` of the middle row, whose derivatives are `(ix, iy)`, is at least both
+/// neighbours interpolated along its gradient, from the magnitudes `m(r, c)` of its 3 × 3
+/// neighbourhood (`r`: 0 up, 1 the row, 2 down).
+fn local_maximum(
+    m: impl Fn(usize, usize) -> f64,
+    x: usize,
+    (ix, iy): (f64, f64),
+    slack: &mut Slack,
+) -> bool {
+    let centre = m(1, x);
+    let mut at_least_both =
+        |g1: f64, g2: f64| slack.at_least(centre, g1) && slack.at_least(centre, g2);
+    // A pixel may fall in two sectors on their boundary; it is kept if either keeps it.
+    let mut kept = false;
+    if (iy <= 0.0 && ix > -iy) || (iy >= 0.0 && ix < -iy) {
+        let d = (iy / ix).abs();
+        kept |= at_least_both(
+            m(1, x + 1) * (1.0 - d) + m(0, x + 1) * d,
+            m(1, x - 1) * (1.0 - d) + m(2, x - 1) * d,
+        );
+    }
+    if (ix > 0.0 && -iy >= ix) || (ix < 0.0 && -iy <= ix) {
+        let d = (ix / iy).abs();
+        kept |= at_least_both(
+            m(0, x) * (1.0 - d) + m(0, x + 1) * d,
+            m(2, x) * (1.0 - d) + m(2, x - 1) * d,
+        );
+    }
+    if (ix <= 0.0 && ix > iy) || (ix >= 0.0 && ix < iy) {
+        let d = (ix / iy).abs();
+        kept |= at_least_both(
+            m(0, x) * (1.0 - d) + m(0, x - 1) * d,
+            m(2, x) * (1.0 - d) + m(2, x + 1) * d,
+        );
+    }
+    if (iy < 0.0 && ix <= iy) || (iy > 0.0 && ix >= iy) {
+        let d = (iy / ix).abs();
+        kept |= at_least_both(
+            m(1, x - 1) * (1.0 - d) + m(0, x - 1) * d,
+            m(1, x + 1) * (1.0 - d) + m(2, x + 1) * d,
+        );
+    }
+    kept
 }
 
 /// Marks the hysteresis has made: a pixel of a group that holds a strong one.
