@@ -72,18 +72,18 @@ pub(crate) struct Pending {
 }
 
 /// A pixel whose screened comparisons were too close to call: its derivatives and the
-/// `hypot` magnitudes of its 3 × 3 neighbourhood, row-major.
+/// `hypot` magnitudes of its 3 × 3 neighbourhood.
 struct CloseCall {
     at: usize,
     gradient: (f64, f64),
-    magnitudes: [f64; 9],
+    magnitudes: [[f64; 3]; 3],
 }
 
 /// Interpolated non-maximum suppression of interior row `y`, whose bytes in the band start at
 /// `at`: marks the local maxima along the gradient that may be `> low` as [`CANDIDATE`]s,
 /// or leaves them in `pending`. Border columns are never kept.
-pub(crate) fn suppress_row(
-    n: &Neighbourhood<'_>,
+pub(crate) fn suppress_row<'a>(
+    n: &Neighbourhood<'a>,
     screen: Screen,
     largest_so_far: f64,
     at: usize,
@@ -91,24 +91,24 @@ pub(crate) fn suppress_row(
     pending: &mut Pending,
 ) {
     let rows = [n.up, n.row, n.down];
-    let screening = |r: usize, c: usize| rows[r].m[c];
     let margin = screen.margin.unwrap_or(0.0);
     let floor = screen.low * largest_so_far * (1.0 - 2.0 * margin);
-    let interior = n.row.m.len().saturating_sub(1);
-    for (x, &centre) in n.row.m.iter().enumerate().take(interior).skip(1) {
+    // Each pixel's three neighbours in a row, as arrays (`array_windows` is newer than the
+    // MSRV).
+    let triples = |row: &'a [f64]| row.windows(3).map(|w| [w[0], w[1], w[2]]);
+    let windows = triples(n.up.m).zip(triples(n.row.m)).zip(triples(n.down.m));
+    let gradients = n.row.dx.iter().zip(n.row.dy).skip(1);
+    for (x, (((up, row), down), (&ix, &iy))) in (1..).zip(windows.zip(gradients)) {
+        let centre = row[1];
         if centre <= floor {
             continue;
         }
-        let gradient = (n.row.dx[x], n.row.dy[x]);
-        let mut slack = Slack::new(margin);
-        slack.note(centre, 0.0);
-        let is_max = local_maximum(screening, x, gradient, &mut slack);
-        if slack.close && screen.margin.is_some() {
-            let mut magnitudes = [0.0; 9];
-            for (i, m) in magnitudes.iter_mut().enumerate() {
-                let (row, c) = (rows[i / 3], x + i % 3 - 1);
-                *m = row.dx[c].hypot(row.dy[c]);
-            }
+        let gradient = (ix, iy);
+        let (is_max, close) = local_maximum(&[up, row, down], gradient, margin);
+        if screen.margin.is_some() && (close || near(centre, 0.0, margin)) {
+            let magnitudes = std::array::from_fn(|r| {
+                std::array::from_fn(|c| rows[r].dx[x + c - 1].hypot(rows[r].dy[x + c - 1]))
+            });
             pending.close_calls.push(CloseCall {
                 at: at + x,
                 gradient,
@@ -150,85 +150,54 @@ impl Pending {
         }
         debug_assert!(magnitudes.next().is_none(), "one magnitude per candidate");
         for call in self.close_calls {
-            let m = |r: usize, c: usize| call.magnitudes[3 * r + c] / max;
-            let centre = m(1, 1);
-            if centre > low && local_maximum(m, 1, call.gradient, &mut Slack::new(0.0)) {
-                keep[call.at] = mark(centre);
+            let m = call.magnitudes.map(|row| row.map(|m| m / max));
+            if m[1][1] > low && local_maximum(&m, call.gradient, 0.0).0 {
+                keep[call.at] = mark(m[1][1]);
             }
         }
     }
 }
 
-/// Records whether any comparison came within a relative margin of the other way, or out of
-/// [`SCREEN_RANGE`] (or met a NaN).
-struct Slack {
-    margin: f64,
-    close: bool,
+/// Whether `a` and `b` are within `margin` of each other (relative to the larger), or their
+/// scale is out of [`SCREEN_RANGE`], or either is NaN: a comparison too close to call.
+fn near(a: f64, b: f64, margin: f64) -> bool {
+    let scale = a.abs().max(b.abs());
+    !((a - b).abs() > margin * scale && SCREEN_RANGE.contains(&scale))
 }
 
-impl Slack {
-    fn new(margin: f64) -> Self {
-        Self {
-            margin,
-            close: false,
-        }
-    }
-
-    fn note(&mut self, a: f64, b: f64) {
-        let scale = a.abs().max(b.abs());
-        let clear = (a - b).abs() > self.margin * scale;
-        self.close |= !(clear && SCREEN_RANGE.contains(&scale));
-    }
-
-    fn at_least(&mut self, a: f64, b: f64) -> bool {
-        self.note(a, b);
-        a >= b
-    }
-}
-
-/// Whether pixel `x` of the middle row, whose derivatives are `(ix, iy)`, is at least both
-/// neighbours interpolated along its gradient, from the magnitudes `m(r, c)` of its 3 × 3
-/// neighbourhood (`r`: 0 up, 1 the row, 2 down).
-fn local_maximum(
-    m: impl Fn(usize, usize) -> f64,
-    x: usize,
-    (ix, iy): (f64, f64),
-    slack: &mut Slack,
-) -> bool {
-    let centre = m(1, x);
-    let mut at_least_both =
-        |g1: f64, g2: f64| slack.at_least(centre, g1) && slack.at_least(centre, g2);
+/// Whether the centre of the 3 × 3 magnitudes `m` (rows up, the pixel's, down), whose
+/// derivatives are `(ix, iy)`, is at least both neighbours interpolated along its gradient;
+/// and whether a comparison that decided it was [`near`] within `margin`.
+#[inline(always)]
+fn local_maximum(m: &[[f64; 3]; 3], (ix, iy): (f64, f64), margin: f64) -> (bool, bool) {
+    let [up, row, down] = m;
+    let centre = row[1];
+    let mut close = false;
+    let mut at_least_both = |g1: f64, g2: f64| {
+        let first = centre >= g1;
+        close |= near(centre, g1, margin) || (first && near(centre, g2, margin));
+        first && centre >= g2
+    };
+    let lerp = |a: f64, b: f64, d: f64| a * (1.0 - d) + b * d;
     // A pixel may fall in two sectors on their boundary; it is kept if either keeps it.
     let mut kept = false;
     if (iy <= 0.0 && ix > -iy) || (iy >= 0.0 && ix < -iy) {
         let d = (iy / ix).abs();
-        kept |= at_least_both(
-            m(1, x + 1) * (1.0 - d) + m(0, x + 1) * d,
-            m(1, x - 1) * (1.0 - d) + m(2, x - 1) * d,
-        );
+        kept |= at_least_both(lerp(row[2], up[2], d), lerp(row[0], down[0], d));
     }
     if (ix > 0.0 && -iy >= ix) || (ix < 0.0 && -iy <= ix) {
         let d = (ix / iy).abs();
-        kept |= at_least_both(
-            m(0, x) * (1.0 - d) + m(0, x + 1) * d,
-            m(2, x) * (1.0 - d) + m(2, x - 1) * d,
-        );
+        kept |= at_least_both(lerp(up[1], up[2], d), lerp(down[1], down[0], d));
     }
     if (ix <= 0.0 && ix > iy) || (ix >= 0.0 && ix < iy) {
         let d = (ix / iy).abs();
-        kept |= at_least_both(
-            m(0, x) * (1.0 - d) + m(0, x - 1) * d,
-            m(2, x) * (1.0 - d) + m(2, x + 1) * d,
-        );
+        kept |= at_least_both(lerp(up[1], up[0], d), lerp(down[1], down[2], d));
     }
     if (iy < 0.0 && ix <= iy) || (iy > 0.0 && ix >= iy) {
         let d = (iy / ix).abs();
-        kept |= at_least_both(
-            m(1, x - 1) * (1.0 - d) + m(0, x - 1) * d,
-            m(1, x + 1) * (1.0 - d) + m(2, x + 1) * d,
-        );
+        kept |= at_least_both(lerp(row[0], up[0], d), lerp(row[2], down[2], d));
     }
-    kept
+    (kept, close)
 }
 
 /// Marks the hysteresis has made: a pixel of a group that holds a strong one.
