@@ -236,7 +236,12 @@ impl<S: RowSource> GradientRows<S> {
             }
             debug_assert_eq!(y, self.cached_rows, "rows are computed in order");
         }
-        self.compute_row(y, dx, dy);
+        pulp::Arch::new().dispatch(ComputeRow {
+            rows: self,
+            y,
+            dx,
+            dy,
+        });
         if let Some(cache) = &mut self.cache {
             cache.extend_from_slice(dx);
             cache.extend_from_slice(dy);
@@ -244,6 +249,7 @@ impl<S: RowSource> GradientRows<S> {
         }
     }
 
+    #[inline(always)]
     fn compute_row(&mut self, y: usize, dx: &mut [f64], dy: &mut [f64]) {
         let (w, h, taps) = (self.width, self.height, self.taps());
         let r = taps / 2;
@@ -278,12 +284,34 @@ impl<S: RowSource> GradientRows<S> {
     }
 }
 
+/// [`GradientRows::compute_row`] with the widest vector instructions the machine has (pulp's
+/// runtime dispatch; AVX2 on x86-64 where present, else the SSE2 baseline): the loops below
+/// vectorise across pixels, each pixel's sum keeps its order, and no multiply and add are
+/// fused, so the bits are the same on every machine. `with_simd` and everything it runs are
+/// `#[inline(always)]` so that they compile under the dispatched target features.
+struct ComputeRow<'a, S> {
+    rows: &'a mut GradientRows<S>,
+    y: usize,
+    dx: &'a mut [f64],
+    dy: &'a mut [f64],
+}
+
+impl<S: RowSource> pulp::WithSimd for ComputeRow<'_, S> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<V: pulp::Simd>(self, _: V) {
+        self.rows.compute_row(self.y, self.dx, self.dy);
+    }
+}
+
 /// Pixels per register block in the convolutions: each block's sums stay in registers over
 /// all taps, and the compiler vectorises across the block.
 const BLOCK: usize = 8;
 
 /// Convolution along a row from its replicate-padded copy (`r` extra values at each end):
 /// `out[x] = Σ_j k[j] · padded[x + 2r − j]`, summed for j ascending from 0.0.
+#[inline(always)]
 fn convolve_padded(padded: &[f64], k: &[f64], out: &mut [f64]) {
     let (r, w) = (k.len() / 2, out.len());
     let mut blocks = out.chunks_exact_mut(BLOCK);
@@ -309,6 +337,7 @@ fn convolve_padded(padded: &[f64], k: &[f64], out: &mut [f64]) {
 
 /// Convolution across rows: `out[x] = Σ_j k[j] · ring_row(slots[j])[x]`, summed for j
 /// ascending from 0.0, where `ring_row(s)` is the `w` values of `ring` at slot `s`.
+#[inline(always)]
 fn combine_rows(ring: &[f64], w: usize, slots: &[usize], k: &[f64], out: &mut [f64]) {
     let mut blocks = out.chunks_exact_mut(BLOCK);
     for (b, block) in (&mut blocks).enumerate() {
