@@ -128,10 +128,10 @@ pub fn canny(image: &FloatImage, params: &CannyParams) -> Result<CannyOutput> {
 /// Canny of a binary mask smoothed by a square `kernel` with replicated borders: the same bits
 /// as `canny(&filter_replicate(&FloatImage::from_mask(..), kernel)?, params)` (the improved
 /// Otsu's step 2), without either `f64` image. Extra memory is one byte per pixel for the
-/// kept pixels (the strong ones marked in the same bytes), 8 bytes per suppression candidate
+/// kept pixels (the strong ones marked in the same bytes), 16 bytes per suppression candidate
 /// until the maximum is known (a sixth of the pixels on speckle), the hysteresis stack, and
 /// rings of `2·⌈4σ⌉ + 1` rows of `f64` (26 rows at σ = √2) per row band
-/// ([`CannyParams::threads`]): about 2.5 bytes per pixel on speckle, where the whole-image
+/// ([`CannyParams::threads`]): about 4 bytes per pixel on speckle, where the whole-image
 /// computation needs about 40. With automatic thresholds, images up to 2 Mpx also keep their
 /// two derivative planes (16 bytes per pixel) to save the later passes' convolutions.
 ///
@@ -272,7 +272,7 @@ fn canny_in_bands<S: RowSource + Clone + Send>(
     let max = suppressed.iter().map(|(m, _, _)| *m).fold(0.0, f64::max);
     if max > rounding_bound(&gradients) {
         on_threads(suppressed, |(_, pending, keep)| {
-            pending.resolve(keep, max, (low, high))
+            pending.resolve(keep, max, (low, high), screen)
         });
     } else {
         drop(suppressed);
@@ -412,7 +412,7 @@ fn screening_magnitude(dx: &[f64], dy: &[f64], m: &mut [f64]) {
 const HUGE_SQUARED: f64 = 1e300;
 
 /// `sqrt(x² + y²)` where the sum of squares is normal and finite, else `hypot(x, y)`.
-fn root_or_hypot(x: f64, y: f64) -> f64 {
+pub(crate) fn root_or_hypot(x: f64, y: f64) -> f64 {
     let squared = x * x + y * y;
     if (TINY_SQUARED..=HUGE_SQUARED).contains(&squared) {
         squared.sqrt()

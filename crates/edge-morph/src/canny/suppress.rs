@@ -1,5 +1,6 @@
 //! Non-maximum suppression one row at a time, and hysteresis over the kept pixels.
 
+use super::root_or_hypot;
 use crate::mask::Mask;
 use std::ops::Range;
 
@@ -62,12 +63,14 @@ const SCREEN_RANGE: std::ops::RangeInclusive<f64> = 1e-290..=1e290;
 /// What a band's suppression leaves for when the maximum is known ([`Pending::resolve`]).
 #[derive(Default)]
 pub(crate) struct Pending {
-    /// The magnitude (unnormalised) of each [`CANDIDATE`] pixel of the band, in raster order,
-    /// a slice per row: on speckle a sixth of the pixels are candidates, and one growing
-    /// vector would hold up to twice their 8 bytes each at its last doubling.
-    magnitudes: Vec<Box<[f64]>>,
-    /// The current row's magnitudes.
-    row: Vec<f64>,
+    /// The derivatives of each [`CANDIDATE`] pixel of the band, in raster order, a slice per
+    /// row: on speckle a sixth of the pixels are candidates, and one growing vector would
+    /// hold up to twice their 16 bytes each at its last doubling. (Their `hypot` alone would
+    /// take half the memory, but it cost 8 % of the 8 Mpx pipeline's time; the threshold
+    /// test needs it only when the screening magnitude is within the margin of a threshold.)
+    gradients: Vec<Box<[(f64, f64)]>>,
+    /// The current row's candidates' derivatives.
+    row: Vec<(f64, f64)>,
     close_calls: Vec<CloseCall>,
 }
 
@@ -116,21 +119,25 @@ pub(crate) fn suppress_row<'a>(
             });
         } else if is_max {
             keep[x] = CANDIDATE;
-            let exact = screen
-                .margin
-                .map_or(centre, |_| gradient.0.hypot(gradient.1));
-            pending.row.push(exact);
+            pending.row.push(gradient);
         }
     }
-    pending.magnitudes.push(pending.row.as_slice().into());
+    pending.gradients.push(pending.row.as_slice().into());
     pending.row.clear();
 }
 
 impl Pending {
     /// Turns the band's candidates and close calls into [`WEAK`] and [`STRONG`] pixels (or
     /// nothing), as MATLAB decides them on `m / max`: kept when `> low` and a local maximum,
-    /// strong when `> high`.
-    pub(crate) fn resolve(self, keep: &mut [u8], max: f64, (low, high): (f64, f64)) {
+    /// strong when `> high`. The candidates are compared on their screening magnitude, and on
+    /// `hypot / max` where that is within `screen`'s margin of a threshold.
+    pub(crate) fn resolve(
+        self,
+        keep: &mut [u8],
+        max: f64,
+        (low, high): (f64, f64),
+        screen: Screen,
+    ) {
         let mark = |m: f64| {
             if m > high {
                 STRONG
@@ -140,15 +147,22 @@ impl Pending {
                 0
             }
         };
-        let mut magnitudes = self.magnitudes.iter().flat_map(|row| row.iter());
-        for (byte, &m) in keep
+        let magnitude = |(dx, dy): (f64, f64)| {
+            let m = root_or_hypot(dx, dy) / max;
+            match screen.margin {
+                Some(margin) if near(m, low, margin) || near(m, high, margin) => dx.hypot(dy) / max,
+                _ => m,
+            }
+        };
+        let mut gradients = self.gradients.iter().flat_map(|row| row.iter());
+        for (byte, &gradient) in keep
             .iter_mut()
             .filter(|b| **b == CANDIDATE)
-            .zip(&mut magnitudes)
+            .zip(&mut gradients)
         {
-            *byte = mark(m / max);
+            *byte = mark(magnitude(gradient));
         }
-        debug_assert!(magnitudes.next().is_none(), "one magnitude per candidate");
+        debug_assert!(gradients.next().is_none(), "one gradient per candidate");
         for call in self.close_calls {
             let m = call.magnitudes.map(|row| row.map(|m| m / max));
             if m[1][1] > low && local_maximum(&m, call.gradient, 0.0).0 {
