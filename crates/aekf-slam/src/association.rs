@@ -290,6 +290,7 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
             z.validate(i)?;
         }
         associator.validate()?;
+        self.p.mirror_pose_rows();
         let (pairs, mut outcomes) = match *associator {
             Associator::NearestNeighbour(gates) => self.nearest_neighbour(observations, &gates),
             Associator::JointCompatibility {
@@ -331,6 +332,7 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
         if gate.is_nan() || gate <= 0.0 {
             return invalid("known-association gate", gate, "must be > 0");
         }
+        self.p.mirror_pose_rows();
         for (i, (id, z)) in observations.iter().enumerate() {
             z.validate(i)?;
             if self.assigned.contains(id) {
@@ -620,6 +622,8 @@ mod tests {
             for &(speed, steer) in &controls {
                 slam.predict(&SpeedSteer { speed, steer }, 0.1).unwrap();
             }
+            // As `observe` does before it scores.
+            slam.p.mirror_pose_rows();
             for &(range, bearing) in &observations {
                 let z = Observation { range, bearing };
                 for k in 0..landmarks.len() {

@@ -328,6 +328,7 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
     }
 
     pub(crate) fn augment_with_id(&mut self, z: &Observation, id: u64) {
+        self.p.mirror_pose_rows();
         let r = self.options.noise.matrix();
         let (m, gv, pmm) = if self.options.jacobians == Jacobians::Unscented {
             unscented::new_landmark(&self.pose(), &self.pose_block(), z, &r)
@@ -445,6 +446,7 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
         &mut self,
         pairs: &[(usize, usize, Observation)],
     ) -> Result<()> {
+        self.p.mirror_pose_rows();
         if pairs.is_empty() {
             return Ok(());
         }
