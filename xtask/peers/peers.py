@@ -1,11 +1,16 @@
 """The paper's job with a peer library, timed stage by stage, for `cargo xtask bench-peers`.
 
     python peers.py {opencv,skimage} IMAGE.png REPEATS X CANNY_HIGH
+    python peers.py whole COMMAND [ARGS...]
 
 Prints one JSON object: per stage the seconds of each timed run (after one warm-up), the
 results (Otsu level, N_x, T*, region count) so the caller can check that the jobs agree, the
 library versions and the process's peak resident memory (VmHWM). Loading the image is not
 timed. Single thread: the caller sets OMP_NUM_THREADS=1 and we call cv2.setNumThreads(1).
+With REPEATS 0 the job runs once, untimed: the whole-process form of the job.
+
+`whole` runs COMMAND once and prints its wall time, from start to exit, and its peak resident
+memory (the children's `ru_maxrss`): how the caller times whole processes, ours and the peers'.
 
 The stages, with each library's closest functions (differences from our MATLAB semantics are
 stated where they arise):
@@ -23,6 +28,8 @@ stated where they arise):
 """
 
 import json
+import resource
+import subprocess
 import sys
 import time
 
@@ -162,7 +169,19 @@ def timed(f, repeats):
     return times
 
 
+def whole(command):
+    start = time.perf_counter()
+    done = subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    seconds = time.perf_counter() - start
+    if done.returncode != 0:
+        sys.exit(f"{command[0]} failed: {done.stderr.decode(errors='replace').strip()}")
+    peak_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    json.dump({"seconds": seconds, "peak_rss_bytes": peak_kib * 1024}, sys.stdout)
+
+
 def main():
+    if sys.argv[1] == "whole":
+        return whole(sys.argv[2:])
     library, path, repeats, x, canny_high = sys.argv[1:6]
     repeats, x, canny_high = int(repeats), int(x), float(canny_high)
     if library == "opencv":
@@ -181,6 +200,8 @@ def main():
     otsu, improved, algorithm2, versions = job(img, x, canny_high)
     t, n_x, t_star, binary = improved()
     regions = algorithm2(binary)
+    if repeats == 0:
+        return
     out = {
         "versions": versions,
         "results": {"otsu": t, "n_x": n_x, "t_star": t_star, "regions": regions},

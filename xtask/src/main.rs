@@ -496,6 +496,8 @@ fn bench_peers(args: &BenchPeersArgs) -> Result<(), BoxError> {
             }
         }
     };
+    // The whole-process comparison needs the Python helper that times a process.
+    let cli = python.as_ref().map(|_| release_cli()).transpose()?;
     let mut runs = Vec::new();
     for image in images {
         let n = args.repeats.unwrap_or(match image.megapixels() {
@@ -509,7 +511,13 @@ fn bench_peers(args: &BenchPeersArgs) -> Result<(), BoxError> {
             image.name,
             image.megapixels()
         );
-        runs.push(time_image(image, n, python.as_ref())?);
+        runs.push(time_image(
+            image,
+            n,
+            python.as_ref(),
+            cli.as_deref(),
+            &target,
+        )?);
     }
     let repeats = args.repeats.map_or(
         "7 (1 Mpx and below), 5 (8 Mpx) or 3 (40 Mpx)".to_string(),
@@ -531,9 +539,8 @@ fn bench_peers(args: &BenchPeersArgs) -> Result<(), BoxError> {
     Ok(())
 }
 
-fn bench_memory(args: &BenchMemoryArgs) -> Result<(), BoxError> {
-    let target = target_dir().join("bench-memory");
-    std::fs::create_dir_all(&target)?;
+/// Builds the release `sonar-landmarks` and returns its path.
+fn release_cli() -> Result<PathBuf, BoxError> {
     eprintln!("building the release CLI");
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let built = std::process::Command::new(cargo)
@@ -542,7 +549,13 @@ fn bench_memory(args: &BenchMemoryArgs) -> Result<(), BoxError> {
     if !built.success() {
         return Err("cargo build --release -p sonar-cli failed".into());
     }
-    let cli = target_dir().join("release/sonar-landmarks");
+    Ok(target_dir().join("release/sonar-landmarks"))
+}
+
+fn bench_memory(args: &BenchMemoryArgs) -> Result<(), BoxError> {
+    let target = target_dir().join("bench-memory");
+    std::fs::create_dir_all(&target)?;
+    let cli = release_cli()?;
     let images = if args.images.is_empty() {
         peers::large_mosaics(&target.join("images"))?
     } else {
@@ -566,43 +579,67 @@ fn bench_memory(args: &BenchMemoryArgs) -> Result<(), BoxError> {
     Ok(())
 }
 
-/// Ours on `image` in a fresh process (so that its peak memory is its own), then each peer.
+/// Ours on `image` in a fresh process (so that its peak memory is its own), then each peer,
+/// then (with the peers and the CLI) the job as whole processes, ours and OpenCV's in turn.
 fn time_image(
     image: peers::BenchImage,
     repeats: usize,
     python: Option<&peers::PythonPeers>,
+    cli: Option<&Path>,
+    target: &Path,
 ) -> Result<peers::ImageRun, BoxError> {
-    let out = std::process::Command::new(std::env::current_exe()?)
-        .arg("bench-peers-worker")
-        .arg(&image.path)
-        .arg(repeats.to_string())
-        .output()?;
-    if !out.status.success() {
-        return Err(String::from_utf8_lossy(&out.stderr)
-            .trim()
-            .to_string()
-            .into());
-    }
-    let ours: peers::Measurement = serde_json::from_slice(&out.stdout)?;
+    let ours: peers::Measurement = peers::run_json(
+        std::process::Command::new(std::env::current_exe()?)
+            .arg("bench-peers-worker")
+            .arg(&image.path)
+            .arg(repeats.to_string()),
+    )?;
     let params = seg_otsu::ImprovedOtsuParams::preset(seg_otsu::Preset::HighResSss);
-    let peer = |library: &str| match python?.measure(
-        library,
-        &image.path,
-        repeats,
-        params.small_contour_size,
-        params.canny_high,
-    ) {
+    let job = |python: &peers::PythonPeers, library: &str, repeats: usize| {
+        let (x, canny_high) = (params.small_contour_size, params.canny_high);
+        python.job(library, &image.path, repeats, x, canny_high)
+    };
+    let peer = |library: &str| match python?.measure(&job(python?, library, repeats)) {
         Ok(m) => Some(m),
         Err(e) => {
-            eprintln!("  {library}: {e}");
+            eprintln!("  {library} on {}: {e}", image.path.display());
             None
         }
     };
     let (opencv, skimage) = (peer("opencv"), peer("skimage"));
+    let whole = python.zip(cli).and_then(|(python, cli)| {
+        let rows = target.join("whole-process-rows.csv");
+        let ours: Vec<std::ffi::OsString> = [cli.as_os_str(), "detect".as_ref()]
+            .into_iter()
+            .chain(["--method", "improved-otsu", "--preset", "high-res-sss"].map(AsRef::as_ref))
+            .chain(["--image-threads", "1", "-o"].map(AsRef::as_ref))
+            .chain([rows.as_os_str(), image.path.as_os_str()])
+            .map(Into::into)
+            .collect();
+        let opencv = job(python, "opencv", 0);
+        let mut runs = peers::WholeProcesses::default();
+        for _ in 0..3 {
+            let timed = python
+                .whole(&ours)
+                .and_then(|o| Ok((o, python.whole(&opencv)?)));
+            match timed {
+                Ok((o, c)) => {
+                    runs.ours.push(o);
+                    runs.opencv.push(c);
+                }
+                Err(e) => {
+                    eprintln!("  whole processes: {e}");
+                    return None;
+                }
+            }
+        }
+        Some(runs)
+    });
     Ok(peers::ImageRun {
         image,
         ours,
         opencv,
         skimage,
+        whole,
     })
 }

@@ -6,10 +6,13 @@
 //! improved-Otsu rule, its Otsu included) and `algorithm2` (area opening, [bridge: ours only],
 //! 3×3 dilation, hole filling, regions with centroids). The pipeline is `improved` +
 //! `algorithm2`. Each process reports every timed run (after one warm-up), its results (so a
-//! reader sees that the jobs agree) and its peak resident memory (`VmHWM`).
+//! reader sees that the jobs agree) and its peak resident memory (`VmHWM`). Then the job runs
+//! as whole processes, three times each, ours (the release CLI) and OpenCV's (the script with
+//! its interpreter and imports) in turn, timed from start to exit by `peers.py whole`.
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -35,6 +38,24 @@ pub struct Measurement {
     /// Ours only: seconds for the pipeline on one image with Canny's row bands on two threads.
     #[serde(default)]
     pub two_threads: Vec<f64>,
+}
+
+/// One whole process, timed from its start to its exit by `peers.py whole`.
+#[derive(Clone, Copy, Debug, Deserialize)]
+pub struct WholeRun {
+    /// Wall seconds.
+    pub seconds: f64,
+    /// Peak resident memory, bytes.
+    pub peak_rss_bytes: u64,
+}
+
+/// The job as whole processes, run alternately: our CLI and the OpenCV script.
+#[derive(Clone, Debug, Default)]
+pub struct WholeProcesses {
+    /// `sonar-landmarks detect` with the paper's method, one thread.
+    pub ours: Vec<WholeRun>,
+    /// `peers.py opencv IMAGE 0 …`: the interpreter, its imports, the image read, one run.
+    pub opencv: Vec<WholeRun>,
 }
 
 /// Median and range of `v` (sorted copy).
@@ -206,34 +227,60 @@ impl PythonPeers {
         Ok(Self { python, script })
     }
 
-    /// Runs `library` (`opencv` or `skimage`) on `image` in a single-threaded process.
-    pub fn measure(
+    /// The command line of `library`'s job on `image` (`repeats` 0: one untimed run).
+    pub fn job(
         &self,
         library: &str,
         image: &Path,
         repeats: usize,
         x: u64,
         canny_high: f64,
-    ) -> Result<Measurement, BoxError> {
-        let out = Command::new(&self.python)
-            .arg(&self.script)
-            .arg(library)
-            .arg(image)
-            .arg(repeats.to_string())
-            .arg(x.to_string())
-            .arg(canny_high.to_string())
-            .envs(single_thread_env())
-            .output()?;
-        if !out.status.success() {
-            return Err(format!(
-                "{library} on {}: {}",
-                image.display(),
-                String::from_utf8_lossy(&out.stderr).trim()
-            )
-            .into());
-        }
-        Ok(serde_json::from_slice(&out.stdout)?)
+    ) -> Vec<OsString> {
+        let numbers = [repeats.to_string(), x.to_string(), canny_high.to_string()];
+        [
+            self.python.as_os_str(),
+            self.script.as_os_str(),
+            library.as_ref(),
+            image.as_os_str(),
+        ]
+        .into_iter()
+        .map(OsString::from)
+        .chain(numbers.map(OsString::from))
+        .collect()
     }
+
+    /// Runs a [`PythonPeers::job`] in a single-threaded process.
+    pub fn measure(&self, job: &[OsString]) -> Result<Measurement, BoxError> {
+        run_json(
+            Command::new(&job[0])
+                .args(&job[1..])
+                .envs(single_thread_env()),
+        )
+    }
+
+    /// Runs `command` once as a single-threaded process of its own and returns its wall time
+    /// and peak memory (`peers.py whole`).
+    pub fn whole(&self, command: &[OsString]) -> Result<WholeRun, BoxError> {
+        run_json(
+            Command::new(&self.python)
+                .arg(&self.script)
+                .arg("whole")
+                .args(command)
+                .envs(single_thread_env()),
+        )
+    }
+}
+
+/// Runs `command` and parses what it prints as JSON; a failure is its standard error.
+pub fn run_json<T: serde::de::DeserializeOwned>(command: &mut Command) -> Result<T, BoxError> {
+    let out = command.output()?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr)
+            .trim()
+            .to_string()
+            .into());
+    }
+    Ok(serde_json::from_slice(&out.stdout)?)
 }
 
 /// Environment that pins the peers' numeric libraries to one thread.
@@ -360,6 +407,8 @@ pub struct ImageRun {
     pub opencv: Option<Measurement>,
     /// scikit-image, if it ran.
     pub skimage: Option<Measurement>,
+    /// The job as whole processes, ours and OpenCV's, if they ran.
+    pub whole: Option<WholeProcesses>,
 }
 
 fn ms(s: f64) -> String {
@@ -415,6 +464,7 @@ pub fn report(runs: &[ImageRun], repeats: &str, command: &str, peers_note: &str)
     stage_table(runs, &mut s);
     agreement_table(runs, &mut s);
     scaling_table(runs, &mut s);
+    whole_table(runs, &mut s);
     goals(runs, &mut s);
     s
 }
@@ -508,10 +558,7 @@ fn scaling_table(runs: &[ImageRun], s: &mut String) {
         m.and_then(|m| m.median("pipeline"))
             .map_or("—".into(), |t| format!("{:.1}", t * 1e3 / mpx))
     };
-    let mib = |m: Option<&Measurement>| {
-        m.and_then(|m| m.peak_rss_bytes)
-            .map_or("—".into(), |b| format!("{:.0}", b as f64 / 1048576.0))
-    };
+    let peak = |m: Option<&Measurement>| mib(m.and_then(|m| m.peak_rss_bytes));
     for r in runs {
         let mpx = r.image.megapixels();
         let two = summary(&r.ours.two_at_once)
@@ -524,13 +571,13 @@ fn scaling_table(runs: &[ImageRun], s: &mut String) {
             per_mpx(Some(&r.ours), mpx),
             per_mpx(r.opencv.as_ref(), mpx),
             per_mpx(r.skimage.as_ref(), mpx),
-            mib(Some(&r.ours)),
+            peak(Some(&r.ours)),
             r.ours.peak_rss_bytes.map_or("—".into(), |b| format!(
                 "{:.1}",
                 b as f64 / 1048576.0 / mpx
             )),
-            mib(r.opencv.as_ref()),
-            mib(r.skimage.as_ref()),
+            peak(r.opencv.as_ref()),
+            peak(r.skimage.as_ref()),
         ));
     }
     s.push_str(
@@ -541,6 +588,70 @@ fn scaling_table(runs: &[ImageRun], s: &mut String) {
          (`ImprovedOtsuParams::threads`; the same output): what `detect` does with one \
          input.\n\n",
     );
+}
+
+/// The job as whole processes: wall time and peak memory, ours beside OpenCV's.
+fn whole_table(runs: &[ImageRun], s: &mut String) {
+    if runs.iter().all(|r| r.whole.is_none()) {
+        return;
+    }
+    s.push_str(
+        "Whole processes, each run started afresh, timed from start to exit (medians, range \
+         in brackets) with its peak resident memory. Ours: `sonar-landmarks detect --method \
+         improved-otsu --preset high-res-sss --image-threads 1 IMAGE -o rows.csv` (decoding, \
+         the pipeline, region statistics, the CSV rows); OpenCV: `peers.py opencv IMAGE 0 …` \
+         (the interpreter and its imports, decoding, one run of the job).\n\n\
+         | image | Mpx | ours | OpenCV | ours / OpenCV | ours peak MiB | OpenCV peak MiB |\n\
+         |---|---|---|---|---|---|---|\n",
+    );
+    for r in runs {
+        let Some(whole) = &r.whole else { continue };
+        let time = |v: &[WholeRun]| {
+            summary(&v.iter().map(|w| w.seconds).collect::<Vec<_>>())
+                .map_or("—".into(), |(m, lo, hi)| {
+                    format!("{} [{}–{}]", ms(m), ms(lo), ms(hi))
+                })
+        };
+        s.push_str(&format!(
+            "| {} | {:.1} | {} | {} | {} | {} | {} |\n",
+            r.image.name,
+            r.image.megapixels(),
+            time(&whole.ours),
+            time(&whole.opencv),
+            whole_speedup(whole).map_or("—".into(), |x| format!("{:.2}", 1.0 / x)),
+            mib(whole_peak(&whole.ours)),
+            mib(whole_peak(&whole.opencv)),
+        ));
+    }
+    s.push('\n');
+}
+
+/// OpenCV's median whole-process time over ours.
+fn whole_speedup(whole: &WholeProcesses) -> Option<f64> {
+    let median = |v: &[WholeRun]| summary(&v.iter().map(|w| w.seconds).collect::<Vec<_>>());
+    Some(median(&whole.opencv)?.0 / median(&whole.ours)?.0)
+}
+
+/// The largest peak of a side's whole-process runs.
+fn whole_peak(runs: &[WholeRun]) -> Option<u64> {
+    runs.iter().map(|w| w.peak_rss_bytes).max()
+}
+
+fn mib(bytes: Option<u64>) -> String {
+    bytes.map_or("—".into(), |b| format!("{:.0}", b as f64 / 1048576.0))
+}
+
+/// Whether our peak memory is at or below OpenCV's, with both figures.
+fn memory_verdict(ours: Option<u64>, theirs: Option<u64>) -> String {
+    match (ours, theirs) {
+        (Some(ours), Some(theirs)) => format!(
+            "{:.0} MiB against {:.0}: {}",
+            ours as f64 / 1048576.0,
+            theirs as f64 / 1048576.0,
+            if ours <= theirs { "met" } else { "missed" }
+        ),
+        _ => "not measured".into(),
+    }
 }
 
 /// The single-thread pipeline's median time over its median with Canny on two threads.
@@ -564,18 +675,10 @@ fn goals(runs: &[ImageRun], s: &mut String) {
                 .zip(r.ours.median("pipeline"))
                 .map(|(p, o)| p / o)
         };
-        let memory = match (
+        let memory = memory_verdict(
             r.ours.peak_rss_bytes,
             r.opencv.as_ref().and_then(|m| m.peak_rss_bytes),
-        ) {
-            (Some(ours), Some(theirs)) => format!(
-                "{:.0} MiB against {:.0}: {}",
-                ours as f64 / 1048576.0,
-                theirs as f64 / 1048576.0,
-                if ours <= theirs { "met" } else { "missed" }
-            ),
-            _ => "not measured".into(),
-        };
+        );
         s.push_str(&format!(
             "- {}: at least 2× faster than OpenCV: {}; peak memory at or below OpenCV's: {memory}; \
              20× faster than scikit-image (an earlier goal): {}.\n",
@@ -599,7 +702,17 @@ fn goals(runs: &[ImageRun], s: &mut String) {
             r.image.name
         ));
     }
-    s.push_str("- The whole process (the CLI against the same job in OpenCV) is not timed here.\n");
+    for r in runs {
+        let line = match &r.whole {
+            Some(whole) => format!(
+                "at least 2× faster than OpenCV's: {}; peak memory at or below OpenCV's: {}",
+                verdict(whole_speedup(whole), 2.0),
+                memory_verdict(whole_peak(&whole.ours), whole_peak(&whole.opencv))
+            ),
+            None => "not timed".into(),
+        };
+        s.push_str(&format!("- {}, the whole process: {line}.\n", r.image.name));
+    }
 }
 
 /// Replaces the text between the bench-peers markers of `doc` (appending the section when
