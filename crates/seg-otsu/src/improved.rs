@@ -228,7 +228,8 @@ pub struct ImprovedOtsuReport {
 /// ```
 pub fn improved_otsu(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<ImprovedOtsuReport> {
     params.validate()?;
-    let otsu_t = otsu(&Histogram::of(image), params.ties)?;
+    let histogram = Histogram::of(image);
+    let otsu_t = otsu(&histogram, params.ties)?;
     let t = otsu_t.level;
     let b = t.binarize(image);
     let kernel = gaussian_kernel_2d(3, params.presmooth_sigma)?;
@@ -263,38 +264,35 @@ pub fn improved_otsu(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<I
         binary: b,
     };
     if fired {
-        refine(image, params, &mut report)?;
+        refine(image, &histogram, params, &mut report)?;
     }
     Ok(report)
 }
 
-/// Step 5: power law, Otsu on the upper class of `J`, binary `J > T*`.
+/// Step 5: power law, Otsu on the upper class of `J`, binary `J > T*`, without `J` or a pass
+/// over the pixels for its histogram: the upper class is `I ≥ ⌊T⌋ + 1`, so its histogram of
+/// `J` is `histogram` (of `I`) above that cut with each grey level moved to its `J` value,
+/// the same counts as counting `J` under the mask; and `J > T*` is a table of `I`.
 fn refine(
     image: &GrayImage,
+    histogram: &Histogram,
     params: &ImprovedOtsuParams,
     report: &mut ImprovedOtsuReport,
 ) -> Result<()> {
     let lut = power_law_lut(params.gamma);
-    let j = GrayImage::from_raw(
-        image.width(),
-        image.height(),
-        image
-            .as_raw()
-            .iter()
-            .map(|&v| lut[usize::from(v)])
-            .collect(),
-    )
-    .expect("one byte per pixel");
-    // `report.binary` is still `I > T`: the upper class.
-    let upper = Histogram::of_masked(&j, report.binary.view())?;
-    let t_star = otsu(&upper, params.ties)?.level;
+    let mut upper = [0u64; 256];
+    let cut = usize::from(report.otsu.level.first_foreground());
+    for (&count, &j) in histogram.counts().iter().zip(&lut).skip(cut) {
+        upper[usize::from(j)] += count;
+    }
+    let t_star = otsu(&Histogram::from_counts(upper), params.ties)?.level;
     if t_star.is_degenerate() {
         let below = report.otsu.level.grey().floor() as usize;
         report.refined = Level::from_grey(f64::from(lut[below]));
         report.upper_class_degenerate = true;
     } else {
         report.refined = t_star;
-        report.binary = t_star.binarize(&j);
+        report.binary = t_star.binarize_mapped(image, &lut);
     }
     report.refined_on_original = report.refined.value().powf(1.0 / params.gamma);
     Ok(())

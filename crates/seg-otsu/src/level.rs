@@ -67,14 +67,29 @@ impl Level {
     /// assert_eq!(bw.as_bytes(), &[0, 0, 1, 1]);
     /// ```
     pub fn binarize(&self, image: &GrayImage) -> Mask {
+        self.binarize_mapped(image, &std::array::from_fn(|v| v as u8))
+    }
+
+    /// `map[image] > grey`, without the mapped image: through a 256-entry table of which grey
+    /// levels pass.
+    ///
+    /// ```
+    /// use seg_otsu::Level;
+    /// let img = image::GrayImage::from_raw(4, 1, vec![10, 104, 105, 200]).unwrap();
+    /// let inverted: [u8; 256] = std::array::from_fn(|v| 255 - v as u8);
+    /// let bw = Level::from_grey(104.5).binarize_mapped(&img, &inverted);
+    /// assert_eq!(bw.as_bytes(), &[1, 1, 1, 0]);
+    /// ```
+    pub fn binarize_mapped(&self, image: &GrayImage, map: &[u8; 256]) -> Mask {
         let cut = self.first_foreground();
+        let passes: [u8; 256] = std::array::from_fn(|v| u8::from(u16::from(map[v]) >= cut));
         Mask::from_bytes(
             image.width() as usize,
             image.height() as usize,
             image
                 .as_raw()
                 .iter()
-                .map(|&v| u8::from(u16::from(v) >= cut))
+                .map(|&v| passes[usize::from(v)])
                 .collect(),
         )
         .expect("one byte per pixel")
