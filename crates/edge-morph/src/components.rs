@@ -104,6 +104,15 @@ impl Components {
         }
     }
 
+    /// `(x0, x1, component)` of each run of row `y`, left to right.
+    fn row_runs(&self, y: usize) -> impl Iterator<Item = (u32, u32, usize)> + '_ {
+        let runs = self.row_start[y]..self.row_start[y + 1];
+        self.spans[runs.clone()]
+            .iter()
+            .zip(&self.component_of_run[runs])
+            .map(|(&(x0, x1), &c)| (x0, x1, c as usize))
+    }
+
     /// Pixel count of each component.
     pub fn areas(&self) -> Vec<u64> {
         let mut areas = vec![0u64; self.count];
@@ -133,6 +142,75 @@ impl Components {
                     })
             })
     }
+}
+
+/// The pixel count of each component of the `value` pixels of `mask`, in no particular
+/// order: [`Components::areas`] of the whole mask, computed in `bands` row bands, each on its
+/// own thread, and joined where runs of neighbouring bands touch across their border.
+pub(crate) fn component_areas(
+    mask: MaskView<'_>,
+    value: bool,
+    connectivity: Connectivity,
+    bands: usize,
+) -> Vec<u64> {
+    let h = mask.height();
+    let bands = bands.clamp(1, h.max(1));
+    if bands == 1 {
+        return Components::of(mask, value, connectivity).areas();
+    }
+    let rows: Vec<_> = (0..bands)
+        .map(|b| b * h / bands..(b + 1) * h / bands)
+        .collect();
+    let parts = crate::canny::on_threads(rows.clone(), |rows| {
+        Components::of(mask.rows(rows), value, connectivity)
+    });
+    // Component `c` of band `b` is `first[b] + c` in one union-find over all bands.
+    let first: Vec<usize> = parts
+        .iter()
+        .scan(0, |next, part| {
+            Some(std::mem::replace(next, *next + part.count))
+        })
+        .collect();
+    let mut parent: Vec<usize> = (0..parts.iter().map(|p| p.count).sum()).collect();
+    let root = |parent: &mut Vec<usize>, mut i: usize| {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    };
+    let reach = u32::from(connectivity == Connectivity::Eight);
+    for b in 1..bands {
+        let above: Vec<_> = parts[b - 1].row_runs(rows[b - 1].len() - 1).collect();
+        let below: Vec<_> = parts[b].row_runs(0).collect();
+        // Both rows' runs are sorted and disjoint: advance whichever ends first.
+        let (mut i, mut j) = (0, 0);
+        while let (Some(&(a0, a1, ca)), Some(&(b0, b1, cb))) = (above.get(i), below.get(j)) {
+            if a0 < b1 + reach && b0 < a1 + reach {
+                let (ra, rb) = (
+                    root(&mut parent, first[b - 1] + ca),
+                    root(&mut parent, first[b] + cb),
+                );
+                parent[ra.max(rb)] = ra.min(rb);
+            }
+            if a1 < b1 {
+                i += 1;
+            } else {
+                j += 1;
+            }
+        }
+    }
+    let mut areas = vec![0u64; parent.len()];
+    for (part, &offset) in parts.iter().zip(&first) {
+        for (c, area) in part.areas().into_iter().enumerate() {
+            let r = root(&mut parent, offset + c);
+            areas[r] += area;
+        }
+    }
+    (0..parent.len())
+        .filter(|&i| parent[i] == i)
+        .map(|i| areas[i])
+        .collect()
 }
 
 /// Label equivalences with an always-current representative table (He, Chao & Suzuki 2008):
@@ -290,6 +368,36 @@ fn push_runs(bits: &[u64], width: u32, runs: &mut Vec<(u32, u32)>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mask::Mask;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// Component areas in row bands, joined across the borders, are the whole mask's, for
+        /// either value and connectivity and any number of bands (more bands than rows too):
+        /// on sparse specks, dense speckle and long snakes across the borders.
+        #[test]
+        fn banded_areas_are_the_whole_masks(
+            (w, h, bits) in (1usize..40, 1usize..40).prop_flat_map(|(w, h)| {
+                let density = prop_oneof![Just(0.1), Just(0.5), Just(0.9)];
+                (Just(w), Just(h), density.prop_flat_map(move |p| {
+                    prop::collection::vec(prop::bool::weighted(p), w * h)
+                }))
+            }),
+            bands in 1usize..9,
+            value in any::<bool>(),
+            eight in any::<bool>(),
+        ) {
+            let mask = Mask::from_fn(w, h, |x, y| bits[y * w + x]);
+            let connectivity = if eight { Connectivity::Eight } else { Connectivity::Four };
+            let mut whole = Components::of(mask.view(), value, connectivity).areas();
+            let mut banded = component_areas(mask.view(), value, connectivity, bands);
+            whole.sort_unstable();
+            banded.sort_unstable();
+            prop_assert_eq!(banded, whole);
+        }
+    }
 
     #[test]
     fn nonzero_bits_flags_each_byte() {

@@ -50,5 +50,7 @@ pub use float_image::FloatImage;
 pub use gaussian::{filter_replicate, gaussian_kernel_2d};
 pub use label::{Labels, Region, label, region_sums, regions};
 pub use mask::{Mask, MaskView, neighbours_8};
-pub use morph::{area_open, bridge, count_small_components, dilate_square, fill_holes};
+pub use morph::{
+    area_open, bridge, count_small_components, count_small_components_on, dilate_square, fill_holes,
+};
 pub use thin::thin_once;

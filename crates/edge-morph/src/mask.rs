@@ -192,6 +192,15 @@ impl<'a> MaskView<'a> {
         &self.bytes[y * self.width..(y + 1) * self.width]
     }
 
+    /// The rows `rows` as a mask of their own.
+    pub(crate) fn rows(&self, rows: std::ops::Range<usize>) -> MaskView<'a> {
+        MaskView {
+            width: self.width,
+            height: rows.len(),
+            bytes: &self.bytes[rows.start * self.width..rows.end * self.width],
+        }
+    }
+
     /// An owned 0/1 copy.
     pub fn to_mask(&self) -> Mask {
         Mask {

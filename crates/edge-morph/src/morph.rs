@@ -1,7 +1,7 @@
 //! Binary morphology with MATLAB semantics: `bwareaopen`, `bwmorph(…,'bridge')`,
 //! `imdilate(…, ones(n))` and `imfill(…,'holes')`.
 
-use crate::components::{Components, Connectivity};
+use crate::components::{Components, Connectivity, component_areas};
 use crate::error::{Error, Result};
 use crate::mask::{Mask, MaskView};
 
@@ -24,8 +24,28 @@ pub fn area_open(mask: MaskView<'_>, min_area: u64, connectivity: Connectivity) 
 /// The number of components with fewer than `below` pixels: exactly those that
 /// [`area_open`] with `min_area = below` removes (the improved Otsu's N_x).
 pub fn count_small_components(mask: MaskView<'_>, below: u64, connectivity: Connectivity) -> usize {
-    let components = Components::of(mask, true, connectivity);
-    components.areas().iter().filter(|&&a| a < below).count()
+    count_small_components_on(mask, below, connectivity, 1)
+}
+
+/// [`count_small_components`] in row bands on `threads` threads (0 counts as 1): the same
+/// count, the bands' components joined where they touch across band borders.
+///
+/// ```
+/// use edge_morph::{Connectivity, Mask, count_small_components, count_small_components_on};
+/// let specks = Mask::from_fn(40, 40, |x, y| (x * 7 + y * 3) % 11 == 0);
+/// let one = count_small_components(specks.view(), 5, Connectivity::Eight);
+/// assert_eq!(count_small_components_on(specks.view(), 5, Connectivity::Eight, 3), one);
+/// ```
+pub fn count_small_components_on(
+    mask: MaskView<'_>,
+    below: u64,
+    connectivity: Connectivity,
+    threads: usize,
+) -> usize {
+    component_areas(mask, true, connectivity, threads)
+        .iter()
+        .filter(|&&a| a < below)
+        .count()
 }
 
 /// `imfill(BW, 'holes')`: sets every background pixel that a background path of the given

@@ -19,7 +19,7 @@ use crate::level::Level;
 use crate::otsu::{OtsuResult, TieRule, otsu};
 use edge_morph::{
     CannyParams, CannyPrecision, CannyThresholds, Connectivity, Mask, canny_smoothed_mask,
-    count_small_components, gaussian_kernel_2d,
+    count_small_components_on, gaussian_kernel_2d,
 };
 use image::GrayImage;
 
@@ -108,7 +108,7 @@ pub struct ImprovedOtsuParams {
     pub gamma: f64,
     /// Tie rule of both Otsu steps; MATLAB's mean by default.
     pub ties: TieRule,
-    /// Threads for Canny's row bands ([`CannyParams::threads`]; 1 in every
+    /// Threads for Canny's row bands ([`CannyParams::threads`]) and N_x's (1 in every
     /// preset), and for `sonar-detect`'s XTF channels side by side. The result is the same
     /// bits for every count.
     pub threads: usize,
@@ -244,10 +244,11 @@ pub fn improved_otsu(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<I
         threads: params.threads,
     };
     let edges = canny_smoothed_mask(b.view(), &kernel, &canny_params)?;
-    let small_contours = count_small_components(
+    let small_contours = count_small_components_on(
         edges.edges.view(),
         params.small_contour_size,
         Connectivity::Eight,
+        params.threads,
     );
     let limit = params.limit_for(u64::from(image.width()) * u64::from(image.height()));
     let fired = small_contours > limit;
