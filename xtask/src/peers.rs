@@ -108,8 +108,14 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
             })
             .collect()
     };
+    // Both stages on `params.threads` threads (the row bands of Canny, N_x and Algorithm 2's
+    // labelling).
     let pipeline_with = |params: &ImprovedOtsuParams| -> Result<(), String> {
         let r = improved_otsu(&image, params).map_err(|e| e.to_string())?;
+        let alg2 = Algorithm2Params {
+            threads: params.threads,
+            ..alg2
+        };
         std::hint::black_box(
             landmark_centroids(r.binary.view(), &alg2).map_err(|e| e.to_string())?,
         );
@@ -584,8 +590,9 @@ fn scaling_table(runs: &[ImageRun], s: &mut String) {
         "\n\"Two images at once\" is the time for the pipeline on two copies of the image at \
          once (`rayon::join`) over the time for one: 1.0 would be perfect use of both cores, as \
          `sonar-landmarks detect` uses them on a batch. \"One image on 2 threads\" is the \
-         single-thread pipeline's time over its time with Canny's row bands on two threads \
-         (`ImprovedOtsuParams::threads`; the same output): what `detect` does with one \
+         single-thread pipeline's time over its time with the row bands on two threads \
+         (Canny's and N_x's, `ImprovedOtsuParams::threads`, and Algorithm 2's labelling, \
+         `Algorithm2Params::threads`; the same output): what `detect` does with one \
          input.\n\n",
     );
 }

@@ -2,9 +2,9 @@
 
 use crate::components::Connectivity;
 use crate::error::Result;
-use crate::label::{Region, regions};
+use crate::label::{Region, regions_in};
 use crate::mask::{Mask, MaskView};
-use crate::morph::{area_open, bridge, dilate_square, fill_holes};
+use crate::morph::{area_open_in, bridge, dilate_square, fill_holes_in};
 
 /// Parameters of [`landmark_centroids`]. The defaults are the paper's, with `min_area` the
 /// preset's `x` (30 for high-resolution side-scan, 15 for low-resolution, 40 for FLS).
@@ -18,6 +18,9 @@ pub struct Algorithm2Params {
     pub dilate_side: usize,
     /// Background connectivity of `imfill(BW, 'holes')`; MATLAB's default: 4.
     pub fill_background: Connectivity,
+    /// Threads for the labelling's row bands (area opening, hole filling, regions; 1, the
+    /// default: this thread only). The output is the same for every count.
+    pub threads: usize,
 }
 
 impl Algorithm2Params {
@@ -28,6 +31,7 @@ impl Algorithm2Params {
             connectivity: Connectivity::Eight,
             dilate_side: 3,
             fill_background: Connectivity::Four,
+            threads: 1,
         }
     }
 }
@@ -76,11 +80,12 @@ pub fn landmark_centroids(
     mask: MaskView<'_>,
     params: &Algorithm2Params,
 ) -> Result<Algorithm2Output> {
-    let opened = area_open(mask, params.min_area, params.connectivity);
+    let bands = params.threads;
+    let opened = area_open_in(mask, params.min_area, params.connectivity, bands);
     let bridged = bridge(opened.view());
     let dilated = dilate_square(bridged.view(), params.dilate_side)?;
-    let filled = fill_holes(dilated.view(), params.fill_background);
-    let regions = regions(filled.view(), params.connectivity);
+    let filled = fill_holes_in(dilated.view(), params.fill_background, bands);
+    let regions = regions_in(filled.view(), params.connectivity, bands);
     Ok(Algorithm2Output {
         opened,
         bridged,

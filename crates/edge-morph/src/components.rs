@@ -39,6 +39,7 @@ impl Run {
 /// Memory: 8 bytes per run (its span; rows are implied by `row_start`), 4 for its component,
 /// and 12 per provisional label during the scan; the run vectors are sized by a counting pass
 /// first, so they never grow by copying.
+#[derive(Debug, PartialEq)]
 pub(crate) struct Components {
     /// `[x0, x1)` of every run, row by row.
     spans: Vec<(u32, u32)>,
@@ -144,73 +145,95 @@ impl Components {
     }
 }
 
-/// The pixel count of each component of the `value` pixels of `mask`, in no particular
-/// order: [`Components::areas`] of the whole mask, computed in `bands` row bands, each on its
-/// own thread, and joined where runs of neighbouring bands touch across their border.
-pub(crate) fn component_areas(
-    mask: MaskView<'_>,
-    value: bool,
-    connectivity: Connectivity,
-    bands: usize,
-) -> Vec<u64> {
-    let h = mask.height();
-    let bands = bands.clamp(1, h.max(1));
-    if bands == 1 {
-        return Components::of(mask, value, connectivity).areas();
-    }
-    let rows: Vec<_> = (0..bands)
-        .map(|b| b * h / bands..(b + 1) * h / bands)
-        .collect();
-    let parts = crate::canny::on_threads(rows.clone(), |rows| {
-        Components::of(mask.rows(rows), value, connectivity)
-    });
-    // Component `c` of band `b` is `first[b] + c` in one union-find over all bands.
-    let first: Vec<usize> = parts
-        .iter()
-        .scan(0, |next, part| {
-            Some(std::mem::replace(next, *next + part.count))
-        })
-        .collect();
-    let mut parent: Vec<usize> = (0..parts.iter().map(|p| p.count).sum()).collect();
-    let root = |parent: &mut Vec<usize>, mut i: usize| {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
+impl Components {
+    /// [`Components::of`] computed in `bands` row bands, each on its own thread (0 or 1: on
+    /// this thread), and joined where runs of neighbouring bands touch across their border:
+    /// the same runs, components and numbering (raster order of first pixel).
+    pub fn in_bands(
+        mask: MaskView<'_>,
+        value: bool,
+        connectivity: Connectivity,
+        bands: usize,
+    ) -> Self {
+        let h = mask.height();
+        let bands = bands.clamp(1, h.max(1));
+        if bands == 1 {
+            return Self::of(mask, value, connectivity);
         }
-        i
-    };
-    let reach = u32::from(connectivity == Connectivity::Eight);
-    for b in 1..bands {
-        let above: Vec<_> = parts[b - 1].row_runs(rows[b - 1].len() - 1).collect();
-        let below: Vec<_> = parts[b].row_runs(0).collect();
-        // Both rows' runs are sorted and disjoint: advance whichever ends first.
-        let (mut i, mut j) = (0, 0);
-        while let (Some(&(a0, a1, ca)), Some(&(b0, b1, cb))) = (above.get(i), below.get(j)) {
-            if a0 < b1 + reach && b0 < a1 + reach {
-                let (ra, rb) = (
-                    root(&mut parent, first[b - 1] + ca),
-                    root(&mut parent, first[b] + cb),
-                );
-                parent[ra.max(rb)] = ra.min(rb);
+        let rows: Vec<_> = (0..bands)
+            .map(|b| b * h / bands..(b + 1) * h / bands)
+            .collect();
+        let parts = crate::canny::on_threads(rows.clone(), |rows| {
+            Self::of(mask.rows(rows), value, connectivity)
+        });
+        // Component `c` of band `b` is `first[b] + c` in one union-find over all bands, whose
+        // roots are each set's smallest index: its first component in raster order.
+        let first: Vec<usize> = parts
+            .iter()
+            .scan(0, |next, part| {
+                Some(std::mem::replace(next, *next + part.count))
+            })
+            .collect();
+        let mut parent: Vec<usize> = (0..parts.iter().map(|p| p.count).sum()).collect();
+        let root = |parent: &mut Vec<usize>, mut i: usize| {
+            while parent[i] != i {
+                parent[i] = parent[parent[i]];
+                i = parent[i];
             }
-            if a1 < b1 {
-                i += 1;
+            i
+        };
+        let reach = u32::from(connectivity == Connectivity::Eight);
+        for b in 1..bands {
+            let above: Vec<_> = parts[b - 1].row_runs(rows[b - 1].len() - 1).collect();
+            let below: Vec<_> = parts[b].row_runs(0).collect();
+            // Both rows' runs are sorted and disjoint: advance whichever ends first.
+            let (mut i, mut j) = (0, 0);
+            while let (Some(&(a0, a1, ca)), Some(&(b0, b1, cb))) = (above.get(i), below.get(j)) {
+                if a0 < b1 + reach && b0 < a1 + reach {
+                    let ra = root(&mut parent, first[b - 1] + ca);
+                    let rb = root(&mut parent, first[b] + cb);
+                    parent[ra.max(rb)] = ra.min(rb);
+                }
+                if a1 < b1 {
+                    i += 1;
+                } else {
+                    j += 1;
+                }
+            }
+        }
+        // Roots numbered in index order; every other index after its root.
+        let mut number = vec![0u32; parent.len()];
+        let mut count = 0;
+        for i in 0..parent.len() {
+            let r = root(&mut parent, i);
+            number[i] = if r == i {
+                count += 1;
+                count - 1
             } else {
-                j += 1;
-            }
+                number[r]
+            };
         }
-    }
-    let mut areas = vec![0u64; parent.len()];
-    for (part, &offset) in parts.iter().zip(&first) {
-        for (c, area) in part.areas().into_iter().enumerate() {
-            let r = root(&mut parent, offset + c);
-            areas[r] += area;
+        let runs = parts.iter().map(|p| p.spans.len()).sum();
+        let mut joined = Self {
+            spans: Vec::with_capacity(runs),
+            row_start: Vec::with_capacity(h + 1),
+            component_of_run: Vec::with_capacity(runs),
+            count: count as usize,
+        };
+        for (part, &offset) in parts.iter().zip(&first) {
+            let base = joined.spans.len();
+            let starts = &part.row_start[..part.row_start.len() - 1];
+            joined.row_start.extend(starts.iter().map(|&s| base + s));
+            joined.spans.extend_from_slice(&part.spans);
+            let numbered = part
+                .component_of_run
+                .iter()
+                .map(|&c| number[offset + c as usize]);
+            joined.component_of_run.extend(numbered);
         }
+        joined.row_start.push(joined.spans.len());
+        joined
     }
-    (0..parent.len())
-        .filter(|&i| parent[i] == i)
-        .map(|i| areas[i])
-        .collect()
 }
 
 /// Label equivalences with an always-current representative table (He, Chao & Suzuki 2008):
@@ -374,11 +397,11 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(256))]
 
-        /// Component areas in row bands, joined across the borders, are the whole mask's, for
-        /// either value and connectivity and any number of bands (more bands than rows too):
-        /// on sparse specks, dense speckle and long snakes across the borders.
+        /// Components in row bands, joined across the borders, are the whole mask's (the same
+        /// runs, components and numbering), for either value and connectivity and any number
+        /// of bands (more bands than rows too), on sparse to dense masks.
         #[test]
-        fn banded_areas_are_the_whole_masks(
+        fn banded_components_are_the_whole_masks(
             (w, h, bits) in (1usize..40, 1usize..40).prop_flat_map(|(w, h)| {
                 let density = prop_oneof![Just(0.1), Just(0.5), Just(0.9)];
                 (Just(w), Just(h), density.prop_flat_map(move |p| {
@@ -391,10 +414,8 @@ mod tests {
         ) {
             let mask = Mask::from_fn(w, h, |x, y| bits[y * w + x]);
             let connectivity = if eight { Connectivity::Eight } else { Connectivity::Four };
-            let mut whole = Components::of(mask.view(), value, connectivity).areas();
-            let mut banded = component_areas(mask.view(), value, connectivity, bands);
-            whole.sort_unstable();
-            banded.sort_unstable();
+            let whole = Components::of(mask.view(), value, connectivity);
+            let banded = Components::in_bands(mask.view(), value, connectivity, bands);
             prop_assert_eq!(banded, whole);
         }
     }

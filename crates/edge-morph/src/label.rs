@@ -129,7 +129,16 @@ pub fn label(mask: MaskView<'_>, connectivity: Connectivity) -> Labels {
 /// assert_eq!(r[0].matlab_bounding_box(), [1.5, 1.5, 3.0, 2.0]);
 /// ```
 pub fn regions(mask: MaskView<'_>, connectivity: Connectivity) -> Vec<Region> {
-    region_stats(&Components::of(mask, true, connectivity))
+    regions_in(mask, connectivity, 1)
+}
+
+/// [`regions`] labelling in `bands` row bands ([`Components::in_bands`]).
+pub(crate) fn regions_in(
+    mask: MaskView<'_>,
+    connectivity: Connectivity,
+    bands: usize,
+) -> Vec<Region> {
+    region_stats(&Components::in_bands(mask, true, connectivity, bands))
 }
 
 /// The sum of `values` (row-major, one per pixel) over each region of the foreground, in the

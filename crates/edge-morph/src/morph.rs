@@ -1,7 +1,7 @@
 //! Binary morphology with MATLAB semantics: `bwareaopen`, `bwmorph(…,'bridge')`,
 //! `imdilate(…, ones(n))` and `imfill(…,'holes')`.
 
-use crate::components::{Components, Connectivity, component_areas};
+use crate::components::{Components, Connectivity};
 use crate::error::{Error, Result};
 use crate::mask::{Mask, MaskView};
 
@@ -14,7 +14,17 @@ use crate::mask::{Mask, MaskView};
 /// assert_eq!(area_open(mask.view(), 3, Connectivity::Eight).count(), 3);
 /// ```
 pub fn area_open(mask: MaskView<'_>, min_area: u64, connectivity: Connectivity) -> Mask {
-    let components = Components::of(mask, true, connectivity);
+    area_open_in(mask, min_area, connectivity, 1)
+}
+
+/// [`area_open`] labelling in `bands` row bands ([`Components::in_bands`]).
+pub(crate) fn area_open_in(
+    mask: MaskView<'_>,
+    min_area: u64,
+    connectivity: Connectivity,
+    bands: usize,
+) -> Mask {
+    let components = Components::in_bands(mask, true, connectivity, bands);
     let areas = components.areas();
     let mut out = Mask::new(mask.width(), mask.height());
     paint(&mut out, &components, |c| areas[c] >= min_area);
@@ -42,7 +52,8 @@ pub fn count_small_components_on(
     connectivity: Connectivity,
     threads: usize,
 ) -> usize {
-    component_areas(mask, true, connectivity, threads)
+    Components::in_bands(mask, true, connectivity, threads)
+        .areas()
         .iter()
         .filter(|&&a| a < below)
         .count()
@@ -58,8 +69,13 @@ pub fn count_small_components_on(
 /// assert_eq!(fill_holes(ring.view(), Connectivity::Four).count(), 9);
 /// ```
 pub fn fill_holes(mask: MaskView<'_>, background: Connectivity) -> Mask {
+    fill_holes_in(mask, background, 1)
+}
+
+/// [`fill_holes`] labelling in `bands` row bands ([`Components::in_bands`]).
+pub(crate) fn fill_holes_in(mask: MaskView<'_>, background: Connectivity, bands: usize) -> Mask {
     let (w, h) = (mask.width() as u32, mask.height() as u32);
-    let components = Components::of(mask, false, background);
+    let components = Components::in_bands(mask, false, background, bands);
     let mut touches_border = vec![false; components.count];
     for (run, c) in components.iter() {
         if run.y == 0 || run.y + 1 == h || run.x0 == 0 || run.x1 == w {

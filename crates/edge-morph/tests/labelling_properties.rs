@@ -1,7 +1,10 @@
 //! Labelling and region statistics against a flood-fill oracle on random masks, and the
 //! symmetries every component operation must have.
 
-use edge_morph::{Connectivity, Mask, area_open, bridge, dilate_square, fill_holes, label};
+use edge_morph::{
+    Algorithm2Params, Connectivity, Mask, area_open, bridge, dilate_square, fill_holes, label,
+    landmark_centroids,
+};
 use proptest::prelude::*;
 use std::collections::VecDeque;
 
@@ -85,6 +88,18 @@ fn areas(m: &Mask, conn: Connectivity) -> Vec<u64> {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// Algorithm 2 with its labelling in row bands gives every intermediate and region of
+    /// the one-band run, for any number of threads.
+    #[test]
+    fn algorithm2_in_bands_is_algorithm2(m in masks(), threads in 2usize..6) {
+        let one = Algorithm2Params::with_min_area(3);
+        let banded = Algorithm2Params { threads, ..one };
+        prop_assert_eq!(
+            landmark_centroids(m.view(), &banded).unwrap(),
+            landmark_centroids(m.view(), &one).unwrap()
+        );
+    }
 
     #[test]
     fn labels_equal_the_flood_fill_oracle(m in masks(), conn in connectivities()) {

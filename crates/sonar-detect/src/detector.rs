@@ -168,10 +168,11 @@ impl Detector {
     /// Thresholds `image` with the method, then runs Algorithm 2 on the binary.
     pub fn segment(&self, image: &GrayImage) -> Result<Segmentation> {
         let thresholded = self.method.threshold(image, self.preset, &self.params)?;
-        let regions = landmark_centroids(
-            thresholded.binary.view(),
-            &Algorithm2Params::with_min_area(self.open_area()),
-        )?;
+        let algorithm2 = Algorithm2Params {
+            threads: self.params.threads,
+            ..Algorithm2Params::with_min_area(self.open_area())
+        };
+        let regions = landmark_centroids(thresholded.binary.view(), &algorithm2)?;
         let clutter = self
             .rejection
             .clutter(image, &regions.filled, &regions.regions)?;
