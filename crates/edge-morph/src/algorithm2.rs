@@ -4,7 +4,7 @@ use crate::components::Connectivity;
 use crate::error::Result;
 use crate::label::{Region, regions_in};
 use crate::mask::{Mask, MaskView};
-use crate::morph::{area_open_in, bridge, dilate_square, fill_holes_in};
+use crate::morph::{area_open_in, bridge_in, dilate_square, fill_holes_in};
 
 /// Parameters of [`landmark_centroids`]. The defaults are the paper's, with `min_area` the
 /// preset's `x` (30 for high-resolution side-scan, 15 for low-resolution, 40 for FLS).
@@ -18,8 +18,8 @@ pub struct Algorithm2Params {
     pub dilate_side: usize,
     /// Background connectivity of `imfill(BW, 'holes')`; MATLAB's default: 4.
     pub fill_background: Connectivity,
-    /// Threads for the labelling's row bands (area opening, hole filling, regions; 1, the
-    /// default: this thread only). The output is the same for every count.
+    /// Threads for row bands of the labelling (area opening, hole filling, regions) and of the
+    /// bridge (1, the default: this thread only). The output is the same for every count.
     pub threads: usize,
 }
 
@@ -82,7 +82,7 @@ pub fn landmark_centroids(
 ) -> Result<Algorithm2Output> {
     let bands = params.threads;
     let opened = area_open_in(mask, params.min_area, params.connectivity, bands);
-    let bridged = bridge(opened.view());
+    let bridged = bridge_in(opened.view(), bands);
     let dilated = dilate_square(bridged.view(), params.dilate_side)?;
     let filled = fill_holes_in(dilated.view(), params.fill_background, bands);
     let regions = regions_in(filled.view(), params.connectivity, bands);

@@ -250,31 +250,47 @@ fn bridge_lut() -> [bool; 512] {
 /// assert_eq!(bridge(m.view()).as_bytes(), &[1, 1, 0, 1, 1, 1, 0, 1, 1]);
 /// ```
 pub fn bridge(mask: MaskView<'_>) -> Mask {
+    bridge_in(mask, 1)
+}
+
+/// [`bridge`] with its output rows split into `bands` bands, each on its own thread (every
+/// output row reads only the input rows around it).
+pub(crate) fn bridge_in(mask: MaskView<'_>, bands: usize) -> Mask {
     let lut = bridge_lut();
     let (w, h) = (mask.width(), mask.height());
     let mut out = Mask::new(w, h);
+    let bands = bands.clamp(1, h.max(1));
+    let rows: Vec<_> = (0..bands)
+        .map(|b| b * h / bands..(b + 1) * h / bands)
+        .collect();
+    let band_bytes = crate::canny::band_rows_mut(out.bytes_mut(), w, &rows);
     let zero_row = vec![0u8; w];
-    let bytes = out.bytes_mut();
-    for y in 0..h {
-        let up = if y > 0 { mask.row(y - 1) } else { &zero_row };
-        let mid = mask.row(y);
-        let down = if y + 1 < h {
-            mask.row(y + 1)
-        } else {
-            &zero_row
-        };
-        let column = |x: usize| {
-            u32::from(up[x] != 0) | u32::from(mid[x] != 0) << 1 | u32::from(down[x] != 0) << 2
-        };
-        // Rolling index: the window's three columns occupy bits 0–2, 3–5, 6–8.
-        let mut index = if w > 0 { column(0) << 6 } else { 0 };
-        let out_row = &mut bytes[y * w..(y + 1) * w];
-        for (x, o) in out_row.iter_mut().enumerate() {
-            let next = if x + 1 < w { column(x + 1) } else { 0 };
-            index = (index >> 3) | (next << 6);
-            *o = u8::from(lut[index as usize]);
-        }
-    }
+    crate::canny::on_threads(
+        rows.into_iter().zip(band_bytes).collect(),
+        |(rows, bytes)| {
+            for (y, out_row) in rows.zip(bytes.chunks_exact_mut(w.max(1))) {
+                let up = if y > 0 { mask.row(y - 1) } else { &zero_row };
+                let mid = mask.row(y);
+                let down = if y + 1 < h {
+                    mask.row(y + 1)
+                } else {
+                    &zero_row
+                };
+                let column = |x: usize| {
+                    u32::from(up[x] != 0)
+                        | u32::from(mid[x] != 0) << 1
+                        | u32::from(down[x] != 0) << 2
+                };
+                // Rolling index: the window's three columns occupy bits 0–2, 3–5, 6–8.
+                let mut index = if w > 0 { column(0) << 6 } else { 0 };
+                for (x, o) in out_row.iter_mut().enumerate() {
+                    let next = if x + 1 < w { column(x + 1) } else { 0 };
+                    index = (index >> 3) | (next << 6);
+                    *o = u8::from(lut[index as usize]);
+                }
+            }
+        },
+    );
     out
 }
 
