@@ -321,14 +321,16 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
     /// `P_mm = G_v P_vv G_vᵀ + G_z R G_zᵀ`, `P_m· = G_v P_v·`. Returns its new id.
     pub fn augment(&mut self, z: &Observation) -> Result<u64> {
         z.validate(0)?;
+        self.p.mirror_pose_rows();
         let id = self.next_id;
         self.augment_with_id(z, id);
         self.assigned.insert(id);
         Ok(id)
     }
 
+    /// The augmentation of [`Slam::augment`] under a given id, after the caller has mirrored the
+    /// pose columns (every public entry point that reads map rows does it first).
     pub(crate) fn augment_with_id(&mut self, z: &Observation, id: u64) {
-        self.p.mirror_pose_rows();
         let r = self.options.noise.matrix();
         let (m, gv, pmm) = if self.options.jacobians == Jacobians::Unscented {
             unscented::new_landmark(&self.pose(), &self.pose_block(), z, &r)
@@ -441,12 +443,12 @@ impl<M: MotionModel<C>, const C: usize> Slam<M, C> {
     }
 
     /// Updates with observations already associated to landmark indices, in the configured
-    /// mode. Leaves the filter unchanged on error.
+    /// mode, after the caller has mirrored the pose columns (association needed them first).
+    /// Leaves the filter unchanged on error.
     pub(crate) fn update_associated(
         &mut self,
         pairs: &[(usize, usize, Observation)],
     ) -> Result<()> {
-        self.p.mirror_pose_rows();
         if pairs.is_empty() {
             return Ok(());
         }

@@ -8,6 +8,7 @@
 //! memory is O(runs). Every binary operation of the crate that needs components (labelling,
 //! `area_open`, `fill_holes`, N_x, Canny hysteresis) runs through [`Components`].
 
+use crate::bands::{on_threads, row_bands};
 use crate::mask::MaskView;
 
 /// Pixel adjacency used for components.
@@ -106,12 +107,12 @@ impl Components {
     }
 
     /// `(x0, x1, component)` of each run of row `y`, left to right.
-    fn row_runs(&self, y: usize) -> impl Iterator<Item = (u32, u32, usize)> + '_ {
+    fn row_runs(&self, y: usize) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
         let runs = self.row_start[y]..self.row_start[y + 1];
         self.spans[runs.clone()]
             .iter()
             .zip(&self.component_of_run[runs])
-            .map(|(&(x0, x1), &c)| (x0, x1, c as usize))
+            .map(|(&(x0, x1), &c)| (x0, x1, c))
     }
 
     /// Pixel count of each component.
@@ -156,43 +157,37 @@ impl Components {
         bands: usize,
     ) -> Self {
         let h = mask.height();
-        let bands = bands.clamp(1, h.max(1));
-        if bands == 1 {
+        let rows = row_bands(h, bands);
+        if rows.len() == 1 {
             return Self::of(mask, value, connectivity);
         }
-        let rows: Vec<_> = (0..bands)
-            .map(|b| b * h / bands..(b + 1) * h / bands)
-            .collect();
-        let parts = crate::canny::on_threads(rows.clone(), |rows| {
+        let parts = on_threads(rows.clone(), |rows| {
             Self::of(mask.rows(rows), value, connectivity)
         });
-        // Component `c` of band `b` is `first[b] + c` in one union-find over all bands, whose
-        // roots are each set's smallest index: its first component in raster order.
-        let first: Vec<usize> = parts
+        // Component `c` of band `b` is the provisional label `first[b] + c` of one set of
+        // equivalences over all bands, numbered at the end in the order labels first appear in
+        // the joined runs, which is raster order of first pixel, as `of` numbers them.
+        let first: Vec<u32> = parts
             .iter()
             .scan(0, |next, part| {
-                Some(std::mem::replace(next, *next + part.count))
+                Some(std::mem::replace(next, *next + part.count as u32))
             })
             .collect();
-        let mut parent: Vec<usize> = (0..parts.iter().map(|p| p.count).sum()).collect();
-        let root = |parent: &mut Vec<usize>, mut i: usize| {
-            while parent[i] != i {
-                parent[i] = parent[parent[i]];
-                i = parent[i];
-            }
-            i
-        };
+        let labels = parts.iter().map(|p| p.count).sum();
+        let mut sets = Equivalences::with_capacity(labels);
+        for _ in 0..labels {
+            sets.new_set();
+        }
         let reach = u32::from(connectivity == Connectivity::Eight);
-        for b in 1..bands {
+        for b in 1..rows.len() {
             let above: Vec<_> = parts[b - 1].row_runs(rows[b - 1].len() - 1).collect();
             let below: Vec<_> = parts[b].row_runs(0).collect();
             // Both rows' runs are sorted and disjoint: advance whichever ends first.
             let (mut i, mut j) = (0, 0);
             while let (Some(&(a0, a1, ca)), Some(&(b0, b1, cb))) = (above.get(i), below.get(j)) {
                 if a0 < b1 + reach && b0 < a1 + reach {
-                    let ra = root(&mut parent, first[b - 1] + ca);
-                    let rb = root(&mut parent, first[b] + cb);
-                    parent[ra.max(rb)] = ra.min(rb);
+                    let above = sets.representative(first[b - 1] + ca);
+                    sets.union(above, first[b] + cb);
                 }
                 if a1 < b1 {
                     i += 1;
@@ -201,36 +196,22 @@ impl Components {
                 }
             }
         }
-        // Roots numbered in index order; every other index after its root.
-        let mut number = vec![0u32; parent.len()];
-        let mut count = 0;
-        for i in 0..parent.len() {
-            let r = root(&mut parent, i);
-            number[i] = if r == i {
-                count += 1;
-                count - 1
-            } else {
-                number[r]
-            };
-        }
         let runs = parts.iter().map(|p| p.spans.len()).sum();
         let mut joined = Self {
             spans: Vec::with_capacity(runs),
             row_start: Vec::with_capacity(h + 1),
             component_of_run: Vec::with_capacity(runs),
-            count: count as usize,
+            count: 0,
         };
         for (part, &offset) in parts.iter().zip(&first) {
             let base = joined.spans.len();
             let starts = &part.row_start[..part.row_start.len() - 1];
             joined.row_start.extend(starts.iter().map(|&s| base + s));
             joined.spans.extend_from_slice(&part.spans);
-            let numbered = part
-                .component_of_run
-                .iter()
-                .map(|&c| number[offset + c as usize]);
-            joined.component_of_run.extend(numbered);
+            let labels = part.component_of_run.iter().map(|&c| offset + c);
+            joined.component_of_run.extend(labels);
         }
+        joined.count = sets.number_components(&mut joined.component_of_run);
         joined.row_start.push(joined.spans.len());
         joined
     }

@@ -30,6 +30,7 @@
 //! ```
 
 mod algorithm2;
+mod bands;
 mod canny;
 mod components;
 mod error;

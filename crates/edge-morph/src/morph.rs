@@ -1,6 +1,7 @@
 //! Binary morphology with MATLAB semantics: `bwareaopen`, `bwmorph(…,'bridge')`,
 //! `imdilate(…, ones(n))` and `imfill(…,'holes')`.
 
+use crate::bands::{band_rows_mut, on_threads, row_bands};
 use crate::components::{Components, Connectivity};
 use crate::error::{Error, Result};
 use crate::mask::{Mask, MaskView};
@@ -259,13 +260,10 @@ pub(crate) fn bridge_in(mask: MaskView<'_>, bands: usize) -> Mask {
     let lut = bridge_lut();
     let (w, h) = (mask.width(), mask.height());
     let mut out = Mask::new(w, h);
-    let bands = bands.clamp(1, h.max(1));
-    let rows: Vec<_> = (0..bands)
-        .map(|b| b * h / bands..(b + 1) * h / bands)
-        .collect();
-    let band_bytes = crate::canny::band_rows_mut(out.bytes_mut(), w, &rows);
+    let rows = row_bands(h, bands);
+    let band_bytes = band_rows_mut(out.bytes_mut(), w, &rows);
     let zero_row = vec![0u8; w];
-    crate::canny::on_threads(
+    on_threads(
         rows.into_iter().zip(band_bytes).collect(),
         |(rows, bytes)| {
             for (y, out_row) in rows.zip(bytes.chunks_exact_mut(w.max(1))) {

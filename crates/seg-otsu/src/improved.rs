@@ -108,9 +108,9 @@ pub struct ImprovedOtsuParams {
     pub gamma: f64,
     /// Tie rule of both Otsu steps; MATLAB's mean by default.
     pub ties: TieRule,
-    /// Threads for Canny's row bands ([`CannyParams::threads`]) and N_x's (1 in every
-    /// preset), and for `sonar-detect`'s XTF channels side by side. The result is the same
-    /// bits for every count.
+    /// Threads for the row bands of Canny ([`CannyParams::threads`]) and of N_x's labelling
+    /// (1 in every preset); `sonar-detect` also gives them to Algorithm 2's labelling and to
+    /// an XTF window's channels side by side. The result is the same bits for every count.
     pub threads: usize,
 }
 

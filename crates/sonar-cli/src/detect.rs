@@ -53,8 +53,8 @@ pub struct DetectOptions {
     #[arg(long)]
     pub min_contrast: Option<f64>,
     /// Threads for one input: an XTF window's two channels side by side, and row bands of an
-    /// image (the improved Otsu's Canny); the result is the same for every
-    /// count. Default: every core when there is one input, else 1, since several inputs
+    /// image (the improved Otsu's Canny and N_x, Algorithm 2's labelling and bridge); the
+    /// result is the same for every count. Default: every core when there is one input, else 1, since several inputs
     /// already run in parallel.
     #[arg(long, value_name = "N")]
     pub image_threads: Option<std::num::NonZeroUsize>,

@@ -275,8 +275,6 @@ impl Detector {
             .iter()
             .filter(|c| options.channels.selects(c.kind) && !c.image.samples().is_empty())
             .collect();
-        let detect =
-            |channel: &ChannelWaterfall| self.detect_channel(path, window, channel, options);
         let mut hand_out = |result: Result<(ImageDetections, usize)>| -> Result<(), E> {
             let (found, unusable) = result?;
             each(found)?;
@@ -292,12 +290,13 @@ impl Detector {
                 threads: (self.params().threads / selected.len()).max(1),
                 ..*self.params()
             });
-            let detect =
-                |channel: &ChannelWaterfall| shared.detect_channel(path, window, channel, options);
+            let shared = &shared;
             let results: Vec<_> = std::thread::scope(|scope| {
                 let running: Vec<_> = selected
                     .iter()
-                    .map(|&channel| scope.spawn(move || detect(channel)))
+                    .map(|&channel| {
+                        scope.spawn(move || shared.detect_channel(path, window, channel, options))
+                    })
                     .collect();
                 running
                     .into_iter()
@@ -307,9 +306,9 @@ impl Detector {
             results.into_iter().try_for_each(hand_out)
         } else {
             // One at a time, each handed out before the next is segmented.
-            selected
-                .iter()
-                .try_for_each(|&channel| hand_out(detect(channel)))
+            selected.iter().try_for_each(|&channel| {
+                hand_out(self.detect_channel(path, window, channel, options))
+            })
         }
     }
 

@@ -23,6 +23,7 @@
 mod gradient;
 mod suppress;
 
+use crate::bands::{band_rows_mut, on_threads, row_bands};
 use crate::error::{Error, Result};
 use crate::float_image::FloatImage;
 use crate::gaussian::{check_sigma, numpy_sum};
@@ -190,10 +191,8 @@ fn canny_in_bands<S: RowSource + Clone + Send>(
     let thresholds = validate(params.thresholds)?;
     let (g, d) = gaussian_and_derivative(params.sigma);
     let (w, h) = (source.width(), source.height());
-    let bands = bands.clamp(1, h.max(1));
-    let rows: Vec<Range<usize>> = (0..bands)
-        .map(|b| b * h / bands..(b + 1) * h / bands)
-        .collect();
+    let rows = row_bands(h, bands);
+    let bands = rows.len();
     let automatic = thresholds == CannyThresholds::Automatic;
     let cache_bytes = if bands == 1 && automatic {
         cache_bytes
@@ -300,25 +299,9 @@ fn check_square_kernel(kernel: &[f64]) -> Result<usize> {
 /// `hypot` is within one ulp, about 12 ε of relative disagreement in all, far below 1e-12.
 const TIE_MARGIN: f64 = 1e-12;
 
-/// Below this `dx² + dy²` the squares may be subnormal and lose their relative accuracy, so
-/// every pixel is a candidate for the maximum.
-const TINY_SQUARED: f64 = 1e-250;
-
-/// The bytes of each band's rows (rows of `w` bytes), as disjoint slices of `bytes`.
-pub(crate) fn band_rows_mut<'a>(
-    mut bytes: &'a mut [u8],
-    w: usize,
-    bands: &[Range<usize>],
-) -> Vec<&'a mut [u8]> {
-    bands
-        .iter()
-        .map(|band| {
-            let (mine, others) = std::mem::take(&mut bytes).split_at_mut(band.len() * w);
-            bytes = others;
-            mine
-        })
-        .collect()
-}
+/// Where the sum of squares `dx² + dy²` is normal and finite, so that its root has the
+/// relative accuracy of the roundings: below, the squares may be subnormal; above, overflow.
+const ROOT_RANGE: std::ops::RangeInclusive<f64> = 1e-250..=1e300;
 
 /// Each band's gradient rows with its row range.
 fn bands_of<'a, S>(
@@ -328,28 +311,11 @@ fn bands_of<'a, S>(
     gradients.iter_mut().zip(rows.iter().cloned()).collect()
 }
 
-/// Runs `job` on every item, each on its own scoped thread when there are several, and
-/// returns the results in order (a panic in a job is resumed here).
-pub(crate) fn on_threads<I: Send, T: Send>(items: Vec<I>, job: impl Fn(I) -> T + Sync) -> Vec<T> {
-    if items.len() <= 1 {
-        return items.into_iter().map(job).collect();
-    }
-    let job = &job;
-    std::thread::scope(|scope| {
-        let running: Vec<_> = items
-            .into_iter()
-            .map(|item| scope.spawn(move || job(item)))
-            .collect();
-        running
-            .into_iter()
-            .map(|band| band.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-            .collect()
-    })
-}
-
 /// `max norm(dx, dy)` over gradient rows, evaluating `norm` only for the pixels whose
 /// `dx² + dy²` is within [`TIE_MARGIN`] of the largest seen so far (the exact maximum is among
 /// them; `hypot` for every pixel was 14 % of `detect`'s time on an 8 Mpx image, by `perf`).
+/// Below [`ROOT_RANGE`] the squares may be subnormal and lose their relative accuracy, so
+/// there every pixel is a candidate.
 #[derive(Default)]
 struct Largest {
     squared: f64,
@@ -363,7 +329,7 @@ impl Largest {
             .zip(dy)
             .fold(0.0f64, |m, (&x, &y)| m.max(x * x + y * y));
         self.squared = self.squared.max(row_squared);
-        let floor = if self.squared < TINY_SQUARED {
+        let floor = if self.squared < *ROOT_RANGE.start() {
             0.0
         } else {
             self.squared.min(f64::MAX) * (1.0 - TIE_MARGIN)
@@ -402,19 +368,17 @@ fn screening_magnitude(dx: &[f64], dy: &[f64], m: &mut [f64]) {
         *m = (x * x + y * y).sqrt();
     }
     for ((m, &x), &y) in m.iter_mut().zip(dx).zip(dy) {
-        if !(TINY_SQUARED..=HUGE_SQUARED).contains(&(x * x + y * y)) {
+        if !ROOT_RANGE.contains(&(x * x + y * y)) {
             *m = x.hypot(y);
         }
     }
 }
 
-/// Above this `dx² + dy²` the squares may overflow.
-const HUGE_SQUARED: f64 = 1e300;
-
-/// `sqrt(x² + y²)` where the sum of squares is normal and finite, else `hypot(x, y)`.
+/// `sqrt(x² + y²)` where the sum of squares is normal and finite, else `hypot(x, y)`: a pixel
+/// of [`screening_magnitude`].
 pub(crate) fn root_or_hypot(x: f64, y: f64) -> f64 {
     let squared = x * x + y * y;
-    if (TINY_SQUARED..=HUGE_SQUARED).contains(&squared) {
+    if ROOT_RANGE.contains(&squared) {
         squared.sqrt()
     } else {
         x.hypot(y)

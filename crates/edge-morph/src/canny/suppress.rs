@@ -1,6 +1,7 @@
 //! Non-maximum suppression one row at a time, and hysteresis over the kept pixels.
 
 use super::root_or_hypot;
+use crate::bands::{band_rows_mut, on_threads};
 use crate::mask::Mask;
 use std::ops::Range;
 
@@ -230,7 +231,7 @@ const KEPT: u8 = 2;
 pub(crate) fn hysteresis(mut candidates: Mask, bands: &[Range<usize>]) -> Mask {
     let w = candidates.width();
     let bytes = candidates.bytes_mut();
-    super::on_threads(super::band_rows_mut(bytes, w, bands), |band| {
+    on_threads(band_rows_mut(bytes, w, bands), |band| {
         let mut stack = Vec::new();
         let mut from = 0;
         while let Some(offset) = band[from..].iter().position(|&b| b == STRONG) {
@@ -292,11 +293,8 @@ fn flood(bytes: &mut [u8], w: usize, seed: usize, stack: &mut Vec<usize>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bands::row_bands;
     use proptest::prelude::*;
-
-    fn bands(h: usize, n: usize) -> Vec<Range<usize>> {
-        (0..n).map(|b| b * h / n..(b + 1) * h / n).collect()
-    }
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(256))]
@@ -322,8 +320,8 @@ mod tests {
                     *b = marks[i];
                 }
             }
-            let one = hysteresis(candidates.clone(), &bands(h, 1));
-            let many = hysteresis(candidates, &bands(h, n.min(h)));
+            let one = hysteresis(candidates.clone(), &row_bands(h, 1));
+            let many = hysteresis(candidates, &row_bands(h, n));
             prop_assert_eq!(many, one);
         }
     }
@@ -348,7 +346,7 @@ mod tests {
         }
         candidates.bytes_mut()[7 * w + 9] = STRONG;
         let snake = candidates.bytes_mut().iter().filter(|&&b| b != 0).count();
-        let kept = hysteresis(candidates, &bands(h, 3));
+        let kept = hysteresis(candidates, &row_bands(h, 3));
         assert_eq!(kept.count(), snake);
     }
 }

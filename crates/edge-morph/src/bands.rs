@@ -1,0 +1,49 @@
+//! Row bands: an image's rows split into contiguous ranges, each worked on its own scoped
+//! thread. Canny, the labelling and the bridge all split this way, so every band splits the
+//! same.
+
+use std::ops::Range;
+
+/// `bands` contiguous ranges covering rows `0..h`, as equal as they come (at least one, and at
+/// most one per row, so none is empty unless `h` is 0).
+pub(crate) fn row_bands(h: usize, bands: usize) -> Vec<Range<usize>> {
+    let bands = bands.clamp(1, h.max(1));
+    (0..bands)
+        .map(|b| b * h / bands..(b + 1) * h / bands)
+        .collect()
+}
+
+/// The bytes of each band's rows (rows of `w` bytes), as disjoint slices of `bytes`.
+pub(crate) fn band_rows_mut<'a>(
+    mut bytes: &'a mut [u8],
+    w: usize,
+    bands: &[Range<usize>],
+) -> Vec<&'a mut [u8]> {
+    bands
+        .iter()
+        .map(|band| {
+            let (mine, others) = std::mem::take(&mut bytes).split_at_mut(band.len() * w);
+            bytes = others;
+            mine
+        })
+        .collect()
+}
+
+/// Runs `job` on every item, each on its own scoped thread when there are several, and
+/// returns the results in order (a panic in a job is resumed here).
+pub(crate) fn on_threads<I: Send, T: Send>(items: Vec<I>, job: impl Fn(I) -> T + Sync) -> Vec<T> {
+    if items.len() <= 1 {
+        return items.into_iter().map(job).collect();
+    }
+    let job = &job;
+    std::thread::scope(|scope| {
+        let running: Vec<_> = items
+            .into_iter()
+            .map(|item| scope.spawn(move || job(item)))
+            .collect();
+        running
+            .into_iter()
+            .map(|band| band.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    })
+}
