@@ -184,6 +184,15 @@ pub struct Settings {
     pub min_contrast: Option<f64>,
     /// Reject regions without a shadow this dark ([`sonar_detect::Detector::with_min_shadow`]).
     pub min_shadow: Option<(sonar_detect::ShadowDirection, f64)>,
+    /// Flatten in range and bearing before thresholding, or not
+    /// ([`sonar_detect::Detector::with_flattening`]), instead of the method's own choice.
+    pub flatten: Option<bool>,
+    /// Algorithm 2's area opening, pixels, instead of the method's own
+    /// ([`sonar_detect::Detector::with_open_area`]).
+    pub open_area: Option<u64>,
+    /// Landmarks of at least this many times the opening, instead of the method's own
+    /// ([`sonar_detect::Detector::with_landmark_factor`]).
+    pub landmark_factor: Option<u64>,
 }
 
 /// Scores `methods` with `preset` and `settings` on `inputs`.
@@ -225,6 +234,15 @@ pub fn evaluate(
         if let Some((direction, min)) = settings.min_shadow {
             detector = detector.with_min_shadow(direction, min)?;
         }
+        if let Some(flatten) = settings.flatten {
+            detector = detector.with_flattening(flatten);
+        }
+        if let Some(x) = settings.open_area {
+            detector = detector.with_open_area(x)?;
+        }
+        if let Some(factor) = settings.landmark_factor {
+            detector = detector.with_landmark_factor(factor)?;
+        }
         let (mut total, mut fired, mut has_rule) = (Counts::default(), 0, false);
         for input in inputs {
             let s = detector.segment(&input.image)?;
@@ -264,7 +282,7 @@ pub fn evaluate(
         ]);
     }
     summary.comment = format!(
-        "{} images, {} parts. Counting rule of spec §8: a centroid on a part is a real object (the first per part), a region of at least 4·x pixels is detected as object; parts without a centroid are FN. \"rule fired\": images where the improved Otsu's N_x exceeded its limit, so that it refined Otsu's threshold.",
+        "{} images, {} parts. Counting rule of spec §8: a centroid on a part is a real object (the first per part), a region that passes the landmark rule (at least 4·x pixels; x for recommended on fls) and is not rejected as clutter is detected as object; parts without a centroid are FN. \"rule fired\": images where the improved Otsu's N_x exceeded its limit, so that it refined Otsu's threshold.",
         inputs.len(),
         inputs.iter().map(|i| i.parts.len()).sum::<usize>()
     );

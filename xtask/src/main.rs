@@ -44,7 +44,7 @@ enum Task {
     BenchMemory(BenchMemoryArgs),
     /// Score segmentation methods side by side on images with ground-truth masks (spec §8
     /// counting rule): TP, FN, FP, TN, PPV, recall and F1 per method, and a per-image CSV.
-    Evaluate(EvaluateArgs),
+    Evaluate(Box<EvaluateArgs>),
     /// Our side of bench-peers on one image, as JSON on standard output (run by bench-peers).
     #[command(hide = true)]
     BenchPeersWorker {
@@ -96,6 +96,18 @@ struct EvaluateArgs {
     /// bottom).
     #[arg(long, value_parser = ["right", "left", "up"])]
     shadow_direction: Option<String>,
+    /// Flatten in range and bearing before thresholding (true) or not (false), instead of the
+    /// method's own choice.
+    #[arg(long)]
+    flatten: Option<bool>,
+    /// Algorithm 2's area opening, pixels (landmarks are regions of at least 4 × it), instead
+    /// of the method's own.
+    #[arg(long)]
+    open_area: Option<u64>,
+    /// Landmarks are regions of at least this many times the opening (the paper's 4), instead
+    /// of the method's own.
+    #[arg(long)]
+    landmark_factor: Option<u64>,
     /// A class id not to count as a part (repeat for several), e.g. a tank wall.
     #[arg(long)]
     ignore_class: Vec<u8>,
@@ -447,6 +459,9 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
         limit: args.limit,
         min_contrast: args.min_contrast,
         min_shadow: args.min_shadow.map(|k| (direction, k)),
+        flatten: args.flatten,
+        open_area: args.open_area,
+        landmark_factor: args.landmark_factor,
     };
     let scores = evaluate(&inputs, args.preset, settings, &methods)?;
     let out = args

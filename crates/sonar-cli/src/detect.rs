@@ -14,18 +14,21 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Debug, clap::Args)]
 pub struct DetectOptions {
     /// Segmentation method. The default, recommended, scored best on the real sonar the
-    /// project has (docs/DETECTION.md): by preset, fls and low-res-sss threshold with maximum
-    /// entropy, high-res-sss with the size-free improved Otsu (600 per megapixel), and all
-    /// reject regions under 1 seabed spread of local contrast (--min-contrast changes it).
-    /// improved-otsu is the paper's exact method.
+    /// project has (docs/DETECTION.md), by preset: fls flattens the frame in range and bearing,
+    /// thresholds with maximum entropy, opens at 240 pixels (--open-area) with every region
+    /// left a landmark, and rejects regions under 1.5 seabed spreads of local contrast;
+    /// low-res-sss thresholds with maximum entropy, high-res-sss with the size-free improved
+    /// Otsu (600 per megapixel), both at the preset's x and rejecting regions under 1 spread
+    /// (--min-contrast changes it). improved-otsu is the paper's exact method.
     #[arg(long, value_parser = choice::parser::<Method>(), default_value_t = Method::default())]
     pub method: Method,
     /// The paper's parameter preset (sets x for the area opening and the improved Otsu's limit
     /// and Canny threshold). Default: fls for ARIS recordings, high-res-sss otherwise.
     #[arg(long, value_parser = choice::parser::<Preset>())]
     pub preset: Option<Preset>,
-    /// Algorithm 2's area-opening size in pixels, overriding the preset's x: smaller regions
-    /// are removed, and regions of at least 4 × this are landmarks.
+    /// Algorithm 2's area-opening size in pixels, overriding the preset's x (or the default
+    /// method's 240 on fls): smaller regions are removed, and regions of at least 4 × this
+    /// (1 × for the default method on fls) are landmarks.
     #[arg(long)]
     pub open_area: Option<u64>,
     /// The old name of --open-area (it sets the opening, not the landmark size).
@@ -52,6 +55,16 @@ pub struct DetectOptions {
     /// SDVDs tiles at the same recall, docs/DETECTION.md). Off by default.
     #[arg(long)]
     pub min_contrast: Option<f64>,
+    /// Beyond the paper: flatten each image in range and bearing before thresholding (true)
+    /// or not (false), instead of the method's own choice (the default method flattens on
+    /// fls). A still image with a zero border is taken for a fan, its apex where the two
+    /// sides meet; otherwise, and for ARIS frames, rows are ranges.
+    #[arg(long)]
+    pub flatten: Option<bool>,
+    /// Landmarks are regions of at least this many times the area opening, instead of the
+    /// method's own (the paper's 4; 1 for the default method on fls).
+    #[arg(long)]
+    pub landmark_factor: Option<u64>,
     /// Threads for one input: an XTF window's two channels side by side, and row bands of an
     /// image (the improved Otsu's Canny and N_x, Algorithm 2's labelling and bridge); the
     /// result is the same for every count. Default: every core when there is one input, else 1, since several inputs
@@ -142,6 +155,12 @@ impl DetectOptions {
         if let Some(min) = self.min_contrast {
             detector = detector.with_min_contrast(min)?;
         }
+        if let Some(flatten) = self.flatten {
+            detector = detector.with_flattening(flatten);
+        }
+        if let Some(factor) = self.landmark_factor {
+            detector = detector.with_landmark_factor(factor)?;
+        }
         Ok(detector)
     }
 
@@ -209,8 +228,9 @@ pub struct Row {
     pub bbox_w: usize,
     /// Bounding box height, pixels.
     pub bbox_h: usize,
-    /// Whether the region is reported as a detection (the landmark rule: area ≥ 4·x; XTF:
-    /// and clear of the water column).
+    /// Whether the region is reported as a detection: it passes the landmark rule (area ≥ 4·x;
+    /// ≥ x for the default method on fls), no rejection step took it for clutter, and (XTF) it
+    /// lies clear of the water column.
     pub landmark: bool,
     /// XTF: whether the region lies in or touches the water column.
     pub water_column: bool,
@@ -220,7 +240,8 @@ pub struct Row {
     pub method: String,
     /// Parameter preset.
     pub preset: String,
-    /// Algorithm 2's area opening x, pixels (landmarks have at least 4·x).
+    /// Algorithm 2's area opening x, pixels (landmarks have at least 4·x; x for the default
+    /// method on fls).
     pub x: u64,
     /// Improved Otsu: the Otsu level T, in [0, 1].
     pub t: Option<f64>,

@@ -53,7 +53,8 @@ const COLUMNS: &str = "Columns (CSV header; the same fields in JSON):
   area                 region area, pixels
   centroid_x/_y        centroid, 0-based pixels (XTF: sample and ping index)
   bbox_x/_y/_w/_h      bounding box: left, top, width, height
-  landmark             reported as a detection: area >= 4 x (XTF: and clear of the water
+  landmark             reported as a detection: area >= 4 x (x for the default method on
+                       fls), not rejected by local contrast (XTF: and clear of the water
                        column, unless --keep-water-column)
   water_column         XTF: the region lies in or touches the water column
   level                threshold level used, in [0, 1]

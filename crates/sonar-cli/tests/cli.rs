@@ -466,6 +466,24 @@ fn every_decision_is_a_column_and_every_knob_a_flag() {
         rows.iter().all(|r| r["x"] == 12) && err.contains("--open-area"),
         "{err}"
     );
+    // --landmark-factor 1 makes every region of at least x a landmark; 0 is refused.
+    let (rows, _) = detect(&["--landmark-factor", "1"]);
+    assert!(
+        rows.iter()
+            .any(|r| r["area"].as_u64() < Some(120) && r["landmark"] == true),
+        "a region under 4·x is a landmark"
+    );
+    let o = run(&[
+        "detect",
+        &p("xtf/scotsman-iver2.xtf"),
+        "--landmark-factor",
+        "0",
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains("landmark factor"));
+    // --flatten thresholds the channel after removing its range and along-track trends.
+    let (rows, _) = scotsman_starboard(&["--method", "max-entropy", "--flatten", "true"]);
+    let (plain, _) = scotsman_starboard(&["--method", "max-entropy"]);
+    assert_ne!(rows[0]["level"], plain[0]["level"]);
     // Other methods leave the improved-Otsu columns empty.
     let (rows, _) = scotsman_starboard(&["--method", "max-entropy"]);
     assert!(rows[0]["n_x"].is_null() && rows[0]["method"] == "max-entropy");
@@ -479,6 +497,8 @@ fn every_decision_is_a_column_and_every_knob_a_flag() {
         "--canny-high",
         "--gamma",
         "--open-area",
+        "--flatten",
+        "--landmark-factor",
         "t_star_j",
         "Columns",
     ] {

@@ -2,6 +2,7 @@
 
 use crate::contrast::Rejection;
 use crate::error::{Error, Result};
+use crate::flatten::{FanLayout, flatten_range_bearing};
 use crate::method::{Method, RuleDecision};
 use edge_morph::{Algorithm2Output, Algorithm2Params, Region, landmark_centroids};
 use image::GrayImage;
@@ -16,7 +17,7 @@ pub struct LandmarkRule {
 }
 
 impl LandmarkRule {
-    /// The rule for Algorithm 2's area-opening size `x`: `min_area = 4·x`.
+    /// The paper's rule for Algorithm 2's area-opening size `x`: `min_area = 4·x`.
     ///
     /// ```
     /// let rule = sonar_detect::LandmarkRule::for_open_area(30);
@@ -34,7 +35,8 @@ impl LandmarkRule {
     }
 }
 
-/// A configured detector: a [`Method`], the preset's constants, and Algorithm 2's area opening.
+/// A configured detector: a [`Method`], the preset's constants, Algorithm 2's area opening and
+/// landmark rule, and the steps beyond the paper (flattening, rejection).
 ///
 /// ```
 /// use sonar_detect::{Detector, Method, Preset};
@@ -56,24 +58,53 @@ pub struct Detector {
     params: ImprovedOtsuParams,
     /// Algorithm 2's area opening when it is not the improved Otsu's `small_contour_size`.
     open_area: Option<u64>,
+    /// Landmarks are regions of at least this many times the area opening.
+    landmark_factor: u64,
     /// The optional false-alarm rejection steps.
     rejection: Rejection,
+    /// Whether the image is flattened in range and bearing before it is thresholded.
+    flatten: bool,
 }
 
 impl Detector {
-    /// `method` with `preset`'s constants; the area opening is the preset's `x`, and the
-    /// rejection steps are the method's own ([`Method::min_contrast`]).
+    /// `method` with `preset`'s constants, and the opening, landmark rule, flattening and
+    /// rejection of the method's [`Method::recipe`] for the preset: for every method but
+    /// [`Method::Recommended`], the paper's (the preset's `x`, landmarks of at least 4·x,
+    /// nothing more).
     pub fn new(method: Method, preset: Preset) -> Self {
+        let recipe = method.recipe(preset);
         Self {
             method,
             preset,
             params: ImprovedOtsuParams::preset(preset),
-            open_area: None,
+            open_area: recipe.open_area,
+            landmark_factor: recipe.landmark_factor,
             rejection: Rejection {
-                min_contrast: method.min_contrast(),
+                min_contrast: recipe.min_contrast,
                 ..Rejection::default()
             },
+            flatten: recipe.flatten,
         }
+    }
+
+    /// The same detector with range–bearing flattening on or off: the image is thresholded
+    /// after [`flatten_range_bearing`], in the layout [`FanLayout::estimate`] finds (an ARIS
+    /// recording's frames are the sonar's own samples × beams), while Algorithm 2's regions
+    /// are measured, and any rejection step scores them, on the image itself.
+    pub fn with_flattening(mut self, flatten: bool) -> Self {
+        self.flatten = flatten;
+        self
+    }
+
+    /// The same detector with landmarks of at least `factor` times the area opening, instead
+    /// of the method's own (the paper's 4; 1 makes every region left a landmark).
+    pub fn with_landmark_factor(mut self, factor: u64) -> Result<Self> {
+        self.landmark_factor = at_least_one(
+            "landmark factor",
+            factor,
+            "must be at least 1 (landmarks are at least as large as the opening)",
+        )?;
+        Ok(self)
     }
 
     /// The same detector with the improved Otsu's constants replaced (the CLI's `--limit`,
@@ -85,16 +116,11 @@ impl Detector {
     }
 
     /// The same detector with Algorithm 2's area-opening size set to `open_area` pixels
-    /// (components smaller than it are removed, and landmarks have at least `4·open_area`).
+    /// (components smaller than it are removed, and landmarks have at least the landmark
+    /// factor, the paper's 4, times it).
     /// The improved Otsu's small-contour size stays the preset's `x`.
     pub fn with_open_area(mut self, open_area: u64) -> Result<Self> {
-        if open_area == 0 {
-            return Err(Error::InvalidParameter {
-                name: "area-opening size",
-                value: 0.0,
-                why: "must be at least 1 pixel",
-            });
-        }
+        let open_area = at_least_one("area-opening size", open_area, "must be at least 1 pixel")?;
         self.open_area = Some(open_area);
         Ok(self)
     }
@@ -131,9 +157,10 @@ impl Detector {
     /// ship-mosaic images (docs/PERFORMANCE.md, `cargo run -p xtask --release --
     /// bench-memory`): 9.4–10.9 for global methods, the improved Otsu and the default
     /// (rejection included: it needs no label image), 28 for the local ones (their summed-area
-    /// tables and level surface). Rounded up here.
+    /// tables and level surface). Rounded up here. Flattening adds one 8-bit copy while the
+    /// image is thresholded, freed before Algorithm 2's planes exist, so it stays within this.
     pub fn peak_bytes_per_pixel(&self) -> u64 {
-        if self.method.recommended_for(self.preset).is_local() {
+        if self.method.recipe(self.preset).threshold.is_local() {
             30
         } else {
             12
@@ -155,19 +182,43 @@ impl Detector {
         &self.params
     }
 
+    /// Whether the image is flattened before it is thresholded ([`Detector::with_flattening`]).
+    pub fn flattens(&self) -> bool {
+        self.flatten
+    }
+
     /// Algorithm 2's area-opening size, pixels (the paper's `x` unless overridden).
     pub fn open_area(&self) -> u64 {
         self.open_area.unwrap_or(self.params.small_contour_size)
     }
 
-    /// The landmark rule for this detector's area opening.
+    /// The landmark rule: regions of at least the landmark factor (the paper's 4) times the
+    /// area opening.
     pub fn landmark_rule(&self) -> LandmarkRule {
-        LandmarkRule::for_open_area(self.open_area())
+        LandmarkRule {
+            min_area: self.open_area().saturating_mul(self.landmark_factor),
+        }
     }
 
-    /// Thresholds `image` with the method, then runs Algorithm 2 on the binary.
+    /// Thresholds `image` with the method (flattened first when [`Detector::flattens`], in the
+    /// layout [`FanLayout::estimate`] finds), then runs Algorithm 2 on the binary.
     pub fn segment(&self, image: &GrayImage) -> Result<Segmentation> {
-        let thresholded = self.method.threshold(image, self.preset, &self.params)?;
+        self.segment_laid_out(image, None)
+    }
+
+    /// [`Detector::segment`], flattening in `layout` when it is given.
+    pub(crate) fn segment_laid_out(
+        &self,
+        image: &GrayImage,
+        layout: Option<FanLayout>,
+    ) -> Result<Segmentation> {
+        let thresholded = if self.flatten {
+            let layout = layout.unwrap_or_else(|| FanLayout::estimate(image));
+            let flat = flatten_range_bearing(image, layout);
+            self.method.threshold(&flat, self.preset, &self.params)?
+        } else {
+            self.method.threshold(image, self.preset, &self.params)?
+        };
         let algorithm2 = Algorithm2Params {
             threads: self.params.threads,
             ..Algorithm2Params::with_min_area(self.open_area())
@@ -220,6 +271,19 @@ impl Segmentation {
     }
 }
 
+/// `value`, or [`Error::InvalidParameter`] naming `name` and saying `why` when it is 0.
+fn at_least_one(name: &'static str, value: u64, why: &'static str) -> Result<u64> {
+    if value == 0 {
+        Err(Error::InvalidParameter {
+            name,
+            value: 0.0,
+            why,
+        })
+    } else {
+        Ok(value)
+    }
+}
+
 /// `value`, or [`Error::InvalidParameter`] naming `name` when it is not finite.
 fn finite(name: &'static str, value: f64) -> Result<f64> {
     if value.is_finite() {
@@ -261,6 +325,59 @@ mod tests {
             default.peak_bytes_per_pixel(),
             global.peak_bytes_per_pixel()
         );
+    }
+
+    /// A sonar's own frame (rows are ranges) whose seabed brightens from 20 to 160 with range,
+    /// with a hashed speckle, and one object 40 levels above its seabed in the near field,
+    /// darker than the far seabed.
+    fn brightening_frame() -> GrayImage {
+        GrayImage::from_fn(64, 128, |x, y| {
+            let speckle = (x.wrapping_mul(2_654_435_761) ^ y.wrapping_mul(40_503)) >> 7;
+            let object = (20..34).contains(&x) && (20..34).contains(&y);
+            image::Luma([(20 + y + speckle % 17 + if object { 40 } else { 0 }) as u8])
+        })
+    }
+
+    #[test]
+    fn flattening_keeps_the_object_and_drops_the_far_seabed() {
+        let detector = Detector::new(Method::MaxEntropy, Preset::Fls)
+            .with_open_area(20)
+            .unwrap()
+            .with_landmark_factor(1)
+            .unwrap();
+        let landmarks = |d: &Detector| {
+            let s = d.segment(&brightening_frame()).unwrap();
+            (0..s.regions.regions.len())
+                .filter(|&k| s.is_detection(k))
+                .map(|k| s.regions.regions[k])
+                .collect::<Vec<_>>()
+        };
+        let plain = landmarks(&detector);
+        assert!(
+            plain
+                .iter()
+                .any(|r| r.area > 1000 && r.max_x - r.min_x == 63),
+            "the far seabed is cut out too: {plain:?}"
+        );
+        let flat = landmarks(&detector.with_flattening(true));
+        assert_eq!(flat.len(), 1, "{flat:?}");
+        let (cx, cy) = flat[0].centroid();
+        assert!(
+            (cx - 26.5).abs() < 1.0 && (cy - 26.5).abs() < 1.0,
+            "{flat:?}"
+        );
+    }
+
+    #[test]
+    fn the_recipe_sets_the_default_on_fls() {
+        let d = Detector::new(Method::Recommended, Preset::Fls);
+        assert!(d.flattens());
+        assert_eq!(d.open_area(), crate::RECOMMENDED_FLS_OPEN_AREA);
+        assert_eq!(d.landmark_rule().min_area, d.open_area());
+        let paper = Detector::new(Method::ImprovedOtsu, Preset::Fls);
+        assert!(!paper.flattens());
+        assert_eq!(paper.landmark_rule().min_area, 4 * 40);
+        assert!(paper.with_landmark_factor(0).is_err());
     }
 
     #[test]

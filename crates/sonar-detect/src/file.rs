@@ -2,6 +2,7 @@
 
 use crate::detector::{Detector, Segmentation};
 use crate::error::{Error, Result};
+use crate::flatten::FanLayout;
 use crate::georef::{Geometry, Georef};
 use edge_morph::Region;
 use image::GrayImage;
@@ -363,11 +364,15 @@ impl Detector {
         source: Source,
         image: GrayImage,
     ) -> Result<ImageDetections> {
-        let segmentation = self.segment(&image).map_err(|cause| Error::InImage {
-            file: file.to_path_buf(),
-            image: source,
-            cause: Box::new(cause),
-        })?;
+        // An ARIS frame is the sonar's own samples × beams: rows are ranges.
+        let layout = matches!(source, Source::Frame(_)).then_some(FanLayout::Polar);
+        let segmentation =
+            self.segment_laid_out(&image, layout)
+                .map_err(|cause| Error::InImage {
+                    file: file.to_path_buf(),
+                    image: source,
+                    cause: Box::new(cause),
+                })?;
         let detections = segmentation
             .regions
             .regions

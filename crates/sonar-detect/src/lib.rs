@@ -8,6 +8,9 @@
 //! - [`Detector`]: a method, a preset and Algorithm 2's area opening; [`Detector::segment`]
 //!   turns an 8-bit image into Algorithm 2's regions.
 //! - [`LandmarkRule`]: the paper's rule that a region of at least `4·x` pixels is a landmark.
+//! - Beyond the paper: [`flatten_range_bearing`] (a forward-looking frame's range and bearing
+//!   trends removed before thresholding), [`local_contrast`] and [`shadow_contrast`]
+//!   (false-alarm rejection); [`Method::Recommended`] combines them per preset ([`Recipe`]).
 //! - [`Detector::detect_file`]: every image of an XTF (port and starboard waterfalls), ARIS
 //!   (frames) or image file, with [`Georef`] positions for XTF detections ([`Geometry`]).
 //! - [`mosaic`]: a north-up picture of a side-scan line on the Earth, with its world file.
@@ -31,6 +34,7 @@ pub mod contrast;
 mod detector;
 mod error;
 mod file;
+mod flatten;
 mod georef;
 mod method;
 mod mosaic;
@@ -39,9 +43,11 @@ pub use contrast::{Rejection, ShadowDirection, local_contrast, shadow_contrast};
 pub use detector::{Detector, LandmarkRule, Segmentation};
 pub use error::{Error, Result};
 pub use file::{Channels, Detection, FileReport, ImageDetections, ReadOptions, Source};
+pub use flatten::{BEARING_SECTORS, FanLayout, flatten_range_bearing};
 pub use georef::{Geometry, Georef};
 pub use method::{
-    DEFAULT_MIN_CONTRAST, Method, RuleDecision, SIZE_FREE_LIMIT_PER_MEGAPIXEL, Thresholded,
+    DEFAULT_MIN_CONTRAST, Method, RECOMMENDED_FLS_MIN_CONTRAST, RECOMMENDED_FLS_OPEN_AREA, Recipe,
+    RuleDecision, SIZE_FREE_LIMIT_PER_MEGAPIXEL, Thresholded,
 };
 pub use mosaic::{Mosaic, mosaic};
 pub use seg_otsu::{ImprovedOtsuParams, Preset};

@@ -30,10 +30,12 @@ pub enum Method {
     /// Kapur's maximum entropy.
     MaxEntropy,
     /// The default ([`Method::default`]): the best combination on the real sonar the project
-    /// has (docs/DETECTION.md). Thresholds with [`Method::recommended_for`] the preset (maximum
-    /// entropy for `fls` and `low-res-sss`, the size-free improved Otsu for `high-res-sss`),
-    /// then rejects regions less than [`DEFAULT_MIN_CONTRAST`] seabed spreads brighter than
-    /// the seabed around them ([`crate::local_contrast`]).
+    /// has (docs/DETECTION.md), a [`Recipe`] per preset ([`Method::recipe`]). Forward-looking:
+    /// range–bearing flattening, maximum entropy, an opening of
+    /// [`RECOMMENDED_FLS_OPEN_AREA`] pixels that every landmark passes, local contrast ≥
+    /// [`RECOMMENDED_FLS_MIN_CONTRAST`]. Side-scan: maximum entropy (`low-res-sss`) or the
+    /// size-free improved Otsu (`high-res-sss`), the preset's `x`, local contrast ≥
+    /// [`DEFAULT_MIN_CONTRAST`].
     Recommended,
     /// scikit-image's isodata.
     Isodata,
@@ -108,30 +110,56 @@ impl Method {
         matches!(self, Method::Local | Method::Sauvola | Method::Niblack)
     }
 
-    /// The local-contrast rejection the method includes ([`Method::Recommended`]);
-    /// [`crate::Detector::with_min_contrast`] overrides it.
-    pub fn min_contrast(self) -> Option<f64> {
-        (self == Method::Recommended).then_some(DEFAULT_MIN_CONTRAST)
-    }
-
-    /// The method that thresholds for `self` with `preset`: itself, except for
-    /// [`Method::Recommended`], which is maximum entropy on forward-looking and low-resolution
-    /// side-scan images (the ARIS frames and the SDVDs tiles, where it finds the most targets)
-    /// and the size-free improved Otsu on high-resolution side-scan (on the Scotsman line
-    /// maximum entropy merges the wreck with the seabed into one region of most of the
-    /// channel).
+    /// What the method does with `preset`, around its threshold: for every method but
+    /// [`Method::Recommended`], itself with the preset's `x`, the paper's landmark rule (4·x)
+    /// and no other step. [`Method::Recommended`] is, from the visible data
+    /// (docs/DETECTION.md, "The default"):
+    ///
+    /// - `fls` (the ARIS frames): range–bearing flattening (the seabed's trends along range
+    ///   and across the beams are what a global threshold cuts out instead of objects), maximum
+    ///   entropy, an opening of [`RECOMMENDED_FLS_OPEN_AREA`] pixels, every region left a
+    ///   landmark (so that no sub-landmark fragment is reported), local contrast ≥
+    ///   [`RECOMMENDED_FLS_MIN_CONTRAST`];
+    /// - `low-res-sss` (the SDVDs tiles): maximum entropy, where it finds the most targets,
+    ///   and local contrast ≥ [`DEFAULT_MIN_CONTRAST`];
+    /// - `high-res-sss`: the size-free improved Otsu (on the Scotsman line maximum entropy
+    ///   merges the wreck with the seabed into one region of most of the channel), and local
+    ///   contrast ≥ [`DEFAULT_MIN_CONTRAST`].
     ///
     /// ```
     /// use sonar_detect::{Method, Preset};
-    /// assert_eq!(Method::Recommended.recommended_for(Preset::Fls), Method::MaxEntropy);
-    /// assert_eq!(Method::Recommended.recommended_for(Preset::HighResSss), Method::SizeFreeOtsu);
-    /// assert_eq!(Method::Otsu.recommended_for(Preset::Fls), Method::Otsu);
+    /// let fls = Method::Recommended.recipe(Preset::Fls);
+    /// assert_eq!((fls.threshold, fls.flatten, fls.landmark_factor), (Method::MaxEntropy, true, 1));
+    /// let sss = Method::Recommended.recipe(Preset::HighResSss);
+    /// assert_eq!((sss.threshold, sss.open_area, sss.min_contrast), (Method::SizeFreeOtsu, None, Some(1.0)));
+    /// assert_eq!(Method::Otsu.recipe(Preset::Fls).threshold, Method::Otsu);
     /// ```
-    pub fn recommended_for(self, preset: seg_otsu::Preset) -> Method {
+    pub fn recipe(self, preset: seg_otsu::Preset) -> Recipe {
+        let own = Recipe {
+            threshold: self,
+            flatten: false,
+            open_area: None,
+            landmark_factor: 4,
+            min_contrast: None,
+        };
         match (self, preset) {
-            (Method::Recommended, seg_otsu::Preset::HighResSss) => Method::SizeFreeOtsu,
-            (Method::Recommended, _) => Method::MaxEntropy,
-            (method, _) => method,
+            (Method::Recommended, seg_otsu::Preset::Fls) => Recipe {
+                threshold: Method::MaxEntropy,
+                flatten: true,
+                open_area: Some(RECOMMENDED_FLS_OPEN_AREA),
+                landmark_factor: 1,
+                min_contrast: Some(RECOMMENDED_FLS_MIN_CONTRAST),
+            },
+            (Method::Recommended, side_scan) => Recipe {
+                threshold: if side_scan == seg_otsu::Preset::HighResSss {
+                    Method::SizeFreeOtsu
+                } else {
+                    Method::MaxEntropy
+                },
+                min_contrast: Some(DEFAULT_MIN_CONTRAST),
+                ..own
+            },
+            _ => own,
         }
     }
 
@@ -147,7 +175,7 @@ impl Method {
             Method::Iterative => "DIPUM iterative threshold",
             Method::MaxEntropy => "Kapur maximum entropy",
             Method::Recommended => {
-                "the default: max-entropy (fls, low-res-sss) or size-free-otsu (high-res-sss), then local contrast >= 1"
+                "the default: fls: range-bearing flattening, max-entropy, opening 240 px, contrast >= 1.5; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1"
             }
             Method::Isodata => "scikit-image isodata",
             Method::Li => "Li minimum cross entropy",
@@ -189,7 +217,8 @@ impl Method {
         match self {
             Method::ImprovedOtsu => improved(image, params),
             Method::Recommended => self
-                .recommended_for(preset)
+                .recipe(preset)
+                .threshold
                 .threshold(image, preset, params),
             Method::SizeFreeOtsu => {
                 let density = params
@@ -252,11 +281,39 @@ fn improved(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<Thresholde
     })
 }
 
-/// The default method's local-contrast limit, in seabed spreads. Measured on the visible sets
-/// (docs/DETECTION.md, "Local contrast"): at 1, maximum entropy keeps every true positive of
-/// the SDVDs tiles while their false alarms fall from 45 to 19, and keeps 62 of 63 on the ARIS
-/// frames; at 1.5 or more the tiles lose a target.
+/// The default method's local-contrast limit on side-scan, in seabed spreads. Measured on the
+/// visible sets (docs/DETECTION.md, "Local contrast"): at 1, maximum entropy keeps every true
+/// positive of the SDVDs tiles while their false alarms fall from 45 to 19; at 1.5 or more the
+/// tiles lose a target.
 pub const DEFAULT_MIN_CONTRAST: f64 = 1.0;
+
+/// The default method's area opening on forward-looking frames, pixels; every region it leaves
+/// is a landmark. Chosen on the 40 visible ARIS frames (docs/DETECTION.md, "The default"):
+/// 160 and 200 keep more targets but more false alarms, 280 loses targets.
+pub const RECOMMENDED_FLS_OPEN_AREA: u64 = 240;
+
+/// The default method's local-contrast limit on forward-looking frames, in seabed spreads
+/// (docs/DETECTION.md, "The default"): 1 and 1.25 keep three more targets and 11 and 8 more
+/// false alarms of the 40 visible ARIS frames.
+pub const RECOMMENDED_FLS_MIN_CONTRAST: f64 = 1.5;
+
+/// What a [`Method`] does with a preset ([`Method::recipe`]): everything
+/// [`crate::Detector::new`] takes from it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Recipe {
+    /// The method that thresholds (a method of its own, never [`Method::Recommended`]).
+    pub threshold: Method,
+    /// Whether the image is flattened in range and bearing before thresholding
+    /// ([`crate::flatten_range_bearing`]).
+    pub flatten: bool,
+    /// Algorithm 2's area opening, pixels, when it is not the preset's `x`.
+    pub open_area: Option<u64>,
+    /// Landmarks are regions of at least this many times the opening (the paper's 4).
+    pub landmark_factor: u64,
+    /// Regions less contrasted than this against the seabed around them are clutter
+    /// ([`crate::local_contrast`]).
+    pub min_contrast: Option<f64>,
+}
 
 impl Default for Method {
     /// [`Method::Recommended`].
