@@ -73,7 +73,8 @@ pub fn parts_of(mask: &GrayImage, kind: Option<MaskKind>, ignore: &[u8]) -> Vec<
     }
 }
 
-/// Loads every image of `images` with its mask from `masks` (`name.png` or `name_mask.png`),
+/// Loads every image of `images` with its mask from `masks` (`name.png` or `name_mask.png`, else
+/// the same with the image's own extension, as datasets that ship JPEG masks do),
 /// checking all of them before anything is scored: a missing mask, a size mismatch or a mask
 /// that is not 8-bit grey is one error naming the file.
 pub fn load(
@@ -103,17 +104,23 @@ pub fn load(
                 .file_stem()
                 .and_then(|s| s.to_str())
                 .unwrap_or_default();
-            let mask_path = [format!("{stem}.png"), format!("{stem}_mask.png")]
-                .iter()
-                .map(|n| masks.join(n))
-                .find(|p| p.is_file())
-                .ok_or_else(|| {
-                    format!(
-                        "{}: no mask {stem}.png or {stem}_mask.png in {}",
-                        path.display(),
-                        masks.display()
-                    )
-                })?;
+            let own = path.extension().and_then(|e| e.to_str()).unwrap_or("png");
+            let mask_path = [
+                format!("{stem}.png"),
+                format!("{stem}_mask.png"),
+                format!("{stem}.{own}"),
+                format!("{stem}_mask.{own}"),
+            ]
+            .iter()
+            .map(|n| masks.join(n))
+            .find(|p| p.is_file())
+            .ok_or_else(|| {
+                format!(
+                    "{}: no mask {stem}.png, {stem}_mask.png, {stem}.{own} or {stem}_mask.{own} in {}",
+                    path.display(),
+                    masks.display()
+                )
+            })?;
             let image = sonar_io::load_gray8(path, &sonar_io::Gray8Mapping::default())?;
             let mask = grey_mask(&mask_path)?;
             if mask.dimensions() != image.dimensions() {

@@ -122,3 +122,21 @@ fn bad_inputs_are_one_line_naming_the_file() {
     assert!(error_of(&empty, &masks).contains("no images"));
     std::fs::rename(&kept, &first).unwrap();
 }
+
+#[test]
+fn a_mask_may_share_its_images_format() {
+    // As SDVDs' negative tiles do: `NAME.jpg` in images/, `NAME.jpg` in masks/.
+    let (images, masks) = folders("evaluate-same-format");
+    let tile = image::GrayImage::from_fn(32, 32, |x, y| image::Luma([(x * 7 + y * 3) as u8]));
+    tile.save(images.join("tile.pgm")).unwrap();
+    image::GrayImage::new(32, 32)
+        .save(masks.join("tile.pgm"))
+        .unwrap();
+    let inputs = load(&images, &masks, None, &[]).unwrap();
+    assert_eq!((inputs.len(), inputs[0].parts.len()), (1, 0));
+    // A PNG mask of the same name comes first.
+    let mut one_part = image::GrayImage::new(32, 32);
+    one_part.put_pixel(3, 3, image::Luma([255]));
+    one_part.save(masks.join("tile.png")).unwrap();
+    assert_eq!(load(&images, &masks, None, &[]).unwrap()[0].parts.len(), 1);
+}

@@ -65,6 +65,14 @@ pub struct DetectOptions {
     /// method's own (the paper's 4; 1 for the default method on fls).
     #[arg(long)]
     pub landmark_factor: Option<u64>,
+    /// Beyond the paper: where the pixel size is known (XTF, ARIS), report only regions whose
+    /// larger extent on the seabed is at least this many metres. Off by default.
+    #[arg(long)]
+    pub min_size_m: Option<f64>,
+    /// Beyond the paper: where the pixel size is known (XTF, ARIS), report only regions whose
+    /// larger extent on the seabed is at most this many metres. Off by default.
+    #[arg(long)]
+    pub max_size_m: Option<f64>,
     /// Threads for one input: an XTF window's two channels side by side, and row bands of an
     /// image (the improved Otsu's Canny and N_x, Algorithm 2's labelling and bridge); the
     /// result is the same for every count. Default: every core when there is one input, else 1, since several inputs
@@ -160,6 +168,13 @@ impl DetectOptions {
         }
         if let Some(factor) = self.landmark_factor {
             detector = detector.with_landmark_factor(factor)?;
+        }
+        if self.min_size_m.is_some() || self.max_size_m.is_some() {
+            let (min, max) = (
+                self.min_size_m.unwrap_or(0.0),
+                self.max_size_m.unwrap_or(f64::INFINITY),
+            );
+            detector = detector.with_size_limits_m(min, max)?;
         }
         Ok(detector)
     }
@@ -265,11 +280,15 @@ pub struct Row {
     pub latitude: Option<f64>,
     /// XTF: centroid longitude, degrees.
     pub longitude: Option<f64>,
+    /// XTF and ARIS: extent along the range direction, m (side-scan: across track).
+    pub range_extent_m: Option<f64>,
+    /// XTF and ARIS: extent across it, m (side-scan: along track, from the navigation).
+    pub cross_range_extent_m: Option<f64>,
 }
 
 impl Row {
     /// The CSV header, in field order (written even when there are no rows).
-    pub const COLUMNS: [&'static str; 26] = [
+    pub const COLUMNS: [&'static str; 28] = [
         "file",
         "source",
         "area",
@@ -296,6 +315,8 @@ impl Row {
         "across_track_m",
         "latitude",
         "longitude",
+        "range_extent_m",
+        "cross_range_extent_m",
     ];
 
     fn new(file: &str, source: &str, d: &Detection, how: &How) -> Self {
@@ -330,6 +351,8 @@ impl Row {
             across_track_m: d.georef.map(|g| g.across_track_m),
             latitude: position.map(|p| p.0),
             longitude: position.map(|p| p.1),
+            range_extent_m: d.extent.map(|e| e.range_m),
+            cross_range_extent_m: d.extent.and_then(|e| e.cross_range_m),
         }
     }
 }
@@ -481,6 +504,8 @@ mod tests {
             across_track_m: None,
             latitude: None,
             longitude: None,
+            range_extent_m: None,
+            cross_range_extent_m: None,
         };
         let mut w = csv::Writer::from_writer(Vec::new());
         w.serialize(&row).unwrap();

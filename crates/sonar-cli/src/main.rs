@@ -70,6 +70,10 @@ const COLUMNS: &str = "Columns (CSV header; the same fields in JSON):
   ping                 XTF: ping number of the centroid's row
   across_track_m       XTF: ground distance from nadir, m (port negative; flat seafloor)
   latitude, longitude  XTF: centroid position, degrees (flat seafloor, after the layback)
+  range_extent_m       XTF, ARIS: size along the range direction, m (side-scan: across
+                       track, flat seafloor; ARIS: along the beams)
+  cross_range_extent_m XTF, ARIS: size across it, m (side-scan: along track, from the
+                       pings' navigation; ARIS: across the beams at the region's range)
 The improved-Otsu columns are empty for other methods.";
 
 #[derive(Subcommand)]
@@ -81,7 +85,7 @@ enum Command {
         #[arg(required = true)]
         inputs: Vec<String>,
         #[command(flatten)]
-        options: DetectOptions,
+        options: Box<DetectOptions>,
         /// Output format [default: from the -o extension (.csv, .json, .geojson, .kml), else
         /// csv].
         #[arg(long, value_enum)]

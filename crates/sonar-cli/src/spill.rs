@@ -142,6 +142,8 @@ mod tests {
             across_track_m: Some(-12.5),
             latitude: None,
             longitude: Some(-68.8),
+            range_extent_m: Some(1.25),
+            cross_range_extent_m: None,
         }
     }
 

@@ -73,6 +73,12 @@ fn scotsman_wreck_largest_region_holds_the_labelled_hit() {
     assert!((largest["longitude"].as_f64().unwrap() + 68.8281).abs() < 0.001);
     assert!(largest["across_track_m"].as_f64().unwrap() > 0.0);
     assert_eq!(largest["source"], "starboard");
+    // Its size on the seabed: the hull box spans about 225 pings at about 0.12 m a ping along
+    // track, and 300 slant samples of 2.93 cm across it.
+    let along = largest["cross_range_extent_m"].as_f64().unwrap();
+    let across = largest["range_extent_m"].as_f64().unwrap();
+    assert!((20.0..=35.0).contains(&along), "{along} m along track");
+    assert!((5.0..=15.0).contains(&across), "{across} m across track");
 }
 
 #[test]
@@ -153,7 +159,7 @@ fn detect_writes_csv_and_overlays() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = stdout(&o);
-    assert!(csv.starts_with("file,source,area,centroid_x,centroid_y,bbox_x,bbox_y,bbox_w,bbox_h,landmark,water_column,level,method,preset,x,t,n_x,limit,fired,t_star_j,t_star,gamma,ping,across_track_m,latitude,longitude\n"), "{csv}");
+    assert!(csv.starts_with("file,source,area,centroid_x,centroid_y,bbox_x,bbox_y,bbox_w,bbox_h,landmark,water_column,level,method,preset,x,t,n_x,limit,fired,t_star_j,t_star,gamma,ping,across_track_m,latitude,longitude,range_extent_m,cross_range_extent_m\n"), "{csv}");
     assert!(csv.lines().count() > 1);
     assert!(out.join("tile_image.png").exists());
     assert!(
@@ -176,6 +182,45 @@ fn detect_aris_frames_and_every_method_runs() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(json_rows(&o).iter().all(|r| r["source"] == "frame 2"));
+    // Sizes in metres: the sample spacing is 14 µs × 1435.9 m/s / 2 = 1.0051 cm.
+    let aris = p("aris/sample.aris");
+    let frame_1 = |extra: &[&str]| {
+        let base = [
+            "detect",
+            &aris,
+            "--frame",
+            "1",
+            "--method",
+            "max-entropy",
+            "--json",
+        ];
+        json_rows(&run(&[&base[..], extra].concat()))
+    };
+    let rows = frame_1(&[]);
+    assert!(!rows.is_empty());
+    for r in &rows {
+        let rows_m = r["bbox_h"].as_f64().unwrap() * 14e-6 * 1435.9 / 2.0;
+        let range = r["range_extent_m"].as_f64().unwrap();
+        assert!((range - rows_m).abs() < 1e-3 * rows_m, "{r}");
+        assert!(r["cross_range_extent_m"].as_f64().unwrap() > 0.0, "{r}");
+    }
+    // --max-size-m drops the regions larger than it.
+    let small = frame_1(&["--max-size-m", "5"]);
+    assert_eq!(small.len(), rows.len());
+    for (r, s) in rows.iter().zip(&small) {
+        let fits = r["range_extent_m"].as_f64().unwrap() <= 5.0
+            && r["cross_range_extent_m"].as_f64().unwrap() <= 5.0;
+        assert_eq!(
+            s["landmark"],
+            r["landmark"].as_bool().unwrap() && fits,
+            "{s}"
+        );
+    }
+    assert!(
+        rows.iter()
+            .zip(&small)
+            .any(|(r, s)| r["landmark"] != s["landmark"])
+    );
     for method in [
         "otsu",
         "local",
@@ -499,6 +544,9 @@ fn every_decision_is_a_column_and_every_knob_a_flag() {
         "--open-area",
         "--flatten",
         "--landmark-factor",
+        "--min-size-m",
+        "--max-size-m",
+        "range_extent_m",
         "t_star_j",
         "Columns",
     ] {

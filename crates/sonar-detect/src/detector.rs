@@ -2,6 +2,7 @@
 
 use crate::contrast::Rejection;
 use crate::error::{Error, Result};
+use crate::extent::Extent;
 use crate::flatten::{FanLayout, flatten_range_bearing};
 use crate::method::{Method, RuleDecision};
 use edge_morph::{Algorithm2Output, Algorithm2Params, Region, landmark_centroids};
@@ -64,6 +65,8 @@ pub struct Detector {
     rejection: Rejection,
     /// Whether the image is flattened in range and bearing before it is thresholded.
     flatten: bool,
+    /// Landmarks' largest extent on the seabed, m, when it is known: (smallest, largest).
+    size_limits_m: Option<(f64, f64)>,
 }
 
 impl Detector {
@@ -84,6 +87,7 @@ impl Detector {
                 ..Rejection::default()
             },
             flatten: recipe.flatten,
+            size_limits_m: None,
         }
     }
 
@@ -105,6 +109,33 @@ impl Detector {
             "must be at least 1 (landmarks are at least as large as the opening)",
         )?;
         Ok(self)
+    }
+
+    /// The same detector reporting only regions whose largest extent on the seabed
+    /// ([`Extent::largest_m`]) lies within `min_m..=max_m` metres, where the pixel size is
+    /// known (XTF and ARIS detections; a still image's regions and a region whose extent is
+    /// unknown are kept): size in metres as a false-alarm rejection, beyond the paper. Off by
+    /// default. `max_m` may be infinite.
+    pub fn with_size_limits_m(mut self, min_m: f64, max_m: f64) -> Result<Self> {
+        let min = finite("smallest landmark size", min_m)?;
+        if min < 0.0 || max_m.is_nan() || max_m < min {
+            return Err(Error::InvalidParameter {
+                name: "largest landmark size",
+                value: max_m,
+                why: "must be at least the smallest size, which must be at least 0",
+            });
+        }
+        self.size_limits_m = Some((min, max_m));
+        Ok(self)
+    }
+
+    /// Whether a region of `extent` passes the size limits ([`Detector::with_size_limits_m`]):
+    /// always when there are none or the extent is unknown.
+    pub fn fits_size(&self, extent: Option<Extent>) -> bool {
+        match (self.size_limits_m, extent) {
+            (Some((min, max)), Some(e)) => (min..=max).contains(&e.largest_m()),
+            _ => true,
+        }
     }
 
     /// The same detector with the improved Otsu's constants replaced (the CLI's `--limit`,
@@ -378,6 +409,30 @@ mod tests {
         assert!(!paper.flattens());
         assert_eq!(paper.landmark_rule().min_area, 4 * 40);
         assert!(paper.with_landmark_factor(0).is_err());
+    }
+
+    #[test]
+    fn size_limits_keep_unknown_sizes_and_refuse_nonsense() {
+        let d = Detector::new(Method::Otsu, Preset::Fls);
+        let extent = |range_m, cross_range_m| {
+            Some(Extent {
+                range_m,
+                cross_range_m,
+            })
+        };
+        assert!(d.fits_size(extent(100.0, None)), "no limits");
+        let d = d.with_size_limits_m(0.5, 3.0).unwrap();
+        assert!(d.fits_size(extent(1.0, Some(2.9))));
+        assert!(
+            !d.fits_size(extent(1.0, Some(3.1))),
+            "the larger extent counts"
+        );
+        assert!(!d.fits_size(extent(0.4, None)));
+        assert!(d.fits_size(None), "a still image's region is kept");
+        assert!(d.with_size_limits_m(1.0, f64::INFINITY).is_ok());
+        for (min, max) in [(-1.0, 2.0), (3.0, 2.0), (f64::NAN, 2.0), (0.0, f64::NAN)] {
+            assert!(d.with_size_limits_m(min, max).is_err(), "{min} {max}");
+        }
     }
 
     #[test]

@@ -2,6 +2,7 @@
 
 use crate::detector::{Detector, Segmentation};
 use crate::error::{Error, Result};
+use crate::extent::Extent;
 use crate::flatten::FanLayout;
 use crate::georef::{Geometry, Georef};
 use edge_morph::Region;
@@ -135,14 +136,17 @@ pub struct FileReport {
 pub struct Detection {
     /// The region (area, box, centroid sums).
     pub region: Region,
-    /// Whether it is reported as a detection: it passes the landmark rule and (XTF) lies
-    /// clear of the water column.
+    /// Whether it is reported as a detection: it passes the landmark rule and any rejection
+    /// step (local contrast, shadow, size in metres), and (XTF) lies clear of the water
+    /// column.
     pub landmark: bool,
     /// XTF: whether it touches nadir or lies wholly in the water column (nearer than the first
     /// bottom return), where the paper's rule would report the ring-down or the bottom line.
     pub in_water_column: bool,
     /// XTF: its ping and position.
     pub georef: Option<Georef>,
+    /// XTF and ARIS: its size on the seabed, where the pixel size is known.
+    pub extent: Option<Extent>,
 }
 
 /// Everything detected in one image of a file, with the 8-bit image it was found in.
@@ -340,7 +344,14 @@ impl Detector {
                 }
             };
             if options.frame.is_none_or(|f| f == report.records) {
-                each(self.detect_image(path, Source::Frame(report.records), frame.samples)?)?;
+                let (header, beams) = (frame.header, frame.beams);
+                let mut found =
+                    self.detect_image(path, Source::Frame(report.records), frame.samples)?;
+                for d in &mut found.detections {
+                    d.extent = crate::extent::of_aris_frame(&d.region, &header, beams);
+                    d.landmark &= self.fits_size(d.extent);
+                }
+                each(found)?;
                 report.images += 1;
             }
             report.records += 1;
@@ -383,6 +394,7 @@ impl Detector {
                 landmark: segmentation.is_detection(k),
                 in_water_column: false,
                 georef: None,
+                extent: None,
             })
             .collect();
         Ok(ImageDetections {
@@ -450,6 +462,8 @@ impl Detector {
         let geographic = window.header.geographic_navigation();
         for d in &mut found.detections {
             d.georef = geometry.locate(d.region.centroid(), width, pings, geographic);
+            d.extent = geometry.extent(&d.region, width, pings, geographic);
+            d.landmark &= self.fits_size(d.extent);
             d.in_water_column = water.touches(&d.region, width as usize);
             d.landmark &= options.keep_water_column || !d.in_water_column;
             shift_rows(&mut d.region, window.first_ping);

@@ -38,9 +38,10 @@ const MIN_SIDE_ROWS: usize = 8;
 const MIN_OPENING: f64 = 0.01;
 
 impl FanLayout {
-    /// The layout of an image: a [`FanLayout::Fan`] when its non-zero pixels are bounded by
-    /// two straight sides that converge (fitted by least squares on the middle half of the rows
-    /// where both sides lie inside the image), else [`FanLayout::Polar`].
+    /// The layout of an image: a [`FanLayout::Fan`] when its non-zero pixels are bounded on
+    /// the left and the right by two straight sides that converge (a fan opening up or down,
+    /// as sonars draw them; fitted by least squares on the middle half of the rows where both
+    /// sides lie inside the image), else [`FanLayout::Polar`].
     ///
     /// ```
     /// use sonar_detect::FanLayout;

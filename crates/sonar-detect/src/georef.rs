@@ -4,6 +4,8 @@
 //! heading (port to the left), after the towfish layback astern of the recorded position;
 //! positions on a sphere of the mean Earth radius. Good to metres near nadir-to-mid-range on a flat bottom, not a survey-grade solution.
 
+use crate::extent::Extent;
+use edge_morph::Region;
 use sonar_io::xtf::PingHeader;
 
 /// Mean Earth radius (IUGG), m.
@@ -78,6 +80,57 @@ impl Geometry {
             position: (geographic && has_fix).then(|| offset_position(ping, signed)),
         })
     }
+
+    /// The extent of `region` in a waterfall `width` columns wide whose rows are `pings`:
+    /// across track, the ground distance between its box's outer column edges on its
+    /// centroid's ping; along track, the distance between its first and last pings' fixes
+    /// (great-circle on the mean Earth radius when `geographic`, else the plane distance in
+    /// the navigation's metres), stretched by rows / (rows − 1) from ping centres to the box's
+    /// edges. `None` when there are no pings.
+    pub fn extent(
+        &self,
+        region: &Region,
+        width: u32,
+        pings: &[PingHeader],
+        geographic: bool,
+    ) -> Option<Extent> {
+        let (_, y) = region.centroid();
+        let across = |x: f64| {
+            self.locate((x, y), width, pings, false)
+                .map(|g| g.across_track_m)
+        };
+        let range_m =
+            (across(region.max_x as f64 + 0.5)? - across(region.min_x as f64 - 0.5)?).abs();
+        let rows = region.max_y - region.min_y + 1;
+        let cross_range_m = match (pings.get(region.min_y), pings.get(region.max_y)) {
+            (Some(first), Some(last)) if rows > 1 => {
+                track_distance(first, last, geographic).map(|d| d * rows as f64 / (rows - 1) as f64)
+            }
+            _ => None,
+        };
+        Extent {
+            range_m,
+            cross_range_m,
+        }
+        .checked()
+    }
+}
+
+/// The distance between two pings' fixes, m; `None` when either has none (both coordinates
+/// 0).
+fn track_distance(a: &PingHeader, b: &PingHeader, geographic: bool) -> Option<f64> {
+    let fix = |p: &PingHeader| (p.sensor_x != 0.0 || p.sensor_y != 0.0).then_some(());
+    fix(a)?;
+    fix(b)?;
+    if geographic {
+        // Haversine, on the mean Earth radius.
+        let (lat1, lat2) = (a.sensor_y.to_radians(), b.sensor_y.to_radians());
+        let (dlat, dlon) = (lat2 - lat1, (b.sensor_x - a.sensor_x).to_radians());
+        let h = (dlat / 2.0).sin().powi(2) + lat1.cos() * lat2.cos() * (dlon / 2.0).sin().powi(2);
+        Some(2.0 * EARTH_RADIUS * h.sqrt().min(1.0).asin())
+    } else {
+        Some((b.sensor_x - a.sensor_x).hypot(b.sensor_y - a.sensor_y))
+    }
 }
 
 /// The point `across` metres to starboard of the ping's position (port negative), after moving
@@ -145,6 +198,72 @@ mod tests {
             offset(&ping(0.0, f32::NAN), 4.0),
             offset(&ping(0.0, 0.0), 4.0)
         );
+    }
+
+    /// A region of `columns` × `rows` with its box at (`x`, `y`).
+    fn region(x: usize, y: usize, columns: usize, rows: usize) -> Region {
+        let area = (columns * rows) as u64;
+        Region {
+            area,
+            sum_x: area * x as u64 + rows as u64 * (columns * (columns - 1) / 2) as u64,
+            sum_y: area * y as u64 + columns as u64 * (rows * (rows - 1) / 2) as u64,
+            min_x: x,
+            min_y: y,
+            max_x: x + columns - 1,
+            max_y: y + rows - 1,
+            first_pixel_column_major: (x, y),
+        }
+    }
+
+    #[test]
+    fn extents_come_from_the_columns_and_the_fixes() {
+        // Pings 0.1 m apart due north.
+        let step = (0.1 / EARTH_RADIUS).to_degrees();
+        let pings: Vec<PingHeader> = (0..10)
+            .map(|k| PingHeader {
+                sensor_y: 48.4 + k as f64 * step,
+                ..ping(0.0, 0.0)
+            })
+            .collect();
+        // Ground range: 0.05 m a column; 20 columns and 5 pings.
+        let ground = Geometry::Ground {
+            port: false,
+            spacing: vec![0.05; 10],
+        };
+        let e = ground
+            .extent(&region(10, 2, 20, 5), 100, &pings, true)
+            .unwrap();
+        assert!((e.range_m - 1.0).abs() < 1e-6, "{e:?}");
+        // Four steps between the first and last ping centres, five pings of box.
+        assert!((e.cross_range_m.unwrap() - 0.5).abs() < 1e-6, "{e:?}");
+        // Slant range at 3 m altitude, 10 m over 100 columns: columns 40–59 span the ground
+        // from √(3.95² − 9) to √(5.95² − 9).
+        let slant = Geometry::Slant {
+            port: false,
+            ranges: vec![10.0; 10],
+        };
+        let e = slant
+            .extent(&region(40, 0, 20, 1), 100, &pings, true)
+            .unwrap();
+        let expected = (5.95f64.powi(2) - 9.0).sqrt() - (3.95f64.powi(2) - 9.0).sqrt();
+        assert!((e.range_m - expected).abs() < 1e-9, "{e:?}");
+        assert_eq!(e.cross_range_m, None, "one ping has no length");
+        // Projected navigation in metres; a ping without a fix leaves the length unknown.
+        let mut projected = pings.clone();
+        for (k, p) in projected.iter_mut().enumerate() {
+            (p.sensor_x, p.sensor_y) = (5000.0, 1000.0 + 0.2 * k as f64);
+        }
+        let e = ground
+            .extent(&region(0, 0, 1, 3), 100, &projected, false)
+            .unwrap();
+        assert!((e.cross_range_m.unwrap() - 0.6).abs() < 1e-9, "{e:?}");
+        projected[0].sensor_x = 0.0;
+        projected[0].sensor_y = 0.0;
+        let e = ground
+            .extent(&region(0, 0, 1, 3), 100, &projected, false)
+            .unwrap();
+        assert_eq!(e.cross_range_m, None);
+        assert!(ground.extent(&region(0, 0, 1, 1), 100, &[], true).is_none());
     }
 
     #[test]

@@ -33,6 +33,7 @@
 pub mod contrast;
 mod detector;
 mod error;
+mod extent;
 mod file;
 mod flatten;
 mod georef;
@@ -42,6 +43,7 @@ mod mosaic;
 pub use contrast::{Rejection, ShadowDirection, local_contrast, shadow_contrast};
 pub use detector::{Detector, LandmarkRule, Segmentation};
 pub use error::{Error, Result};
+pub use extent::Extent;
 pub use file::{Channels, Detection, FileReport, ImageDetections, ReadOptions, Source};
 pub use flatten::{BEARING_SECTORS, FanLayout, flatten_range_bearing};
 pub use georef::{Geometry, Georef};
