@@ -188,8 +188,9 @@ impl Detector {
     /// ship-mosaic images (docs/PERFORMANCE.md, `cargo run -p xtask --release --
     /// bench-memory`): 9.4–10.9 for global methods, the improved Otsu and the default
     /// (rejection included: it needs no label image), 28 for the local ones (their summed-area
-    /// tables and level surface). Rounded up here. Flattening adds one 8-bit copy while the
-    /// image is thresholded, freed before Algorithm 2's planes exist, so it stays within this.
+    /// tables and level surface). Rounded up here. Flattening needs 5 bytes per pixel beside
+    /// the image while it runs and keeps 1 (its output) while the image is thresholded, all
+    /// freed before Algorithm 2's planes exist, so it stays within this.
     pub fn peak_bytes_per_pixel(&self) -> u64 {
         if self.method.recipe(self.preset).threshold.is_local() {
             30

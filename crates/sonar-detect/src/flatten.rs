@@ -264,9 +264,10 @@ impl Bins {
         let width = self.size.0;
         match self.layout {
             FanLayout::Polar => {
-                for at in 0..image.len() {
-                    let (y, x) = (at / width, at % width);
-                    f(if pass == Pass::Range { y } else { x }, at);
+                for y in 0..self.size.1 {
+                    for x in 0..width {
+                        f(if pass == Pass::Range { y } else { x }, y * width + x);
+                    }
                 }
             }
             FanLayout::Fan { apex } => {
