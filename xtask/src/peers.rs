@@ -35,9 +35,15 @@ pub struct Measurement {
     /// Ours only: seconds for the pipeline on two copies of the image at once (rayon), per run.
     #[serde(default)]
     pub two_at_once: Vec<f64>,
-    /// Ours only: seconds for the pipeline on one image with Canny's row bands on two threads.
+    /// Ours only: seconds for the whole pipeline on one image with its row bands on two
+    /// threads, each run right after one of [`Measurement::one_thread`].
     #[serde(default)]
     pub two_threads: Vec<f64>,
+    /// Ours only: seconds for the whole pipeline on one image on one thread, timed as
+    /// [`Measurement::two_threads`] is (one call of both stages, their buffers allocated
+    /// afresh), and in turn with it, so that the host's load falls on both alike.
+    #[serde(default)]
+    pub one_thread: Vec<f64>,
 }
 
 /// One whole process, timed from its start to its exit by `peers.py whole`.
@@ -155,7 +161,19 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
         threads: 2,
         ..params
     };
-    let two_threads = timed(&|| Ok(pipeline_with(&banded)?))?;
+    // One thread and two in turn, each the whole pipeline from the image.
+    let time = |params: &ImprovedOtsuParams| -> Result<f64, BoxError> {
+        let start = std::time::Instant::now();
+        pipeline_with(params)?;
+        Ok(start.elapsed().as_secs_f64())
+    };
+    time(&params)?;
+    time(&banded)?;
+    let (mut one_thread, mut two_threads) = (Vec::new(), Vec::new());
+    for _ in 0..repeats {
+        one_thread.push(time(&params)?);
+        two_threads.push(time(&banded)?);
+    }
     let results = BTreeMap::from([
         ("otsu".to_string(), report.otsu.level.grey()),
         ("n_x".to_string(), report.small_contours as f64),
@@ -172,6 +190,7 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
         peak_rss_bytes,
         two_at_once,
         two_threads,
+        one_thread,
     })
 }
 
@@ -590,10 +609,10 @@ fn scaling_table(runs: &[ImageRun], s: &mut String) {
         "\n\"Two images at once\" is the time for the pipeline on two copies of the image at \
          once (`rayon::join`) over the time for one: 1.0 would be perfect use of both cores, as \
          `sonar-landmarks detect` uses them on a batch. \"One image on 2 threads\" is the \
-         single-thread pipeline's time over its time with the row bands on two threads \
-         (Canny's and N_x's, `ImprovedOtsuParams::threads`, and Algorithm 2's labelling, \
-         `Algorithm2Params::threads`; the same output): what `detect` does with one \
-         input.\n\n",
+         whole pipeline's median time on one thread over its median with the row bands on two \
+         threads (Canny's and N_x's, `ImprovedOtsuParams::threads`, and Algorithm 2's \
+         labelling and bridge, `Algorithm2Params::threads`; the same output), the two timed \
+         alike and in turn: what `detect` does with one input.\n\n",
     );
 }
 
@@ -661,10 +680,11 @@ fn memory_verdict(ours: Option<u64>, theirs: Option<u64>) -> String {
     }
 }
 
-/// The single-thread pipeline's median time over its median with Canny on two threads.
+/// The whole pipeline's median time on one thread over its median with the row bands on two.
 fn banded_speedup(ours: &Measurement) -> Option<f64> {
     let (two, _, _) = summary(&ours.two_threads)?;
-    Some(ours.median("pipeline")? / two)
+    let (one, _, _) = summary(&ours.one_thread)?;
+    Some(one / two)
 }
 
 /// Issue 21's targets, each met or missed, with by how much.
@@ -770,6 +790,7 @@ mod tests {
             peak_rss_bytes: None,
             two_at_once: Vec::new(),
             two_threads: Vec::new(),
+            one_thread: Vec::new(),
         };
         assert_eq!(m.median("pipeline"), Some(0.25));
         assert_eq!(m.median("otsu"), None);
