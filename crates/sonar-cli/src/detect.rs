@@ -58,7 +58,8 @@ pub struct DetectOptions {
     /// Beyond the paper: flatten each image in range and bearing before thresholding (true)
     /// or not (false), instead of the method's own choice (the default method flattens on
     /// fls). A still image with a zero border is taken for a fan, its apex where the two
-    /// sides meet; otherwise, and for ARIS frames, rows are ranges.
+    /// sides meet; other images, ARIS frames and XTF waterfalls are flattened by rows, then
+    /// columns.
     #[arg(long)]
     pub flatten: Option<bool>,
     /// Landmarks are regions of at least this many times the area opening, instead of the

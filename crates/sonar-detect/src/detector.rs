@@ -92,8 +92,9 @@ impl Detector {
     }
 
     /// The same detector with range–bearing flattening on or off: the image is thresholded
-    /// after [`flatten_range_bearing`], in the layout [`FanLayout::estimate`] finds (an ARIS
-    /// recording's frames are the sonar's own samples × beams), while Algorithm 2's regions
+    /// after [`flatten_range_bearing`], in the layout [`FanLayout::estimate`] finds for a still
+    /// image (a recording's own images, ARIS samples × beams and XTF pings × samples, are
+    /// flattened by rows and columns), while Algorithm 2's regions
     /// are measured, and any rejection step scores them, on the image itself.
     pub fn with_flattening(mut self, flatten: bool) -> Self {
         self.flatten = flatten;

@@ -375,8 +375,9 @@ impl Detector {
         source: Source,
         image: GrayImage,
     ) -> Result<ImageDetections> {
-        // An ARIS frame is the sonar's own samples × beams: rows are ranges.
-        let layout = matches!(source, Source::Frame(_)).then_some(FanLayout::Polar);
+        // A recording's own images (ARIS samples × beams, XTF pings × samples) are flattened by
+        // rows and columns; only a still image may be a drawn fan.
+        let layout = (source != Source::Image).then_some(FanLayout::Polar);
         let segmentation =
             self.segment_laid_out(&image, layout)
                 .map_err(|cause| Error::InImage {
