@@ -266,6 +266,10 @@ pub(crate) fn bridge_in(mask: MaskView<'_>, bands: usize) -> Mask {
     on_threads(
         rows.into_iter().zip(band_bytes).collect(),
         |(rows, bytes)| {
+            // Each column's three pixels as 3 bits (up, centre, down), with a zero column on
+            // either side: two straight loops, the first vectorised, instead of one that
+            // gathers nine pixels per output pixel.
+            let mut columns = vec![0u8; w + 2];
             for (y, out_row) in rows.zip(bytes.chunks_exact_mut(w.max(1))) {
                 let up = if y > 0 { mask.row(y - 1) } else { &zero_row };
                 let mid = mask.row(y);
@@ -274,17 +278,15 @@ pub(crate) fn bridge_in(mask: MaskView<'_>, bands: usize) -> Mask {
                 } else {
                     &zero_row
                 };
-                let column = |x: usize| {
-                    u32::from(up[x] != 0)
-                        | u32::from(mid[x] != 0) << 1
-                        | u32::from(down[x] != 0) << 2
-                };
-                // Rolling index: the window's three columns occupy bits 0–2, 3–5, 6–8.
-                let mut index = if w > 0 { column(0) << 6 } else { 0 };
-                for (x, o) in out_row.iter_mut().enumerate() {
-                    let next = if x + 1 < w { column(x + 1) } else { 0 };
-                    index = (index >> 3) | (next << 6);
-                    *o = u8::from(lut[index as usize]);
+                for (((c, &u), &m), &d) in columns[1..=w].iter_mut().zip(up).zip(mid).zip(down) {
+                    *c = u8::from(u != 0) | u8::from(m != 0) << 1 | u8::from(d != 0) << 2;
+                }
+                // The window's three columns occupy bits 0–2, 3–5 and 6–8 of its index.
+                for (o, window) in out_row.iter_mut().zip(columns.windows(3)) {
+                    let index = usize::from(window[0])
+                        | usize::from(window[1]) << 3
+                        | usize::from(window[2]) << 6;
+                    *o = u8::from(lut[index & 511]);
                 }
             }
         },
