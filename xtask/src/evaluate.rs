@@ -187,19 +187,8 @@ pub struct Evaluation {
 pub struct Settings {
     /// The improved Otsu's limit on N_x, replacing the preset's.
     pub limit: Option<usize>,
-    /// Reject regions less contrasted than this ([`sonar_detect::Detector::with_min_contrast`]).
-    pub min_contrast: Option<f64>,
-    /// Reject regions without a shadow this dark ([`sonar_detect::Detector::with_min_shadow`]).
-    pub min_shadow: Option<(sonar_detect::ShadowDirection, f64)>,
-    /// Flatten in range and bearing before thresholding, or not
-    /// ([`sonar_detect::Detector::with_flattening`]), instead of the method's own choice.
-    pub flatten: Option<bool>,
-    /// Algorithm 2's area opening, pixels, instead of the method's own
-    /// ([`sonar_detect::Detector::with_open_area`]).
-    pub open_area: Option<u64>,
-    /// Landmarks of at least this many times the opening, instead of the method's own
-    /// ([`sonar_detect::Detector::with_landmark_factor`]).
-    pub landmark_factor: Option<u64>,
+    /// The opening, landmark rule, flattening and rejection steps, replacing the method's own.
+    pub overrides: sonar_detect::Overrides,
 }
 
 /// Scores `methods` with `preset` and `settings` on `inputs`.
@@ -234,22 +223,9 @@ pub fn evaluate(
     for &method in methods {
         let mut params = sonar_detect::ImprovedOtsuParams::preset(preset);
         params.limit = settings.limit.unwrap_or(params.limit);
-        let mut detector = Detector::new(method, preset).with_params(params);
-        if let Some(min) = settings.min_contrast {
-            detector = detector.with_min_contrast(min)?;
-        }
-        if let Some((direction, min)) = settings.min_shadow {
-            detector = detector.with_min_shadow(direction, min)?;
-        }
-        if let Some(flatten) = settings.flatten {
-            detector = detector.with_flattening(flatten);
-        }
-        if let Some(x) = settings.open_area {
-            detector = detector.with_open_area(x)?;
-        }
-        if let Some(factor) = settings.landmark_factor {
-            detector = detector.with_landmark_factor(factor)?;
-        }
+        let detector = Detector::new(method, preset)
+            .with_params(params)
+            .with_overrides(&settings.overrides)?;
         let (mut total, mut fired, mut has_rule) = (Counts::default(), 0, false);
         for input in inputs {
             let s = detector.segment(&input.image)?;

@@ -457,11 +457,14 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
     };
     let settings = xtask::evaluate::Settings {
         limit: args.limit,
-        min_contrast: args.min_contrast,
-        min_shadow: args.min_shadow.map(|k| (direction, k)),
-        flatten: args.flatten,
-        open_area: args.open_area,
-        landmark_factor: args.landmark_factor,
+        overrides: sonar_detect::Overrides {
+            open_area: args.open_area,
+            landmark_factor: args.landmark_factor,
+            flatten: args.flatten,
+            min_contrast: args.min_contrast,
+            min_shadow: args.min_shadow.map(|k| (direction, k)),
+            size_limits_m: None,
+        },
     };
     let scores = evaluate(&inputs, args.preset, settings, &methods)?;
     let out = args

@@ -104,15 +104,14 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
     let regions = landmark_centroids(report.binary.view(), &alg2)?
         .regions
         .len();
+    let once = |f: &dyn Fn() -> Result<(), BoxError>| -> Result<f64, BoxError> {
+        let start = std::time::Instant::now();
+        f()?;
+        Ok(start.elapsed().as_secs_f64())
+    };
     let timed = |f: &dyn Fn() -> Result<(), BoxError>| -> Result<Vec<f64>, BoxError> {
         f()?;
-        (0..repeats)
-            .map(|_| {
-                let start = std::time::Instant::now();
-                f()?;
-                Ok(start.elapsed().as_secs_f64())
-            })
-            .collect()
+        (0..repeats).map(|_| once(f)).collect()
     };
     // Both stages on `params.threads` threads (the row bands of Canny, N_x and Algorithm 2's
     // labelling).
@@ -162,17 +161,16 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
         ..params
     };
     // One thread and two in turn, each the whole pipeline from the image.
-    let time = |params: &ImprovedOtsuParams| -> Result<f64, BoxError> {
-        let start = std::time::Instant::now();
-        pipeline_with(params)?;
-        Ok(start.elapsed().as_secs_f64())
-    };
-    time(&params)?;
-    time(&banded)?;
+    let (one, two) = (
+        || Ok(pipeline_with(&params)?),
+        || Ok(pipeline_with(&banded)?),
+    );
+    one()?;
+    two()?;
     let (mut one_thread, mut two_threads) = (Vec::new(), Vec::new());
     for _ in 0..repeats {
-        one_thread.push(time(&params)?);
-        two_threads.push(time(&banded)?);
+        one_thread.push(once(&one)?);
+        two_threads.push(once(&two)?);
     }
     let results = BTreeMap::from([
         ("otsu".to_string(), report.otsu.level.grey()),
@@ -633,10 +631,9 @@ fn whole_table(runs: &[ImageRun], s: &mut String) {
     for r in runs {
         let Some(whole) = &r.whole else { continue };
         let time = |v: &[WholeRun]| {
-            summary(&v.iter().map(|w| w.seconds).collect::<Vec<_>>())
-                .map_or("—".into(), |(m, lo, hi)| {
-                    format!("{} [{}–{}]", ms(m), ms(lo), ms(hi))
-                })
+            whole_summary(v).map_or("—".into(), |(m, lo, hi)| {
+                format!("{} [{}–{}]", ms(m), ms(lo), ms(hi))
+            })
         };
         s.push_str(&format!(
             "| {} | {:.1} | {} | {} | {} | {} | {} |\n",
@@ -652,10 +649,14 @@ fn whole_table(runs: &[ImageRun], s: &mut String) {
     s.push('\n');
 }
 
+/// Median and range of whole-process runs' seconds.
+fn whole_summary(runs: &[WholeRun]) -> Option<(f64, f64, f64)> {
+    summary(&runs.iter().map(|w| w.seconds).collect::<Vec<_>>())
+}
+
 /// OpenCV's median whole-process time over ours.
 fn whole_speedup(whole: &WholeProcesses) -> Option<f64> {
-    let median = |v: &[WholeRun]| summary(&v.iter().map(|w| w.seconds).collect::<Vec<_>>());
-    Some(median(&whole.opencv)?.0 / median(&whole.ours)?.0)
+    Some(whole_summary(&whole.opencv)?.0 / whole_summary(&whole.ours)?.0)
 }
 
 /// The largest peak of a side's whole-process runs.
@@ -663,6 +664,7 @@ fn whole_peak(runs: &[WholeRun]) -> Option<u64> {
     runs.iter().map(|w| w.peak_rss_bytes).max()
 }
 
+/// Bytes as whole MiB, or a dash when unknown.
 fn mib(bytes: Option<u64>) -> String {
     bytes.map_or("—".into(), |b| format!("{:.0}", b as f64 / 1048576.0))
 }
@@ -671,9 +673,9 @@ fn mib(bytes: Option<u64>) -> String {
 fn memory_verdict(ours: Option<u64>, theirs: Option<u64>) -> String {
     match (ours, theirs) {
         (Some(ours), Some(theirs)) => format!(
-            "{:.0} MiB against {:.0}: {}",
-            ours as f64 / 1048576.0,
-            theirs as f64 / 1048576.0,
+            "{} MiB against {}: {}",
+            mib(Some(ours)),
+            mib(Some(theirs)),
             if ours <= theirs { "met" } else { "missed" }
         ),
         _ => "not measured".into(),

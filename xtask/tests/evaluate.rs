@@ -58,7 +58,10 @@ fn the_mannequin_tiles_scored_side_by_side() {
     // Rejecting regions with a local contrast below 1 keeps every true positive and drops
     // more than half the false ones (docs/DETECTION.md's ablation).
     let settings = xtask::evaluate::Settings {
-        min_contrast: Some(1.0),
+        overrides: sonar_detect::Overrides {
+            min_contrast: Some(1.0),
+            ..Default::default()
+        },
         ..Default::default()
     };
     let contrasted = evaluate(&inputs, "low-res-sss".parse().unwrap(), settings, &methods).unwrap();

@@ -109,6 +109,28 @@ impl Histogram {
         self.counts.iter().filter(|&&c| c > 0).count()
     }
 
+    /// The two middle grey levels of the pixels in order (the same level for an odd count;
+    /// their mean is the median), or `None` when empty.
+    ///
+    /// ```
+    /// let img = image::GrayImage::from_raw(4, 1, vec![9, 1, 4, 7]).unwrap();
+    /// assert_eq!(seg_otsu::Histogram::of(&img).middle_levels(), Some((4, 7)));
+    /// let img = image::GrayImage::from_raw(3, 1, vec![9, 1, 4]).unwrap();
+    /// assert_eq!(seg_otsu::Histogram::of(&img).middle_levels(), Some((4, 4)));
+    /// ```
+    pub fn middle_levels(&self) -> Option<(u8, u8)> {
+        let n = self.total.checked_sub(1)?;
+        // The k-th smallest level (0-based).
+        let kth = |k: u64| {
+            let mut seen = 0;
+            self.counts.iter().position(|&c| {
+                seen += c;
+                seen > k
+            })
+        };
+        Some((kth(n / 2)? as u8, kth(n.div_ceil(2))? as u8))
+    }
+
     /// Lowest and highest occurring grey levels, or `None` when empty.
     pub fn range(&self) -> Option<(u8, u8)> {
         let first = self.counts.iter().position(|&c| c > 0)?;
@@ -123,5 +145,28 @@ impl Histogram {
         } else {
             Ok(self)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn middle_levels_of_counts() {
+        let mut counts = [0u64; 256];
+        assert_eq!(Histogram::from_counts(counts).middle_levels(), None);
+        counts[3] = 1;
+        assert_eq!(Histogram::from_counts(counts).middle_levels(), Some((3, 3)));
+        counts[10] = 1;
+        assert_eq!(
+            Histogram::from_counts(counts).middle_levels(),
+            Some((3, 10))
+        );
+        counts[10] = 2;
+        assert_eq!(
+            Histogram::from_counts(counts).middle_levels(),
+            Some((10, 10))
+        );
     }
 }

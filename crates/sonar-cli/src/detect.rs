@@ -5,8 +5,8 @@ use crate::error::CliError;
 use crate::spill::{Spill, SpillWriter};
 use serde::{Deserialize, Serialize};
 use sonar_detect::{
-    Channels, Detection, Detector, ImageDetections, ImprovedOtsuParams, InputKind, Method, Preset,
-    ReadOptions, RuleDecision, default_preset,
+    Channels, Detection, Detector, ImageDetections, ImprovedOtsuParams, InputKind, Method,
+    Overrides, Preset, ReadOptions, RuleDecision, default_preset,
 };
 use std::path::{Path, PathBuf};
 
@@ -157,27 +157,23 @@ impl DetectOptions {
         params.gamma = self.gamma.unwrap_or(params.gamma);
         params.limit_per_megapixel = self.limit_per_mpx.or(params.limit_per_megapixel);
         params.threads = self.image_threads.map_or(1, std::num::NonZeroUsize::get);
-        let mut detector = Detector::new(self.method, preset).with_params(params);
-        if let Some(x) = self.open_area.or(self.min_area) {
-            detector = detector.with_open_area(x)?;
-        }
-        if let Some(min) = self.min_contrast {
-            detector = detector.with_min_contrast(min)?;
-        }
-        if let Some(flatten) = self.flatten {
-            detector = detector.with_flattening(flatten);
-        }
-        if let Some(factor) = self.landmark_factor {
-            detector = detector.with_landmark_factor(factor)?;
-        }
-        if self.min_size_m.is_some() || self.max_size_m.is_some() {
-            let (min, max) = (
+        let size_limits_m = (self.min_size_m.is_some() || self.max_size_m.is_some()).then(|| {
+            (
                 self.min_size_m.unwrap_or(0.0),
                 self.max_size_m.unwrap_or(f64::INFINITY),
-            );
-            detector = detector.with_size_limits_m(min, max)?;
-        }
-        Ok(detector)
+            )
+        });
+        let overrides = Overrides {
+            open_area: self.open_area.or(self.min_area),
+            landmark_factor: self.landmark_factor,
+            flatten: self.flatten,
+            min_contrast: self.min_contrast,
+            min_shadow: None,
+            size_limits_m,
+        };
+        Ok(Detector::new(self.method, preset)
+            .with_params(params)
+            .with_overrides(&overrides)?)
     }
 
     /// The detector's peak memory per pixel, for the batch's budget (the preset does not

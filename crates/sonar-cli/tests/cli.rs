@@ -553,6 +553,16 @@ fn every_decision_is_a_column_and_every_knob_a_flag() {
         assert!(help.contains(needle), "{needle}");
     }
     assert!(!help.contains("--min-area"));
+    // The default's constants, written out in the help, are the library's.
+    let fls = format!(
+        "opens at {} pixels",
+        sonar_detect::RECOMMENDED_FLS_OPEN_AREA
+    );
+    let contrast = format!(
+        "{} seabed spreads",
+        sonar_detect::RECOMMENDED_FLS_MIN_CONTRAST
+    );
+    assert!(help.contains(&fls) && help.contains(&contrast), "{help}");
 }
 
 #[test]

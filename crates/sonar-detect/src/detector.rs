@@ -18,6 +18,9 @@ pub struct LandmarkRule {
 }
 
 impl LandmarkRule {
+    /// The paper's landmark size in area openings.
+    pub const PAPER_FACTOR: u64 = 4;
+
     /// The paper's rule for Algorithm 2's area-opening size `x`: `min_area = 4·x`.
     ///
     /// ```
@@ -25,8 +28,13 @@ impl LandmarkRule {
     /// assert_eq!(rule.min_area, 120);
     /// ```
     pub fn for_open_area(open_area: u64) -> Self {
+        Self::in_openings(open_area, Self::PAPER_FACTOR)
+    }
+
+    /// Landmarks of at least `factor` openings of `open_area` pixels (saturating).
+    pub fn in_openings(open_area: u64, factor: u64) -> Self {
         Self {
-            min_area: open_area.saturating_mul(4),
+            min_area: open_area.saturating_mul(factor),
         }
     }
 
@@ -34,6 +42,25 @@ impl LandmarkRule {
     pub fn accepts(&self, region: &Region) -> bool {
         region.area >= self.min_area
     }
+}
+
+/// Settings that replace a method's own ([`Detector::with_overrides`]), each `None` to keep
+/// it: what the command line's and `xtask evaluate`'s flags set.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Overrides {
+    /// Algorithm 2's area opening, pixels ([`Detector::with_open_area`]).
+    pub open_area: Option<u64>,
+    /// Landmarks' size in openings ([`Detector::with_landmark_factor`]).
+    pub landmark_factor: Option<u64>,
+    /// Range–bearing flattening on or off ([`Detector::with_flattening`]).
+    pub flatten: Option<bool>,
+    /// Local-contrast rejection ([`Detector::with_min_contrast`]).
+    pub min_contrast: Option<f64>,
+    /// Highlight–shadow pairing ([`Detector::with_min_shadow`]).
+    pub min_shadow: Option<(crate::ShadowDirection, f64)>,
+    /// Landmarks' smallest and largest size on the seabed, m
+    /// ([`Detector::with_size_limits_m`]).
+    pub size_limits_m: Option<(f64, f64)>,
 }
 
 /// A configured detector: a [`Method`], the preset's constants, Algorithm 2's area opening and
@@ -89,6 +116,39 @@ impl Detector {
             flatten: recipe.flatten,
             size_limits_m: None,
         }
+    }
+
+    /// The same detector with every setting that `overrides` gives replaced, each checked as
+    /// its own `with_…` checks it.
+    ///
+    /// ```
+    /// use sonar_detect::{Detector, Method, Overrides, Preset};
+    /// let paper = Detector::new(Method::MaxEntropy, Preset::Fls);
+    /// let d = paper.with_overrides(&Overrides { open_area: Some(60), ..Overrides::default() })?;
+    /// assert_eq!((d.open_area(), d.landmark_rule().min_area), (60, 240));
+    /// assert!(paper.with_overrides(&Overrides { landmark_factor: Some(0), ..Default::default() }).is_err());
+    /// # Ok::<(), sonar_detect::Error>(())
+    /// ```
+    pub fn with_overrides(mut self, overrides: &Overrides) -> Result<Self> {
+        if let Some(x) = overrides.open_area {
+            self = self.with_open_area(x)?;
+        }
+        if let Some(factor) = overrides.landmark_factor {
+            self = self.with_landmark_factor(factor)?;
+        }
+        if let Some(flatten) = overrides.flatten {
+            self = self.with_flattening(flatten);
+        }
+        if let Some(min) = overrides.min_contrast {
+            self = self.with_min_contrast(min)?;
+        }
+        if let Some((direction, min)) = overrides.min_shadow {
+            self = self.with_min_shadow(direction, min)?;
+        }
+        if let Some((min, max)) = overrides.size_limits_m {
+            self = self.with_size_limits_m(min, max)?;
+        }
+        Ok(self)
     }
 
     /// The same detector with range–bearing flattening on or off: the image is thresholded
@@ -228,9 +288,7 @@ impl Detector {
     /// The landmark rule: regions of at least the landmark factor (the paper's 4) times the
     /// area opening.
     pub fn landmark_rule(&self) -> LandmarkRule {
-        LandmarkRule {
-            min_area: self.open_area().saturating_mul(self.landmark_factor),
-        }
+        LandmarkRule::in_openings(self.open_area(), self.landmark_factor)
     }
 
     /// Thresholds `image` with the method (flattened first when [`Detector::flattens`], in the

@@ -12,6 +12,7 @@
 //! Measured on the 40 ARIS frames (docs/DETECTION.md, "Range–bearing flattening").
 
 use image::GrayImage;
+use seg_otsu::Histogram;
 
 /// How a forward-looking image lays out range and bearing.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,19 +59,9 @@ impl FanLayout {
     /// ```
     pub fn estimate(image: &GrayImage) -> Self {
         let width = image.width() as usize;
-        let sides: Vec<(f64, f64, f64)> = image
-            .as_raw()
-            .chunks_exact(width.max(1))
-            .enumerate()
-            .filter_map(|(row, pixels)| {
-                let left = pixels.iter().position(|&v| v > 0)?;
-                let right = pixels.iter().rposition(|&v| v > 0)?;
-                (left > 0 && right + 1 < width && right > left).then_some((
-                    row as f64,
-                    left as f64,
-                    right as f64,
-                ))
-            })
+        let sides: Vec<(f64, f64, f64)> = fan_rows(image)
+            .filter(|&(_, left, right)| left > 0 && right + 1 < width && right > left)
+            .map(|(row, left, right)| (row as f64, left as f64, right as f64))
             .collect();
         let middle = &sides[sides.len() / 4..sides.len() * 3 / 4];
         if middle.len() < MIN_SIDE_ROWS {
@@ -89,6 +80,21 @@ impl FanLayout {
             FanLayout::Polar
         }
     }
+}
+
+/// `(row, first, last)` of every row with a non-zero pixel: its first and last non-zero
+/// columns (a fan's sides).
+fn fan_rows(image: &GrayImage) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+    let width = image.width() as usize;
+    image
+        .as_raw()
+        .chunks_exact(width.max(1))
+        .enumerate()
+        .filter_map(|(row, pixels)| {
+            let first = pixels.iter().position(|&v| v > 0)?;
+            let last = pixels.iter().rposition(|&v| v > 0)?;
+            Some((row, first, last))
+        })
 }
 
 /// The least-squares line `x = a·y + b` through `points` (y, x), as (a, b); (0, mean) when the
@@ -132,12 +138,20 @@ pub fn flatten_range_bearing(image: &GrayImage, layout: FanLayout) -> GrayImage 
     let mut flat = image.clone();
     let mut bin_of = vec![OUTSIDE; image.len()];
     for pass in [Pass::Range, Pass::Bearing] {
-        let mut histograms = vec![[0u32; 256]; bins.count(pass)];
+        let mut counts = vec![[0u64; 256]; bins.count(pass)];
         bins.for_each(image, pass, |bin, at| {
-            histograms[bin][usize::from(flat.as_raw()[at])] += 1;
+            counts[bin][usize::from(flat.as_raw()[at])] += 1;
             bin_of[at] = bin as u32;
         });
-        let twice_medians: Vec<i32> = histograms.iter().map(twice_median).collect();
+        // Twice each bin's median: the sum of its two middle levels (no bin that a pixel falls
+        // in is empty).
+        let twice_medians: Vec<i32> = counts
+            .into_iter()
+            .map(|c| {
+                let (a, b) = Histogram::from_counts(c).middle_levels().unwrap_or((0, 0));
+                i32::from(a) + i32::from(b)
+            })
+            .collect();
         let pixels: &mut [u8] = &mut flat;
         for (pixel, &bin) in pixels.iter_mut().zip(&bin_of) {
             if let Some(&m2) = twice_medians.get(bin as usize) {
@@ -203,16 +217,10 @@ impl Bins {
         // front of its apex), so each row's first and last fan pixels bound both; the nearest
         // range is bounded below by the row's point nearest the apex.
         let mut tangents = (f64::INFINITY, f64::NEG_INFINITY);
-        for (y, row) in image.as_raw().chunks_exact(width.max(1)).enumerate() {
-            let (Some(first), Some(last)) = (
-                row.iter().position(|&v| v > 0),
-                row.iter().rposition(|&v| v > 0),
-            ) else {
-                continue;
-            };
+        for (y, first, last) in fan_rows(image) {
             for x in [first, last] {
-                let (ring, tangent) = bins.ring_tangent(apex, x, y);
-                bins.rings.1 = bins.rings.1.max(ring);
+                bins.rings.1 = bins.rings.1.max(ring(apex, x, y));
+                let tangent = bins.tangent(apex, x, y);
                 tangents = (tangents.0.min(tangent), tangents.1.max(tangent));
             }
             let nearest = apex.1.clamp(first as f64, last as f64);
@@ -230,18 +238,17 @@ impl Bins {
         bins
     }
 
-    /// A pixel's ring and the tangent of its bearing from the axis (infinite for a pixel
-    /// behind the apex, which no fan has).
-    fn ring_tangent(&self, apex: (f64, f64), x: usize, y: usize) -> (usize, f64) {
+    /// The tangent of a pixel's bearing from the axis (infinite for a pixel behind the apex,
+    /// which no fan has).
+    fn tangent(&self, apex: (f64, f64), x: usize, y: usize) -> f64 {
         let (dy, dx) = (y as f64 - apex.0, x as f64 - apex.1);
         let (uy, ux) = self.axis;
         let (along, across) = (dy * uy + dx * ux, dy * ux - dx * uy);
-        let tangent = if along > 0.0 {
+        if along > 0.0 {
             across / along
         } else {
             f64::INFINITY.copysign(across)
-        };
-        (ring_of(dy, dx), tangent)
+        }
     }
 
     /// How many bins `pass` has. A fan's rings are bounded by the image's size, so that an
@@ -278,10 +285,14 @@ impl Bins {
                 let mut sector = 0;
                 for (y, row) in image.as_raw().chunks_exact(width.max(1)).enumerate() {
                     for (x, _) in row.iter().enumerate().filter(|(_, v)| **v > 0) {
-                        let (ring, tangent) = self.ring_tangent(apex, x, y);
+                        // Each pass computes only its own coordinate.
                         let bin = match pass {
-                            Pass::Range => ring.saturating_sub(self.rings.0).min(last_ring),
+                            Pass::Range => {
+                                let ring = ring(apex, x, y);
+                                ring.saturating_sub(self.rings.0).min(last_ring)
+                            }
                             Pass::Bearing => {
+                                let tangent = self.tangent(apex, x, y);
                                 // The number of edges at or below the tangent.
                                 while sector < edges.len() && edges[sector] <= tangent {
                                     sector += 1;
@@ -300,31 +311,15 @@ impl Bins {
     }
 }
 
+/// The ring of pixel (`x`, `y`): its nearest whole range from the apex (ties up).
+fn ring(apex: (f64, f64), x: usize, y: usize) -> usize {
+    ring_of(y as f64 - apex.0, x as f64 - apex.1)
+}
+
 /// The nearest whole range (ties up) of an offset from the apex; saturating, so that an apex
 /// far outside the image only makes every ring large.
 fn ring_of(dy: f64, dx: f64) -> usize {
     ((dx * dx + dy * dy).sqrt() + 0.5) as usize
-}
-
-/// Twice the median of a histogram of grey levels (the sum of the middle two values, which
-/// for an odd count are the same), 0 for an empty one.
-fn twice_median(histogram: &[u32; 256]) -> i32 {
-    let n: u64 = histogram.iter().map(|&c| u64::from(c)).sum();
-    if n == 0 {
-        return 0;
-    }
-    // The k-th smallest (0-based) value.
-    let kth = |k: u64| {
-        let mut seen = 0;
-        histogram
-            .iter()
-            .position(|&c| {
-                seen += u64::from(c);
-                seen > k
-            })
-            .unwrap_or(255) as i32
-    };
-    kth((n - 1) / 2) + kth(n / 2)
 }
 
 #[cfg(test)]
@@ -424,18 +419,6 @@ mod tests {
     fn a_frame_without_a_zero_border_is_polar() {
         let image = GrayImage::from_fn(48, 96, |x, y| Luma([((x * 7 + y * 13) % 200 + 1) as u8]));
         assert_eq!(FanLayout::estimate(&image), FanLayout::Polar);
-    }
-
-    #[test]
-    fn medians_of_histograms() {
-        let mut h = [0u32; 256];
-        assert_eq!(twice_median(&h), 0);
-        h[3] = 1;
-        assert_eq!(twice_median(&h), 6);
-        h[10] = 1;
-        assert_eq!(twice_median(&h), 13);
-        h[10] = 2;
-        assert_eq!(twice_median(&h), 20);
     }
 
     #[test]

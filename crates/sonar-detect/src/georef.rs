@@ -73,19 +73,17 @@ impl Geometry {
             Geometry::Ground { spacing, .. } => x * f64::from(*spacing.get(row)?),
         };
         let signed = if self.is_port() { -across } else { across };
-        let has_fix = ping.sensor_x != 0.0 && ping.sensor_y != 0.0;
         Some(Georef {
             ping: ping.ping_number,
             across_track_m: signed,
-            position: (geographic && has_fix).then(|| offset_position(ping, signed)),
+            position: (geographic && has_fix(ping)).then(|| offset_position(ping, signed)),
         })
     }
 
     /// The extent of `region` in a waterfall `width` columns wide whose rows are `pings`:
     /// across track, the ground distance between its box's outer column edges on its
     /// centroid's ping; along track, the distance between its first and last pings' fixes
-    /// (great-circle on the mean Earth radius when `geographic`, else the plane distance in
-    /// the navigation's metres), stretched by rows / (rows − 1) from ping centres to the box's
+    /// ([`track_distance`]), stretched by rows / (rows − 1) from ping centres to the box's
     /// edges. `None` when there are no pings.
     pub fn extent(
         &self,
@@ -116,21 +114,31 @@ impl Geometry {
     }
 }
 
-/// The distance between two pings' fixes, m; `None` when either has none (both coordinates
-/// 0).
-fn track_distance(a: &PingHeader, b: &PingHeader, geographic: bool) -> Option<f64> {
-    let fix = |p: &PingHeader| (p.sensor_x != 0.0 || p.sensor_y != 0.0).then_some(());
-    fix(a)?;
-    fix(b)?;
-    if geographic {
-        // Haversine, on the mean Earth radius.
-        let (lat1, lat2) = (a.sensor_y.to_radians(), b.sensor_y.to_radians());
-        let (dlat, dlon) = (lat2 - lat1, (b.sensor_x - a.sensor_x).to_radians());
-        let h = (dlat / 2.0).sin().powi(2) + lat1.cos() * lat2.cos() * (dlon / 2.0).sin().powi(2);
-        Some(2.0 * EARTH_RADIUS * h.sqrt().min(1.0).asin())
-    } else {
-        Some((b.sensor_x - a.sensor_x).hypot(b.sensor_y - a.sensor_y))
+/// Whether a ping has a navigation fix: both coordinates finite and not 0 (recorders write
+/// zeros before the first fix).
+pub(crate) fn has_fix(ping: &PingHeader) -> bool {
+    ping.sensor_x != 0.0
+        && ping.sensor_y != 0.0
+        && ping.sensor_x.is_finite()
+        && ping.sensor_y.is_finite()
+}
+
+/// The distance between two pings' fixes, m, `None` when either has none ([`has_fix`]):
+/// in `geographic` navigation (longitude, latitude in degrees) on a plane tangent at the
+/// first (metres apart, the plane's error is far below the fixes' own), else the plane distance
+/// in the navigation's metres.
+pub(crate) fn track_distance(a: &PingHeader, b: &PingHeader, geographic: bool) -> Option<f64> {
+    if !(has_fix(a) && has_fix(b)) {
+        return None;
     }
+    Some(if geographic {
+        let north = (b.sensor_y - a.sensor_y).to_radians() * EARTH_RADIUS;
+        let east =
+            (b.sensor_x - a.sensor_x).to_radians() * EARTH_RADIUS * a.sensor_y.to_radians().cos();
+        north.hypot(east)
+    } else {
+        (b.sensor_x - a.sensor_x).hypot(b.sensor_y - a.sensor_y)
+    })
 }
 
 /// The point `across` metres to starboard of the ping's position (port negative), after moving

@@ -41,7 +41,7 @@ mod method;
 mod mosaic;
 
 pub use contrast::{Rejection, ShadowDirection, local_contrast, shadow_contrast};
-pub use detector::{Detector, LandmarkRule, Segmentation};
+pub use detector::{Detector, LandmarkRule, Overrides, Segmentation};
 pub use error::{Error, Result};
 pub use extent::Extent;
 pub use file::{Channels, Detection, FileReport, ImageDetections, ReadOptions, Source};

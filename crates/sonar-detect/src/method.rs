@@ -139,7 +139,7 @@ impl Method {
             threshold: self,
             flatten: false,
             open_area: None,
-            landmark_factor: 4,
+            landmark_factor: crate::LandmarkRule::PAPER_FACTOR,
             min_contrast: None,
         };
         match (self, preset) {
@@ -370,6 +370,23 @@ pub struct RuleDecision {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_defaults_description_states_its_constants() {
+        // The text is static (the CLI's help), so a changed constant must show here.
+        let text = Method::Recommended.description();
+        for needle in [
+            format!("opening {RECOMMENDED_FLS_OPEN_AREA} px"),
+            format!("contrast >= {RECOMMENDED_FLS_MIN_CONTRAST};"),
+        ] {
+            assert!(text.contains(&needle), "{needle:?} not in {text:?}");
+        }
+        let side_scan = format!("contrast >= {DEFAULT_MIN_CONTRAST}");
+        assert!(
+            text.ends_with(&side_scan),
+            "{side_scan:?} not at the end of {text:?}"
+        );
+    }
 
     #[test]
     fn every_name_parses_back_to_its_method() {

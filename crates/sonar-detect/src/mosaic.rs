@@ -2,7 +2,7 @@
 //! position, with a world file so that GIS tools put the picture where the survey was.
 
 use crate::error::{Error, Result};
-use crate::georef::{EARTH_RADIUS, offset_position};
+use crate::georef::{EARTH_RADIUS, has_fix, offset_position, track_distance};
 use image::GrayImage;
 use sonar_io::Gray8Mapping;
 use sonar_io::xtf::{ChannelKind, Waterfalls};
@@ -76,13 +76,7 @@ pub fn mosaic(waterfalls: &Waterfalls, resolution_m: Option<f64>) -> Result<Mosa
         sides.push((sign, ground, grey));
     }
     let fixed: Vec<usize> = (0..waterfalls.pings.len())
-        .filter(|&y| {
-            let p = &waterfalls.pings[y];
-            p.sensor_x != 0.0
-                && p.sensor_y != 0.0
-                && p.sensor_x.is_finite()
-                && p.sensor_y.is_finite()
-        })
+        .filter(|&y| has_fix(&waterfalls.pings[y]))
         .collect();
     if fixed.is_empty() || sides.is_empty() {
         return Err(no_position());
@@ -204,13 +198,9 @@ fn default_resolution(
     let along = median(
         fixed
             .windows(2)
-            .map(|pair| {
+            .filter_map(|pair| {
                 let (a, b) = (&waterfalls.pings[pair[0]], &waterfalls.pings[pair[1]]);
-                let north = (b.sensor_y - a.sensor_y).to_radians() * EARTH_RADIUS;
-                let east = (b.sensor_x - a.sensor_x).to_radians()
-                    * EARTH_RADIUS
-                    * a.sensor_y.to_radians().cos();
-                north.hypot(east)
+                track_distance(a, b, true)
             })
             .collect(),
     );
