@@ -323,11 +323,9 @@ struct Largest {
 }
 
 impl Largest {
+    #[inline(always)]
     fn add_row(&mut self, dx: &[f64], dy: &[f64], norm: fn(f64, f64) -> f64) {
-        let row_squared = dx
-            .iter()
-            .zip(dy)
-            .fold(0.0f64, |m, (&x, &y)| m.max(x * x + y * y));
+        let row_squared = largest_square(dx, dy);
         self.squared = self.squared.max(row_squared);
         let floor = if self.squared < *ROOT_RANGE.start() {
             0.0
@@ -342,6 +340,36 @@ impl Largest {
                 self.value = self.value.max(norm(x, y));
             }
         }
+    }
+}
+
+/// The largest `x² + y²` of a row, at least 0 (NaN ignored, as `f64::max` does), kept in
+/// four lanes so that the loop vectorises: a maximum is exact in any order.
+#[inline(always)]
+fn largest_square(dx: &[f64], dy: &[f64]) -> f64 {
+    let (xs, ys) = (dx.chunks_exact(4), dy.chunks_exact(4));
+    let tail = (xs.remainder().iter().zip(ys.remainder()))
+        .fold(0.0f64, |m, (&x, &y)| m.max(x * x + y * y));
+    let mut lanes = [0.0f64; 4];
+    for (x, y) in xs.zip(ys) {
+        for i in 0..4 {
+            lanes[i] = lanes[i].max(x[i] * x[i] + y[i] * y[i]);
+        }
+    }
+    lanes.iter().fold(tail, |m, &lane| m.max(lane))
+}
+
+/// Runs `f` under pulp's runtime dispatch (AVX2 where the CPU has it), for loops that
+/// vectorise and are `#[inline(always)]`: the same operations in the same order, so the same
+/// bits on every machine.
+struct Dispatched<F>(F);
+
+impl<R, F: FnOnce() -> R> pulp::WithSimd for Dispatched<F> {
+    type Output = R;
+
+    #[inline(always)]
+    fn with_simd<V: pulp::Simd>(self, _: V) -> R {
+        (self.0)()
     }
 }
 
@@ -363,12 +391,24 @@ fn for_each_gradient_row<S: RowSource>(
 /// `m[i] = sqrt(dx[i]² + dy[i]²)`, or `hypot(dx[i], dy[i])` where the sum of squares is not
 /// normal and finite (there the root loses its relative accuracy): the suppression's
 /// screening magnitude ([`Screen`]). The first loop vectorises.
+#[inline(always)]
 fn screening_magnitude(dx: &[f64], dy: &[f64], m: &mut [f64]) {
+    // `hypot(0, 0)` is the root's 0 too.
+    let rooted = |x: f64, y: f64, squared: f64| {
+        ((squared >= *ROOT_RANGE.start()) & (squared <= *ROOT_RANGE.end()))
+            | ((x == 0.0) & (y == 0.0))
+    };
+    let mut all_rooted = true;
     for ((m, &x), &y) in m.iter_mut().zip(dx).zip(dy) {
-        *m = (x * x + y * y).sqrt();
+        let squared = x * x + y * y;
+        *m = squared.sqrt();
+        all_rooted &= rooted(x, y, squared);
+    }
+    if all_rooted {
+        return;
     }
     for ((m, &x), &y) in m.iter_mut().zip(dx).zip(dy) {
-        if !ROOT_RANGE.contains(&(x * x + y * y)) {
+        if !rooted(x, y, x * x + y * y) {
             *m = x.hypot(y);
         }
     }
@@ -412,10 +452,12 @@ fn suppress_non_maxima<S: RowSource>(
                    y: usize| {
         let [dx, dy, m] = &mut ring[y % 3];
         gradient.row(y, dx, dy);
-        if rows.contains(&y) {
-            largest.add_row(dx, dy, norm);
-        }
-        screening_magnitude(dx, dy, m);
+        pulp::Arch::new().dispatch(Dispatched(|| {
+            if rows.contains(&y) {
+                largest.add_row(dx, dy, norm);
+            }
+            screening_magnitude(dx, dy, m);
+        }));
     };
     gradient.start_at(first - 1);
     compute(gradient, &mut ring, &mut largest, first - 1);

@@ -73,6 +73,8 @@ pub(crate) struct Pending {
     /// The current row's candidates' derivatives.
     row: Vec<(f64, f64)>,
     close_calls: Vec<CloseCall>,
+    /// The current row's classification (scratch, one byte per pixel).
+    codes: Vec<u8>,
 }
 
 /// A pixel whose screened comparisons were too close to call: its derivatives and the
@@ -83,48 +85,105 @@ struct CloseCall {
     magnitudes: [[f64; 3]; 3],
 }
 
+/// What the suppression makes of one pixel before the magnitude's maximum is known.
+const SKIP: u8 = 0;
+const MAXIMUM: u8 = 1;
+const CLOSE_CALL: u8 = 2;
+
 /// Interpolated non-maximum suppression of interior row `y`, whose bytes in the band start at
 /// `at`: marks the local maxima along the gradient that may be `> low` as [`CANDIDATE`]s,
 /// or leaves them in `pending`. Border columns are never kept.
-pub(crate) fn suppress_row<'a>(
-    n: &Neighbourhood<'a>,
+pub(crate) fn suppress_row(
+    n: &Neighbourhood<'_>,
     screen: Screen,
     largest_so_far: f64,
     at: usize,
     keep: &mut [u8],
     pending: &mut Pending,
 ) {
+    let w = n.row.m.len();
+    pending.codes.resize(w, SKIP);
+    pulp::Arch::new().dispatch(ClassifyRow {
+        n,
+        screen,
+        largest_so_far,
+        codes: &mut pending.codes,
+    });
     let rows = [n.up, n.row, n.down];
-    let margin = screen.margin.unwrap_or(0.0);
-    let floor = screen.low * largest_so_far * (1.0 - 2.0 * margin);
-    // Each pixel's three neighbours in a row, as arrays (`array_windows` is newer than the
-    // MSRV).
-    let triples = |row: &'a [f64]| row.windows(3).map(|w| [w[0], w[1], w[2]]);
-    let windows = triples(n.up.m).zip(triples(n.row.m)).zip(triples(n.down.m));
-    let gradients = n.row.dx.iter().zip(n.row.dy).skip(1);
-    for (x, (((up, row), down), (&ix, &iy))) in (1..).zip(windows.zip(gradients)) {
-        let centre = row[1];
-        if centre <= floor {
-            continue;
-        }
-        let gradient = (ix, iy);
-        let (is_max, close) = local_maximum(&[up, row, down], gradient, margin);
-        if screen.margin.is_some() && (close || near(centre, 0.0, margin)) {
+    // Branch-free for the maxima (a random sixth of the pixels on speckle): every pixel's
+    // gradient is written at the end of the row's list, which grows by one only for a maximum.
+    pending.row.resize(w, (0.0, 0.0));
+    let mut maxima = 0;
+    let interior = (keep.iter_mut().zip(&pending.codes).enumerate())
+        .take(w.saturating_sub(1))
+        .skip(1);
+    for (x, (byte, &code)) in interior {
+        let is_max = code == MAXIMUM;
+        *byte = if is_max { CANDIDATE } else { *byte };
+        pending.row[maxima] = (n.row.dx[x], n.row.dy[x]);
+        maxima += usize::from(is_max);
+        if code == CLOSE_CALL {
             let magnitudes = std::array::from_fn(|r| {
                 std::array::from_fn(|c| rows[r].dx[x + c - 1].hypot(rows[r].dy[x + c - 1]))
             });
             pending.close_calls.push(CloseCall {
                 at: at + x,
-                gradient,
+                gradient: (n.row.dx[x], n.row.dy[x]),
                 magnitudes,
             });
-        } else if is_max {
-            keep[x] = CANDIDATE;
-            pending.row.push(gradient);
         }
     }
+    pending.row.truncate(maxima);
     pending.gradients.push(pending.row.as_slice().into());
     pending.row.clear();
+}
+
+/// Classifies the interior pixels of a row into `codes` ([`SKIP`], [`MAXIMUM`] or
+/// [`CLOSE_CALL`]) under pulp's runtime dispatch (AVX2 where the CPU has it): the same
+/// operations per pixel in the same order on every machine, so the same decisions.
+struct ClassifyRow<'a, 'n> {
+    n: &'a Neighbourhood<'n>,
+    screen: Screen,
+    largest_so_far: f64,
+    codes: &'a mut [u8],
+}
+
+impl pulp::WithSimd for ClassifyRow<'_, '_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<V: pulp::Simd>(self, _: V) {
+        let Self {
+            n,
+            screen,
+            largest_so_far,
+            codes,
+        } = self;
+        let w = codes.len();
+        if w < 3 {
+            return;
+        }
+        let margin = screen.margin.unwrap_or(0.0);
+        let floor = screen.low * largest_so_far * (1.0 - 2.0 * margin);
+        // Interior pixel `i + 1` reads index `i + k` of each `[k]` slice below: equal lengths
+        // let the compiler drop the bounds checks and vectorise the loop.
+        let count = w - 2;
+        let (up, row, down) = (
+            shifted(n.up.m, count),
+            shifted(n.row.m, count),
+            shifted(n.down.m, count),
+        );
+        let (dx, dy) = (&n.row.dx[1..count + 1], &n.row.dy[1..count + 1]);
+        let codes = &mut codes[1..count + 1];
+        for i in 0..count {
+            let m = [
+                [up[0][i], up[1][i], up[2][i]],
+                [row[0][i], row[1][i], row[2][i]],
+                [down[0][i], down[1][i], down[2][i]],
+            ];
+            codes[i] = classify(&m, (dx[i], dy[i]), screen, floor);
+        }
+    }
 }
 
 impl Pending {
@@ -173,11 +232,37 @@ impl Pending {
     }
 }
 
+/// `r[k..k + count]` for `k` = 0, 1, 2: each pixel's left neighbour, itself and its right one.
+#[inline(always)]
+fn shifted(r: &[f64], count: usize) -> [&[f64]; 3] {
+    [&r[..count], &r[1..count + 1], &r[2..count + 2]]
+}
+
+/// The [`ClassifyRow`] code of a pixel with magnitudes `m` around it and `gradient`.
+#[inline(always)]
+fn classify(m: &[[f64; 3]; 3], gradient: (f64, f64), screen: Screen, floor: f64) -> u8 {
+    let centre = m[1][1];
+    let margin = screen.margin.unwrap_or(0.0);
+    let (is_max, close) = local_maximum(m, gradient, margin);
+    // Not `centre > floor`: a NaN centre goes on to the tests, as it always has.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    let passes = !(centre <= floor);
+    let close = screen.margin.is_some() & (close | near(centre, 0.0, margin));
+    let code = if close {
+        CLOSE_CALL
+    } else {
+        u8::from(is_max) * MAXIMUM
+    };
+    u8::from(passes) * code
+}
+
 /// Whether `a` and `b` are within `margin` of each other (relative to the larger), or their
 /// scale is out of [`SCREEN_RANGE`], or either is NaN: a comparison too close to call.
+#[inline(always)]
 fn near(a: f64, b: f64, margin: f64) -> bool {
     let scale = a.abs().max(b.abs());
-    !((a - b).abs() > margin * scale && SCREEN_RANGE.contains(&scale))
+    let in_range = (scale >= *SCREEN_RANGE.start()) & (scale <= *SCREEN_RANGE.end());
+    !(((a - b).abs() > margin * scale) & in_range)
 }
 
 /// Whether the centre of the 3 × 3 magnitudes `m` (rows up, the pixel's, down), whose
@@ -187,32 +272,33 @@ fn near(a: f64, b: f64, margin: f64) -> bool {
 fn local_maximum(m: &[[f64; 3]; 3], (ix, iy): (f64, f64), margin: f64) -> (bool, bool) {
     let [up, row, down] = m;
     let centre = row[1];
-    let mut close = false;
-    let mut at_least_both = |g1: f64, g2: f64| {
-        let first = centre >= g1;
-        close |= near(centre, g1, margin) || (first && near(centre, g2, margin));
-        first && centre >= g2
-    };
-    let lerp = |a: f64, b: f64, d: f64| a * (1.0 - d) + b * d;
-    // A pixel may fall in two sectors on their boundary; it is kept if either keeps it.
-    let mut kept = false;
-    if (iy <= 0.0 && ix > -iy) || (iy >= 0.0 && ix < -iy) {
-        let d = (iy / ix).abs();
-        kept |= at_least_both(lerp(row[2], up[2], d), lerp(row[0], down[0], d));
-    }
-    if (ix > 0.0 && -iy >= ix) || (ix < 0.0 && -iy <= ix) {
-        let d = (ix / iy).abs();
-        kept |= at_least_both(lerp(up[1], up[2], d), lerp(down[1], down[0], d));
-    }
-    if (ix <= 0.0 && ix > iy) || (ix >= 0.0 && ix < iy) {
-        let d = (ix / iy).abs();
-        kept |= at_least_both(lerp(up[1], up[0], d), lerp(down[1], down[2], d));
-    }
-    if (iy < 0.0 && ix <= iy) || (iy > 0.0 && ix >= iy) {
-        let d = (iy / ix).abs();
-        kept |= at_least_both(lerp(row[0], up[0], d), lerp(row[2], down[2], d));
-    }
-    (kept, close)
+    // The four sectors of the gradient's direction; every non-zero gradient lies in exactly
+    // one (a zero or NaN one in none). The neighbours are chosen by selects rather than
+    // branches, so that [`ClassifyRow`] vectorises.
+    let a = (iy <= 0.0) & (ix > -iy) | (iy >= 0.0) & (ix < -iy);
+    let b = (ix > 0.0) & (-iy >= ix) | (ix < 0.0) & (-iy <= ix);
+    let c = (ix <= 0.0) & (ix > iy) | (ix >= 0.0) & (ix < iy);
+    let d = (iy < 0.0) & (ix <= iy) | (iy > 0.0) & (ix >= iy);
+    let pick = |condition: bool, yes: f64, no: f64| if condition { yes } else { no };
+    // Sectors a and d interpolate between a row neighbour and a diagonal by |iy / ix|, b and c
+    // between a column neighbour and a diagonal by |ix / iy|.
+    let along_row = a | d;
+    let fraction = (pick(along_row, iy, ix) / pick(along_row, ix, iy)).abs();
+    let (first_from, second_from) = (
+        pick(along_row, pick(a, row[2], row[0]), up[1]),
+        pick(along_row, pick(a, row[0], row[2]), down[1]),
+    );
+    let towards_right_up = a | b;
+    let (first_to, second_to) = (
+        pick(towards_right_up, up[2], up[0]),
+        pick(towards_right_up, down[0], down[2]),
+    );
+    let lerp = |from: f64, to: f64| from * (1.0 - fraction) + to * fraction;
+    let (g1, g2) = (lerp(first_from, first_to), lerp(second_from, second_to));
+    let within = a | b | c | d;
+    let first = centre >= g1;
+    let close = near(centre, g1, margin) | (first & near(centre, g2, margin));
+    (within & first & (centre >= g2), within & close)
 }
 
 /// Marks the hysteresis has made: a pixel of a group that holds a strong one.
@@ -296,8 +382,82 @@ mod tests {
     use crate::bands::row_bands;
     use proptest::prelude::*;
 
+    /// The suppression's test as it was written before it went branch-free: one `if` per
+    /// sector, the reference the branch-free [`local_maximum`] must equal.
+    fn local_maximum_by_branches(
+        m: &[[f64; 3]; 3],
+        (ix, iy): (f64, f64),
+        margin: f64,
+    ) -> (bool, bool) {
+        let [up, row, down] = m;
+        let centre = row[1];
+        let mut close = false;
+        let mut at_least_both = |g1: f64, g2: f64| {
+            let first = centre >= g1;
+            close |= near(centre, g1, margin) || (first && near(centre, g2, margin));
+            first && centre >= g2
+        };
+        let lerp = |a: f64, b: f64, d: f64| a * (1.0 - d) + b * d;
+        // A pixel may fall in two sectors on their boundary; it is kept if either keeps it.
+        let mut kept = false;
+        if (iy <= 0.0 && ix > -iy) || (iy >= 0.0 && ix < -iy) {
+            let d = (iy / ix).abs();
+            kept |= at_least_both(lerp(row[2], up[2], d), lerp(row[0], down[0], d));
+        }
+        if (ix > 0.0 && -iy >= ix) || (ix < 0.0 && -iy <= ix) {
+            let d = (ix / iy).abs();
+            kept |= at_least_both(lerp(up[1], up[2], d), lerp(down[1], down[0], d));
+        }
+        if (ix <= 0.0 && ix > iy) || (ix >= 0.0 && ix < iy) {
+            let d = (ix / iy).abs();
+            kept |= at_least_both(lerp(up[1], up[0], d), lerp(down[1], down[2], d));
+        }
+        if (iy < 0.0 && ix <= iy) || (iy > 0.0 && ix >= iy) {
+            let d = (iy / ix).abs();
+            kept |= at_least_both(lerp(row[0], up[0], d), lerp(row[2], down[2], d));
+        }
+        (kept, close)
+    }
+
+    /// Magnitudes with ties (a few grey values), zeros and wide ranges; gradients on and off
+    /// the sectors' boundaries (`ix = ±iy`, either zero) and NaN.
+    fn magnitude() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            (0u8..4).prop_map(f64::from),
+            0.0..10.0f64,
+            (-300.0..300.0f64).prop_map(|e| 10f64.powf(e)),
+        ]
+    }
+
+    fn gradient() -> impl Strategy<Value = (f64, f64)> {
+        let component = prop_oneof![
+            Just(0.0),
+            Just(-0.0),
+            (-3i8..=3).prop_map(f64::from),
+            -10.0..10.0f64,
+            Just(f64::NAN),
+        ];
+        (component.clone(), component, 0u8..3).prop_map(|(x, y, tie)| match tie {
+            0 => (x, y),
+            1 => (x, x),
+            _ => (x, -x),
+        })
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(256))]
+
+        #[test]
+        fn the_branch_free_test_decides_as_the_branches_did(
+            m in prop::array::uniform3(prop::array::uniform3(magnitude())),
+            gradient in gradient(),
+            margin in prop_oneof![Just(0.0), Just(MARGIN), Just(1e-3)],
+        ) {
+            prop_assert_eq!(
+                local_maximum(&m, gradient, margin),
+                local_maximum_by_branches(&m, gradient, margin)
+            );
+        }
 
         /// Flooding in row bands keeps the same pixels as one flood over the whole image, for
         /// groups that wind across the borders any number of times.
