@@ -112,25 +112,31 @@ pub(crate) fn suppress_row(
     let rows = [n.up, n.row, n.down];
     // Branch-free for the maxima (a random sixth of the pixels on speckle): every pixel's
     // gradient is written at the end of the row's list, which grows by one only for a maximum.
+    // Groups of pixels that are all skipped (most of a smooth image) are passed over whole.
     pending.row.resize(w, (0.0, 0.0));
     let mut maxima = 0;
-    let interior = (keep.iter_mut().zip(&pending.codes).enumerate())
-        .take(w.saturating_sub(1))
-        .skip(1);
-    for (x, (byte, &code)) in interior {
-        let is_max = code == MAXIMUM;
-        *byte = if is_max { CANDIDATE } else { *byte };
-        pending.row[maxima] = (n.row.dx[x], n.row.dy[x]);
-        maxima += usize::from(is_max);
-        if code == CLOSE_CALL {
-            let magnitudes = std::array::from_fn(|r| {
-                std::array::from_fn(|c| rows[r].dx[x + c - 1].hypot(rows[r].dy[x + c - 1]))
-            });
-            pending.close_calls.push(CloseCall {
-                at: at + x,
-                gradient: (n.row.dx[x], n.row.dy[x]),
-                magnitudes,
-            });
+    let interior = 1..w.saturating_sub(1);
+    for start in interior.clone().step_by(GROUP) {
+        let group = start..(start + GROUP).min(interior.end);
+        let codes = &pending.codes[group.clone()];
+        if codes.iter().fold(SKIP, |any, &code| any | code) == SKIP {
+            continue;
+        }
+        for (x, &code) in group.zip(codes) {
+            let is_max = code == MAXIMUM;
+            keep[x] = if is_max { CANDIDATE } else { keep[x] };
+            pending.row[maxima] = (n.row.dx[x], n.row.dy[x]);
+            maxima += usize::from(is_max);
+            if code == CLOSE_CALL {
+                let magnitudes = std::array::from_fn(|r| {
+                    std::array::from_fn(|c| rows[r].dx[x + c - 1].hypot(rows[r].dy[x + c - 1]))
+                });
+                pending.close_calls.push(CloseCall {
+                    at: at + x,
+                    gradient: (n.row.dx[x], n.row.dy[x]),
+                    magnitudes,
+                });
+            }
         }
     }
     pending.row.truncate(maxima);
@@ -175,16 +181,33 @@ impl pulp::WithSimd for ClassifyRow<'_, '_> {
         );
         let (dx, dy) = (&n.row.dx[1..count + 1], &n.row.dy[1..count + 1]);
         let codes = &mut codes[1..count + 1];
-        for i in 0..count {
-            let m = [
-                [up[0][i], up[1][i], up[2][i]],
-                [row[0][i], row[1][i], row[2][i]],
-                [down[0][i], down[1][i], down[2][i]],
-            ];
-            codes[i] = classify(&m, (dx[i], dy[i]), screen, floor);
+        let rows = [up, row, down];
+        // Rows where few pixels pass the floor (smooth grey images) skip the rest one by one,
+        // as a branch that predicts well; rows where many do (speckle) are tested whole.
+        let passing = row[1].iter().filter(|&&m| above_floor(m, floor)).count();
+        if passing * SPARSE_ROW_FRACTION < count {
+            // A search with an early exit, which the compiler does not turn back into a
+            // vectorised test of every pixel.
+            codes.fill(SKIP);
+            let mut from = 0;
+            while let Some(k) = row[1][from..].iter().position(|&m| above_floor(m, floor)) {
+                let i = from + k;
+                codes[i] = classify(around(&rows, i), (dx[i], dy[i]), screen, floor);
+                from = i + 1;
+            }
+        } else {
+            for (i, c) in codes.iter_mut().enumerate() {
+                *c = classify(around(&rows, i), (dx[i], dy[i]), screen, floor);
+            }
         }
     }
 }
+
+/// Pixels whose codes are checked together for a skip.
+const GROUP: usize = 8;
+
+/// A row is sparse when fewer than one pixel in this many passes the suppression's floor.
+const SPARSE_ROW_FRACTION: usize = 8;
 
 impl Pending {
     /// Turns the band's candidates and close calls into [`WEAK`] and [`STRONG`] pixels (or
@@ -232,21 +255,38 @@ impl Pending {
     }
 }
 
+/// The 3 × 3 magnitudes around pixel `i` of [`shifted`] rows (up, the pixel's, down).
+#[inline(always)]
+fn around(rows: &[[&[f64]; 3]; 3], i: usize) -> [[f64; 3]; 3] {
+    let [up, row, down] = rows;
+    [
+        [up[0][i], up[1][i], up[2][i]],
+        [row[0][i], row[1][i], row[2][i]],
+        [down[0][i], down[1][i], down[2][i]],
+    ]
+}
+
 /// `r[k..k + count]` for `k` = 0, 1, 2: each pixel's left neighbour, itself and its right one.
 #[inline(always)]
 fn shifted(r: &[f64], count: usize) -> [&[f64]; 3] {
     [&r[..count], &r[1..count + 1], &r[2..count + 2]]
 }
 
+/// Whether a pixel of magnitude `m` goes on to the suppression's tests. Not `m > floor`: a
+/// NaN goes on too, as it always has.
+#[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
+fn above_floor(m: f64, floor: f64) -> bool {
+    !(m <= floor)
+}
+
 /// The [`ClassifyRow`] code of a pixel with magnitudes `m` around it and `gradient`.
 #[inline(always)]
-fn classify(m: &[[f64; 3]; 3], gradient: (f64, f64), screen: Screen, floor: f64) -> u8 {
+fn classify(m: [[f64; 3]; 3], gradient: (f64, f64), screen: Screen, floor: f64) -> u8 {
     let centre = m[1][1];
     let margin = screen.margin.unwrap_or(0.0);
-    let (is_max, close) = local_maximum(m, gradient, margin);
-    // Not `centre > floor`: a NaN centre goes on to the tests, as it always has.
-    #[allow(clippy::neg_cmp_op_on_partial_ord)]
-    let passes = !(centre <= floor);
+    let (is_max, close) = local_maximum(&m, gradient, margin);
+    let passes = above_floor(centre, floor);
     let close = screen.margin.is_some() & (close | near(centre, 0.0, margin));
     let code = if close {
         CLOSE_CALL
