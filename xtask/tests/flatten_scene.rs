@@ -44,7 +44,8 @@ fn the_body_scene_loses_its_range_trend_and_keeps_its_parts() {
         "the scene's near field is brighter: {before}"
     );
     assert!(after.abs() <= 3.0, "flattened: {after}");
-    // Every part stays brighter than the seabed around it.
+    // The parts' pixels stay brighter than the flattened seabed (128): their median, over all
+    // five parts, at least 10 levels above it.
     let part_median = |img: &image::GrayImage| {
         let values: Vec<u8> = img
             .enumerate_pixels()

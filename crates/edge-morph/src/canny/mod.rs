@@ -359,17 +359,27 @@ fn largest_square(dx: &[f64], dy: &[f64]) -> f64 {
     lanes.iter().fold(tail, |m, &lane| m.max(lane))
 }
 
-/// Runs `f` under pulp's runtime dispatch (AVX2 where the CPU has it), for loops that
-/// vectorise and are `#[inline(always)]`: the same operations in the same order, so the same
-/// bits on every machine.
-struct Dispatched<F>(F);
+/// The screening magnitudes of a gradient row, and (`largest`, for the band's own rows) the
+/// running maximum, under pulp's runtime dispatch (AVX2 where the CPU has it): a struct whose
+/// `with_simd` is `#[inline(always)]`, as a closure there was not inlined and ran at the SSE2
+/// baseline. The same operations in the same order, so the same bits on every machine.
+struct ScreenRow<'a> {
+    dx: &'a [f64],
+    dy: &'a [f64],
+    m: &'a mut [f64],
+    largest: Option<&'a mut Largest>,
+    norm: fn(f64, f64) -> f64,
+}
 
-impl<R, F: FnOnce() -> R> pulp::WithSimd for Dispatched<F> {
-    type Output = R;
+impl pulp::WithSimd for ScreenRow<'_> {
+    type Output = ();
 
     #[inline(always)]
-    fn with_simd<V: pulp::Simd>(self, _: V) -> R {
-        (self.0)()
+    fn with_simd<V: pulp::Simd>(self, _: V) {
+        if let Some(largest) = self.largest {
+            largest.add_row(self.dx, self.dy, self.norm);
+        }
+        screening_magnitude(self.dx, self.dy, self.m);
     }
 }
 
@@ -452,12 +462,13 @@ fn suppress_non_maxima<S: RowSource>(
                    y: usize| {
         let [dx, dy, m] = &mut ring[y % 3];
         gradient.row(y, dx, dy);
-        pulp::Arch::new().dispatch(Dispatched(|| {
-            if rows.contains(&y) {
-                largest.add_row(dx, dy, norm);
-            }
-            screening_magnitude(dx, dy, m);
-        }));
+        pulp::Arch::new().dispatch(ScreenRow {
+            dx,
+            dy,
+            m,
+            largest: rows.contains(&y).then_some(largest),
+            norm,
+        });
     };
     gradient.start_at(first - 1);
     compute(gradient, &mut ring, &mut largest, first - 1);
