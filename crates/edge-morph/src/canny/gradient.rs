@@ -306,8 +306,11 @@ impl<S: RowSource> pulp::WithSimd for ComputeRow<'_, S> {
 }
 
 /// Pixels per register block in the convolutions: each block's sums stay in registers over
-/// all taps, and the compiler vectorises across the block.
-const BLOCK: usize = 8;
+/// all taps, and the compiler vectorises across the block. Each pixel's sum is a chain of
+/// dependent adds (one per tap), so a block must hold enough independent chains to hide the
+/// add's latency: 8 pixels (two AVX2 registers) left the convolutions latency-bound; 32 (eight
+/// registers of four) made the exact 8 Mpx Canny of the criterion bench about 20 % faster.
+const BLOCK: usize = 32;
 
 /// Convolution along a row from its replicate-padded copy (`r` extra values at each end):
 /// `out[x] = Σ_j k[j] · padded[x + 2r − j]`, summed for j ascending from 0.0.
