@@ -73,6 +73,10 @@ impl Level {
     /// `map[image] > grey`, without the mapped image: through a 256-entry table of which grey
     /// levels pass.
     ///
+    /// When the passing levels are all those from some grey level up (the identity, and any
+    /// non-decreasing map such as the improved Otsu's power law), each pixel is one comparison,
+    /// which vectorises; a table lookup per pixel was 3 % of the 8 Mpx pipeline's time.
+    ///
     /// ```
     /// use seg_otsu::Level;
     /// let img = image::GrayImage::from_raw(4, 1, vec![10, 104, 105, 200]).unwrap();
@@ -83,17 +87,25 @@ impl Level {
     pub fn binarize_mapped(&self, image: &GrayImage, map: &[u8; 256]) -> Mask {
         let cut = self.first_foreground();
         let passes: [u8; 256] = std::array::from_fn(|v| u8::from(u16::from(map[v]) >= cut));
-        Mask::from_bytes(
-            image.width() as usize,
-            image.height() as usize,
-            image
-                .as_raw()
-                .iter()
-                .map(|&v| passes[usize::from(v)])
-                .collect(),
-        )
-        .expect("one byte per pixel")
+        let pixels = image.as_raw();
+        let bytes = match step_at(&passes).map(u8::try_from) {
+            Some(Ok(from)) => pixels.iter().map(|&v| u8::from(v >= from)).collect(),
+            Some(Err(_)) => vec![0; pixels.len()],
+            None => pixels.iter().map(|&v| passes[usize::from(v)]).collect(),
+        };
+        Mask::from_bytes(image.width() as usize, image.height() as usize, bytes)
+            .expect("one byte per pixel")
     }
+}
+
+/// The grey level from which every level of `passes` is 1 and below which every one is 0
+/// (256 when none passes), or `None` when the passing levels are not such a step.
+fn step_at(passes: &[u8; 256]) -> Option<u16> {
+    let from = passes.iter().position(|&p| p == 1).unwrap_or(256);
+    passes[from..]
+        .iter()
+        .all(|&p| p == 1)
+        .then_some(from as u16)
 }
 
 /// A global threshold method computed from a histogram; `seg-baselines` implements it too, so

@@ -1,5 +1,5 @@
-//! Properties of the levels: range, two-valued images, permutation invariance, degenerate
-//! and bad input.
+//! Properties of the levels: range, two-valued images, permutation invariance, binarisation,
+//! degenerate and bad input.
 
 use image::GrayImage;
 use proptest::prelude::*;
@@ -59,6 +59,25 @@ proptest! {
         for v in 0..=255u8 {
             prop_assert_eq!(h.count(v), img.as_raw().iter().filter(|&&p| p == v).count() as u64);
         }
+    }
+
+    #[test]
+    fn binarize_mapped_is_the_map_then_the_strict_comparison(
+        img in images(),
+        grey in 0.0f64..=255.0,
+        map in prop::collection::vec(any::<u8>(), 256),
+        sorted in any::<bool>(),
+    ) {
+        // Sorted maps take the one-comparison path, the others the table; both must be
+        // `map[v] > grey` per pixel.
+        let mut map: [u8; 256] = map.try_into().unwrap();
+        if sorted {
+            map.sort_unstable();
+        }
+        let level = seg_otsu::Level::from_grey(grey);
+        let bw = level.binarize_mapped(&img, &map);
+        let expected: Vec<u8> = img.as_raw().iter().map(|&v| u8::from(f64::from(map[usize::from(v)]) > grey)).collect();
+        prop_assert_eq!(bw.as_bytes(), &expected[..]);
     }
 
     #[test]
