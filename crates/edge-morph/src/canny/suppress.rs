@@ -360,7 +360,9 @@ pub(crate) fn hysteresis(mut candidates: Mask, bands: &[Range<usize>]) -> Mask {
     on_threads(band_rows_mut(bytes, w, bands), |band| {
         let mut stack = Vec::new();
         let mut from = 0;
-        while let Some(offset) = band[from..].iter().position(|&b| b == STRONG) {
+        // A vectorised search: a byte at a time, the seeds' search was 2.5 % of the 8 Mpx
+        // pipeline's time.
+        while let Some(offset) = memchr::memchr(STRONG, &band[from..]) {
             let seed = from + offset;
             from = seed + 1;
             flood(band, w, seed, &mut stack);
