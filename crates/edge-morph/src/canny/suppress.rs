@@ -69,7 +69,11 @@ pub(crate) struct Pending {
     /// hold up to twice their 16 bytes each at its last doubling. (Their `hypot` alone would
     /// take half the memory, but it cost 8 % of the 8 Mpx pipeline's time; the threshold
     /// test needs it only when the screening magnitude is within the margin of a threshold.)
-    gradients: Vec<Box<[(f64, f64)]>>,
+    /// Each row's slice comes with the offset of the row's first byte in the band, so that
+    /// [`Pending::resolve`] marks a row at a time.
+    gradients: Vec<(usize, Box<[(f64, f64)]>)>,
+    /// The rows' width.
+    width: usize,
     /// The current row's candidates' derivatives.
     row: Vec<(f64, f64)>,
     close_calls: Vec<CloseCall>,
@@ -140,7 +144,8 @@ pub(crate) fn suppress_row(
         }
     }
     pending.row.truncate(maxima);
-    pending.gradients.push(pending.row.as_slice().into());
+    pending.width = w;
+    pending.gradients.push((at, pending.row.as_slice().into()));
     pending.row.clear();
 }
 
@@ -221,38 +226,105 @@ impl Pending {
         (low, high): (f64, f64),
         screen: Screen,
     ) {
-        let mark = |m: f64| {
-            if m > high {
-                STRONG
-            } else if m > low {
-                WEAK
-            } else {
-                0
+        let mut marks = Vec::new();
+        for (at, gradients) in &self.gradients {
+            // One slot more than the candidates: the scatter below reads one ahead.
+            marks.clear();
+            marks.resize(gradients.len() + 1, 0);
+            let (row_marks, _) = marks.split_at_mut(gradients.len());
+            pulp::Arch::new().dispatch(MarkCandidates {
+                gradients,
+                max,
+                thresholds: (low, high),
+                margin: screen.margin,
+                marks: row_marks,
+            });
+            for (mark, &gradient) in row_marks.iter_mut().zip(gradients.iter()) {
+                if *mark == RECHECK {
+                    *mark = rechecked(gradient, max, (low, high), screen.margin);
+                }
             }
-        };
-        let magnitude = |(dx, dy): (f64, f64)| {
-            let m = root_or_hypot(dx, dy) / max;
-            match screen.margin {
-                Some(margin) if near(m, low, margin) || near(m, high, margin) => dx.hypot(dy) / max,
-                _ => m,
+            // Branch-free, by masks (a select here compiled to a branch): the candidates are a
+            // random sixth of the pixels on speckle. The index is clamped so that the slice's
+            // bounds check folds away; the spare slot is read past the last candidate only.
+            let last = gradients.len();
+            let marks = &marks[..=last];
+            let mut next = 0;
+            for byte in &mut keep[*at..*at + self.width] {
+                let candidate = u8::from(*byte == CANDIDATE);
+                let select = 0u8.wrapping_sub(candidate);
+                *byte = (marks[next.min(last)] & select) | (*byte & !select);
+                next += usize::from(candidate);
             }
-        };
-        let mut gradients = self.gradients.iter().flat_map(|row| row.iter());
-        for (byte, &gradient) in keep
-            .iter_mut()
-            .filter(|b| **b == CANDIDATE)
-            .zip(&mut gradients)
-        {
-            *byte = mark(magnitude(gradient));
+            debug_assert_eq!(next, gradients.len(), "one gradient per candidate");
         }
-        debug_assert!(gradients.next().is_none(), "one gradient per candidate");
         for call in self.close_calls {
             let m = call.magnitudes.map(|row| row.map(|m| m / max));
             if m[1][1] > low && local_maximum(&m, call.gradient, 0.0).0 {
-                keep[call.at] = mark(m[1][1]);
+                keep[call.at] = mark(m[1][1], (low, high));
             }
         }
     }
+}
+
+/// A candidate's mark that [`MarkCandidates`] leaves to [`rechecked`].
+const RECHECK: u8 = 0xFF;
+
+/// What a kept pixel of normalised magnitude `m` becomes: [`STRONG`] above `high`, [`WEAK`]
+/// above `low`, else nothing.
+#[inline(always)]
+fn mark(m: f64, (low, high): (f64, f64)) -> u8 {
+    if m > high {
+        STRONG
+    } else if m > low {
+        WEAK
+    } else {
+        0
+    }
+}
+
+/// The marks of one row's candidates from their derivatives, under pulp's runtime dispatch
+/// (the roots and divisions vectorise): `sqrt(dx² + dy²) / max` where the sum of squares is
+/// in [`ROOT_RANGE`] and the result is not within `margin` of a threshold, else [`RECHECK`].
+///
+/// [`ROOT_RANGE`]: super::ROOT_RANGE
+struct MarkCandidates<'a> {
+    gradients: &'a [(f64, f64)],
+    max: f64,
+    thresholds: (f64, f64),
+    margin: Option<f64>,
+    marks: &'a mut [u8],
+}
+
+impl pulp::WithSimd for MarkCandidates<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<V: pulp::Simd>(self, _: V) {
+        let (low, high) = self.thresholds;
+        let (checked, margin) = (self.margin.is_some(), self.margin.unwrap_or(0.0));
+        let range = super::ROOT_RANGE;
+        for (mark_out, &(dx, dy)) in self.marks.iter_mut().zip(self.gradients) {
+            let squared = dx * dx + dy * dy;
+            let m = squared.sqrt() / self.max;
+            let rooted = (squared >= *range.start()) & (squared <= *range.end());
+            let close = checked & (near(m, low, margin) | near(m, high, margin));
+            let code = mark(m, self.thresholds);
+            *mark_out = if rooted & !close { code } else { RECHECK };
+        }
+    }
+}
+
+/// The mark of a candidate [`MarkCandidates`] could not settle: on `root_or_hypot / max`, and
+/// on `hypot / max` where that is within `margin` of a threshold, as MATLAB's values decide.
+fn rechecked((dx, dy): (f64, f64), max: f64, thresholds: (f64, f64), margin: Option<f64>) -> u8 {
+    let (low, high) = thresholds;
+    let m = root_or_hypot(dx, dy) / max;
+    let m = match margin {
+        Some(margin) if near(m, low, margin) || near(m, high, margin) => dx.hypot(dy) / max,
+        _ => m,
+    };
+    mark(m, thresholds)
 }
 
 /// The 3 × 3 magnitudes around pixel `i` of [`shifted`] rows (up, the pixel's, down).
