@@ -4,7 +4,7 @@ use crate::components::Connectivity;
 use crate::error::Result;
 use crate::label::{Region, regions_in};
 use crate::mask::{Mask, MaskView};
-use crate::morph::{area_open_in, bridge_in, dilate_square, fill_holes_in};
+use crate::morph::{area_open_in, bridge_in, dilate_square_in, fill_holes_in};
 
 /// Parameters of [`landmark_centroids`]. The defaults are the paper's, with `min_area` the
 /// preset's `x` (30 for high-resolution side-scan, 15 for low-resolution, 40 for FLS).
@@ -83,7 +83,7 @@ pub fn landmark_centroids(
     let bands = params.threads;
     let opened = area_open_in(mask, params.min_area, params.connectivity, bands);
     let bridged = bridge_in(opened.view(), bands);
-    let dilated = dilate_square(bridged.view(), params.dilate_side)?;
+    let dilated = dilate_square_in(bridged.view(), params.dilate_side, bands)?;
     let filled = fill_holes_in(dilated.view(), params.fill_background, bands);
     let regions = regions_in(filled.view(), params.connectivity, bands);
     Ok(Algorithm2Output {

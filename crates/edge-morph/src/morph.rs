@@ -113,30 +113,52 @@ pub(crate) fn paint(out: &mut Mask, components: &Components, keep: impl Fn(usize
 /// assert_eq!(dilate_square(dot.view(), 5).unwrap().count(), 25);
 /// ```
 pub fn dilate_square(mask: MaskView<'_>, side: usize) -> Result<Mask> {
+    dilate_square_in(mask, side, 1)
+}
+
+/// [`dilate_square`] with each 3×3 pass's output rows split into `bands` bands, each on its
+/// own thread (an output row reads only the input rows around it).
+pub(crate) fn dilate_square_in(mask: MaskView<'_>, side: usize, bands: usize) -> Result<Mask> {
     if side % 2 == 0 {
         return Err(Error::EvenStructuringElement(side));
     }
     if side == 1 {
         return Ok(mask.to_mask());
     }
-    let mut scratch = vec![0u8; mask.width() * mask.height()];
     let mut out = Mask::new(mask.width(), mask.height());
-    dilate3(mask, &mut scratch, &mut out);
+    dilate3_in(mask, &mut out, bands);
     for _ in 1..side / 2 {
         let previous = out.clone();
-        dilate3(previous.view(), &mut scratch, &mut out);
+        dilate3_in(previous.view(), &mut out, bands);
     }
     Ok(out)
 }
 
-/// One 3×3 dilation of `src` into `out`, with `scratch` (same size) for the horizontal pass.
-fn dilate3(src: MaskView<'_>, scratch: &mut [u8], out: &mut Mask) {
+/// One 3×3 dilation of `src` into `out` (the same size), in row bands.
+fn dilate3_in(src: MaskView<'_>, out: &mut Mask, bands: usize) {
     let (w, h) = (src.width(), src.height());
     if w == 0 || h == 0 {
         return;
     }
+    let rows = row_bands(h, bands);
+    let band_bytes = band_rows_mut(out.bytes_mut(), w, &rows);
+    on_threads(
+        rows.into_iter().zip(band_bytes).collect(),
+        |(rows, bytes)| {
+            dilate3_rows(src, rows, bytes);
+        },
+    );
+}
+
+/// Rows `rows` of one 3×3 dilation of `src` into `out` (those rows' bytes): a horizontal
+/// 3-wide OR of each input row, kept for the three output rows that read it in a ring of
+/// three rows, then a vertical OR of three of them (both loops vectorised by the compiler).
+/// No image-sized scratch: a whole-image horizontal pass took 8 bytes per pixel of traffic
+/// and a plane of memory.
+fn dilate3_rows(src: MaskView<'_>, rows: std::ops::Range<usize>, out: &mut [u8]) {
+    let (w, h) = (src.width(), src.height());
     // Horizontal: s[x] = min(1, src[x − 1] | src[x] | src[x + 1]).
-    for (y, dst) in scratch.chunks_exact_mut(w).enumerate() {
+    let horizontal = |y: usize, dst: &mut [u8]| {
         let row = src.row(y);
         dst.copy_from_slice(row);
         if w > 1 {
@@ -146,16 +168,26 @@ fn dilate3(src: MaskView<'_>, scratch: &mut [u8], out: &mut Mask) {
         for d in dst.iter_mut() {
             *d = (*d).min(1);
         }
+    };
+    // Input row `y`'s horizontal OR in slot `y % 3`.
+    let mut ring: [Vec<u8>; 3] = std::array::from_fn(|_| vec![0; w]);
+    for y in rows.start.saturating_sub(1)..rows.start {
+        horizontal(y, &mut ring[y % 3]);
+    }
+    if let Some(y) = (rows.start < h).then_some(rows.start) {
+        horizontal(y, &mut ring[y % 3]);
     }
     // Vertical: out[y] = s[y − 1] | s[y] | s[y + 1].
-    let bytes = out.bytes_mut();
-    for (y, dst) in bytes.chunks_exact_mut(w).enumerate() {
-        dst.copy_from_slice(&scratch[y * w..(y + 1) * w]);
+    for (y, dst) in rows.zip(out.chunks_exact_mut(w)) {
+        if y + 1 < h {
+            horizontal(y + 1, &mut ring[(y + 1) % 3]);
+        }
+        dst.copy_from_slice(&ring[y % 3]);
         if y > 0 {
-            or_into(dst, &scratch[(y - 1) * w..y * w]);
+            or_into(dst, &ring[(y - 1) % 3]);
         }
         if y + 1 < h {
-            or_into(dst, &scratch[(y + 1) * w..(y + 2) * w]);
+            or_into(dst, &ring[(y + 1) % 3]);
         }
     }
 }
