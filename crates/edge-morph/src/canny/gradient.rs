@@ -39,18 +39,21 @@ impl RowSource for &FloatImage {
 /// whole image. Each pixel there sums `k[dy][dx] · b` in row-major kernel order from 0.0; with
 /// `b` ∈ {0, 1} every term is `k` or 0, and adding 0.0 changes nothing, so a pixel's value
 /// depends only on which of its neighbours are set. For a 3×3 kernel those 9 bits index a
-/// table of the 512 sums, computed in the same order.
+/// table of the 512 sums, computed in the same order (the kernel's row-major order, whatever
+/// the order of the bits in the index).
 #[derive(Clone)]
 pub(crate) struct SmoothedMask<'a> {
     mask: MaskView<'a>,
     kernel: &'a [f64],
     side: usize,
-    /// `sums[code]`: the kernel's sum over the set bits of `code` (bit `3·dy + dx`), for 3×3.
+    /// `sums[code]`: the kernel's sum over the set bits of `code`, for 3×3. Bit `3·dx + dy`
+    /// is the neighbour in column `dx` and row `dy` of the window: column-major, so that a
+    /// column's three pixels are three adjacent bits.
     sums: Vec<f64>,
     padded: Vec<f64>,
-    /// 3×3 only: one mask row as 0/1 with a replicated pixel at each end, and the codes.
-    bits: Vec<u8>,
-    codes: Vec<u16>,
+    /// 3×3 only: each column's three pixels as 3 bits (up, centre, down), with a replicated
+    /// column at each end.
+    columns: Vec<u8>,
 }
 
 impl<'a> SmoothedMask<'a> {
@@ -59,10 +62,10 @@ impl<'a> SmoothedMask<'a> {
         let sums = if side == 3 {
             (0..512u16)
                 .map(|code| {
-                    kernel
-                        .iter()
-                        .enumerate()
-                        .fold(0.0, |acc, (i, &k)| acc + k * f64::from(code >> i & 1))
+                    kernel.iter().enumerate().fold(0.0, |acc, (i, &k)| {
+                        let (dy, dx) = (i / 3, i % 3);
+                        acc + k * f64::from(code >> (3 * dx + dy) & 1)
+                    })
                 })
                 .collect()
         } else {
@@ -70,8 +73,7 @@ impl<'a> SmoothedMask<'a> {
         };
         Self {
             padded: vec![0.0; mask.width() + side - 1],
-            bits: vec![0; mask.width() + 2],
-            codes: vec![0; mask.width()],
+            columns: vec![0; mask.width() + 2],
             mask,
             kernel,
             side,
@@ -79,31 +81,24 @@ impl<'a> SmoothedMask<'a> {
         }
     }
 
-    /// 3×3 kernels: one table lookup per pixel.
+    /// 3×3 kernels: one table lookup per pixel, its index built in two loops that vectorise
+    /// (each column's three bits, then three adjacent columns' bits).
     fn read_row_3x3(&mut self, y: usize, out: &mut [f64]) {
         let (w, h) = (self.mask.width(), self.mask.height());
-        let rows = [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|sy| self.mask.row(sy));
-        for (dy, row) in rows.iter().enumerate() {
-            // The row as 0/1 with one replicated pixel at each end.
-            self.bits[0] = u8::from(row[0] != 0);
-            for (bit, &b) in self.bits[1..=w].iter_mut().zip(row.iter()) {
-                *bit = u8::from(b != 0);
-            }
-            self.bits[w + 1] = u8::from(row[w - 1] != 0);
-            // Bits 3·dy + dx for dx = 0, 1, 2: the left neighbour, the pixel, the right one.
-            let shift = 3 * dy;
-            let triples = self.bits.windows(3);
-            for (code, t) in self.codes.iter_mut().zip(triples) {
-                let triple = u16::from(t[0]) | u16::from(t[1]) << 1 | u16::from(t[2]) << 2;
-                *code = if dy == 0 {
-                    triple
-                } else {
-                    *code | triple << shift
-                };
-            }
+        let [up, centre, down] =
+            [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|sy| self.mask.row(sy));
+        let columns = &mut self.columns[1..=w];
+        for (((c, &u), &m), &d) in columns.iter_mut().zip(up).zip(centre).zip(down) {
+            *c = u8::from(u != 0) | u8::from(m != 0) << 1 | u8::from(d != 0) << 2;
         }
-        for (o, &code) in out.iter_mut().zip(&self.codes) {
-            *o = self.sums[usize::from(code)];
+        // The replicated border columns.
+        self.columns[0] = self.columns[1];
+        self.columns[w + 1] = self.columns[w];
+        let windows = self.columns.windows(3);
+        for (o, window) in out.iter_mut().zip(windows) {
+            let code =
+                usize::from(window[0]) | usize::from(window[1]) << 3 | usize::from(window[2]) << 6;
+            *o = self.sums[code & 511];
         }
     }
 }
@@ -360,5 +355,41 @@ fn combine_rows(ring: &[f64], w: usize, slots: &[usize], k: &[f64], out: &mut [f
             acc += kj * ring[slot * w + x];
         }
         *o = acc;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mask::Mask;
+    use crate::{FloatImage, filter_replicate};
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The smoothed mask's rows are `filter_replicate`'s, bit for bit, for any mask and any
+        /// square kernel: asymmetric ones too, where a table indexed in the wrong bit order
+        /// would sum the wrong neighbours (a symmetric kernel hides that up to rounding).
+        #[test]
+        fn smoothed_mask_rows_are_filter_replicates(
+            (w, h, bits) in (1usize..20, 1usize..20).prop_flat_map(|(w, h)| {
+                (Just(w), Just(h), prop::collection::vec(any::<bool>(), w * h))
+            }),
+            side in prop_oneof![Just(1usize), Just(3), Just(5)],
+            seed in prop::collection::vec(-1.0f64..1.0, 25),
+        ) {
+            let mask = Mask::from_fn(w, h, |x, y| bits[y * w + x]);
+            let kernel = &seed[..side * side];
+            let whole = filter_replicate(&FloatImage::from_mask(&mask), kernel).unwrap();
+            let mut rows = SmoothedMask::new(mask.view(), kernel, side);
+            let mut row = vec![0.0; w];
+            for y in 0..h {
+                rows.read_row(y, &mut row);
+                let expected = &whole.pixels()[y * w..(y + 1) * w];
+                prop_assert!(
+                    row.iter().zip(expected).all(|(a, b)| a.to_bits() == b.to_bits()),
+                    "row {}: {:?} against {:?}", y, row, expected
+                );
+            }
+        }
     }
 }
