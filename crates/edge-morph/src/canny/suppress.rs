@@ -74,8 +74,8 @@ pub(crate) struct Pending {
     gradients: Vec<(usize, Box<[(f64, f64)]>)>,
     /// The rows' width.
     width: usize,
-    /// The current row's candidates' derivatives.
-    row: Vec<(f64, f64)>,
+    /// The current row's candidates' columns (scratch; one slot per pixel).
+    maxima_at: Vec<u32>,
     close_calls: Vec<CloseCall>,
     /// The current row's classification (scratch, one byte per pixel).
     codes: Vec<u8>,
@@ -115,9 +115,10 @@ pub(crate) fn suppress_row(
     });
     let rows = [n.up, n.row, n.down];
     // Branch-free for the maxima (a random sixth of the pixels on speckle): every pixel's
-    // gradient is written at the end of the row's list, which grows by one only for a maximum.
-    // Groups of pixels that are all skipped (most of a smooth image) are passed over whole.
-    pending.row.resize(w, (0.0, 0.0));
+    // column is written at the end of the row's list, which grows by one only for a maximum;
+    // their marks and derivatives follow in a loop over the maxima alone. Groups of pixels
+    // that are all skipped (most of a smooth image) are passed over whole.
+    pending.maxima_at.resize(w, 0);
     let mut maxima = 0;
     let interior = 1..w.saturating_sub(1);
     for start in interior.clone().step_by(GROUP) {
@@ -127,10 +128,8 @@ pub(crate) fn suppress_row(
             continue;
         }
         for (x, &code) in group.zip(codes) {
-            let is_max = code == MAXIMUM;
-            keep[x] = if is_max { CANDIDATE } else { keep[x] };
-            pending.row[maxima] = (n.row.dx[x], n.row.dy[x]);
-            maxima += usize::from(is_max);
+            pending.maxima_at[maxima] = x as u32;
+            maxima += usize::from(code == MAXIMUM);
             if code == CLOSE_CALL {
                 let magnitudes = std::array::from_fn(|r| {
                     std::array::from_fn(|c| rows[r].dx[x + c - 1].hypot(rows[r].dy[x + c - 1]))
@@ -143,10 +142,14 @@ pub(crate) fn suppress_row(
             }
         }
     }
-    pending.row.truncate(maxima);
+    let maxima_at = &pending.maxima_at[..maxima];
+    for &x in maxima_at {
+        keep[x as usize] = CANDIDATE;
+    }
+    let (dx, dy) = (n.row.dx, n.row.dy);
+    let gradients = maxima_at.iter().map(|&x| (dx[x as usize], dy[x as usize]));
     pending.width = w;
-    pending.gradients.push((at, pending.row.as_slice().into()));
-    pending.row.clear();
+    pending.gradients.push((at, gradients.collect()));
 }
 
 /// Classifies the interior pixels of a row into `codes` ([`SKIP`], [`MAXIMUM`] or
