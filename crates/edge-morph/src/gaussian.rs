@@ -68,10 +68,18 @@ pub fn filter_replicate(image: &FloatImage, kernel: &[f64]) -> Result<FloatImage
 /// `row` with `r` copies of its end pixels on each side, into `padded` (`row.len() + 2r`).
 #[inline]
 pub(crate) fn pad_replicate(row: &[f64], r: usize, padded: &mut [f64]) {
-    let w = row.len();
-    padded[..r].fill(row[0]);
-    padded[r..r + w].copy_from_slice(row);
-    padded[r + w..].fill(row[w - 1]);
+    padded[r..r + row.len()].copy_from_slice(row);
+    replicate_ends(padded, r);
+}
+
+/// `padded` (a row with `r` extra values at each end) with those ends set to copies of the
+/// row's first and last values: [`pad_replicate`] in place.
+#[inline(always)]
+pub(crate) fn replicate_ends(padded: &mut [f64], r: usize) {
+    let end = padded.len() - r;
+    let (first, last) = (padded[r], padded[end - 1]);
+    padded[..r].fill(first);
+    padded[end..].fill(last);
 }
 
 pub(crate) fn check_sigma(sigma: f64) -> Result<()> {

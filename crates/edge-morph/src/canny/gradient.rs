@@ -8,7 +8,7 @@
 //! (kernel index ascending, from 0.0), so the results are the same bits.
 
 use crate::float_image::FloatImage;
-use crate::gaussian::pad_replicate;
+use crate::gaussian::replicate_ends;
 use crate::mask::MaskView;
 
 /// Rows of an image, produced on demand (top to bottom; a row may be asked for again).
@@ -142,7 +142,8 @@ pub(crate) struct GradientRows<S> {
     derivative: Vec<f64>,
     width: usize,
     height: usize,
-    /// Ring of source rows: source row `sy` lives in slot `sy % taps`.
+    /// Ring of source rows, each with its `r` replicated values at either end (so that the
+    /// convolution along it reads it in place): source row `sy` lives in slot `sy % taps`.
     source_rows: Vec<f64>,
     /// The same rows convolved with `g` along the row.
     smoothed_rows: Vec<f64>,
@@ -150,7 +151,7 @@ pub(crate) struct GradientRows<S> {
     next_source: usize,
     /// Ring slot of each kernel tap for the current output row.
     slots: Vec<usize>,
-    column: Vec<f64>,
+    /// The column-smoothed row, with `r` replicated values at either end.
     padded: Vec<f64>,
     largest_input: f64,
     /// Small images only ([`CACHE_BYTES`]): every `(dx, dy)` row of the first pass, so that
@@ -181,11 +182,10 @@ impl<S: RowSource> GradientRows<S> {
             derivative,
             width,
             height,
-            source_rows: vec![0.0; taps * width],
+            source_rows: vec![0.0; taps * (width + taps - 1)],
             smoothed_rows: vec![0.0; taps * width],
             next_source: 0,
             slots: vec![0; taps],
-            column: vec![0.0; width],
             padded: vec![0.0; width + taps - 1],
             largest_input: 0.0,
             cache: (2 * width * height * std::mem::size_of::<f64>() <= cache_bytes)
@@ -247,35 +247,44 @@ impl<S: RowSource> GradientRows<S> {
     #[inline(always)]
     fn compute_row(&mut self, y: usize, dx: &mut [f64], dy: &mut [f64]) {
         let (w, h, taps) = (self.width, self.height, self.taps());
-        let r = taps / 2;
+        let (r, padded_width) = (taps / 2, w + taps - 1);
         while self.next_source <= (y + r).min(h - 1) {
             let sy = self.next_source;
             let slot = sy % taps;
-            let source_row = &mut self.source_rows[slot * w..(slot + 1) * w];
-            self.source.read_row(sy, source_row);
-            self.largest_input = source_row
+            let padded_row = &mut self.source_rows[slot * padded_width..][..padded_width];
+            self.source.read_row(sy, &mut padded_row[r..r + w]);
+            replicate_ends(padded_row, r);
+            self.largest_input = padded_row[r..r + w]
                 .iter()
                 .fold(self.largest_input, |m, v| m.max(v.abs()));
-            pad_replicate(source_row, r, &mut self.padded);
             let smoothed_row = &mut self.smoothed_rows[slot * w..(slot + 1) * w];
-            convolve_padded(&self.padded, &self.smooth, smoothed_row);
+            convolve_padded(padded_row, &self.smooth, smoothed_row);
             self.next_source += 1;
         }
         for (j, slot) in self.slots.iter_mut().enumerate() {
             *slot = (y + r).saturating_sub(j).min(h - 1) % taps;
         }
         // dx: smooth down the columns, then differentiate along the row.
+        let source_rows = RingRows {
+            values: &self.source_rows,
+            stride: padded_width,
+            start: r,
+        };
         combine_rows(
-            &self.source_rows,
-            w,
+            source_rows,
             &self.slots,
             &self.smooth,
-            &mut self.column,
+            &mut self.padded[r..r + w],
         );
-        pad_replicate(&self.column, r, &mut self.padded);
+        replicate_ends(&mut self.padded, r);
         convolve_padded(&self.padded, &self.derivative, dx);
         // dy: the rows smoothed along the row, differentiated down the columns.
-        combine_rows(&self.smoothed_rows, w, &self.slots, &self.derivative, dy);
+        let smoothed_rows = RingRows {
+            values: &self.smoothed_rows,
+            stride: w,
+            start: 0,
+        };
+        combine_rows(smoothed_rows, &self.slots, &self.derivative, dy);
     }
 }
 
@@ -333,15 +342,29 @@ fn convolve_padded(padded: &[f64], k: &[f64], out: &mut [f64]) {
     }
 }
 
+/// The rows of a ring buffer: slot `s`'s row starts at `s · stride + start`.
+#[derive(Clone, Copy)]
+struct RingRows<'a> {
+    values: &'a [f64],
+    stride: usize,
+    start: usize,
+}
+
 /// Convolution across rows: `out[x] = Σ_j k[j] · ring_row(slots[j])[x]`, summed for j
-/// ascending from 0.0, where `ring_row(s)` is the `w` values of `ring` at slot `s`.
+/// ascending from 0.0, where `ring_row(s)` is the `out.len()` values of `ring`'s slot `s`.
 #[inline(always)]
-fn combine_rows(ring: &[f64], w: usize, slots: &[usize], k: &[f64], out: &mut [f64]) {
+fn combine_rows(ring: RingRows<'_>, slots: &[usize], k: &[f64], out: &mut [f64]) {
+    let w = out.len();
+    let RingRows {
+        values: ring,
+        stride,
+        start,
+    } = ring;
     let mut blocks = out.chunks_exact_mut(BLOCK);
     for (b, block) in (&mut blocks).enumerate() {
         let mut acc = [0.0f64; BLOCK];
         for (&kj, &slot) in k.iter().zip(slots) {
-            let row = &ring[slot * w + b * BLOCK..][..BLOCK];
+            let row = &ring[slot * stride + start + b * BLOCK..][..BLOCK];
             for (a, &v) in acc.iter_mut().zip(row) {
                 *a += kj * v;
             }
@@ -352,7 +375,7 @@ fn combine_rows(ring: &[f64], w: usize, slots: &[usize], k: &[f64], out: &mut [f
     for (x, o) in out.iter_mut().enumerate().skip(done) {
         let mut acc = 0.0;
         for (&kj, &slot) in k.iter().zip(slots) {
-            acc += kj * ring[slot * w + x];
+            acc += kj * ring[slot * stride + start + x];
         }
         *o = acc;
     }
