@@ -71,7 +71,7 @@ pub(crate) struct Pending {
     /// test needs it only when the screening magnitude is within the margin of a threshold.)
     /// Each row's slice comes with the offset of the row's first byte in the band, so that
     /// [`Pending::resolve`] marks a row at a time.
-    gradients: Vec<(usize, Box<[(f64, f64)]>)>,
+    gradients: Vec<(usize, Box<[Gradient]>)>,
     /// The rows' width.
     width: usize,
     /// The current row's candidates' columns (scratch; one slot per pixel).
@@ -80,6 +80,9 @@ pub(crate) struct Pending {
     /// The current row's classification (scratch, one byte per pixel).
     codes: Vec<u8>,
 }
+
+/// A pixel's derivatives `(dx, dy)`.
+type Gradient = (f64, f64);
 
 /// A pixel whose screened comparisons were too close to call: its derivatives and the
 /// `hypot` magnitudes of its 3 × 3 neighbourhood.
