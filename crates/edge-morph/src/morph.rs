@@ -153,8 +153,7 @@ fn dilate3_in(src: MaskView<'_>, out: &mut Mask, bands: usize) {
 /// Rows `rows` of one 3×3 dilation of `src` into `out` (those rows' bytes): a horizontal
 /// 3-wide OR of each input row, kept for the three output rows that read it in a ring of
 /// three rows, then a vertical OR of three of them (both loops vectorised by the compiler).
-/// No image-sized scratch: a whole-image horizontal pass took 8 bytes per pixel of traffic
-/// and a plane of memory.
+/// No image-sized scratch plane for the horizontal pass. `rows` is not empty.
 fn dilate3_rows(src: MaskView<'_>, rows: std::ops::Range<usize>, out: &mut [u8]) {
     let (w, h) = (src.width(), src.height());
     // Horizontal: s[x] = min(1, src[x − 1] | src[x] | src[x + 1]).
@@ -171,10 +170,7 @@ fn dilate3_rows(src: MaskView<'_>, rows: std::ops::Range<usize>, out: &mut [u8])
     };
     // Input row `y`'s horizontal OR in slot `y % 3`.
     let mut ring: [Vec<u8>; 3] = std::array::from_fn(|_| vec![0; w]);
-    for y in rows.start.saturating_sub(1)..rows.start {
-        horizontal(y, &mut ring[y % 3]);
-    }
-    if let Some(y) = (rows.start < h).then_some(rows.start) {
+    for y in rows.start.saturating_sub(1)..=rows.start {
         horizontal(y, &mut ring[y % 3]);
     }
     // Vertical: out[y] = s[y − 1] | s[y] | s[y + 1].
@@ -299,9 +295,10 @@ pub(crate) fn bridge_in(mask: MaskView<'_>, bands: usize) -> Mask {
         rows.into_iter().zip(band_bytes).collect(),
         |(rows, bytes)| {
             // Each column's three pixels as 3 bits (up, centre, down), with a zero column on
-            // either side: two straight loops, the first vectorised, instead of one that
+            // either side; then each pixel's 9-bit index from three shifted slices of them, and
+            // the table: three straight loops, the first two vectorised, instead of one that
             // gathers nine pixels per output pixel.
-            let mut columns = vec![0u8; w + 2];
+            let (mut columns, mut codes) = (vec![0u8; w + 2], vec![0u16; w]);
             for (y, out_row) in rows.zip(bytes.chunks_exact_mut(w.max(1))) {
                 let up = if y > 0 { mask.row(y - 1) } else { &zero_row };
                 let mid = mask.row(y);
@@ -314,11 +311,12 @@ pub(crate) fn bridge_in(mask: MaskView<'_>, bands: usize) -> Mask {
                     *c = u8::from(u != 0) | u8::from(m != 0) << 1 | u8::from(d != 0) << 2;
                 }
                 // The window's three columns occupy bits 0–2, 3–5 and 6–8 of its index.
-                for (o, window) in out_row.iter_mut().zip(columns.windows(3)) {
-                    let index = usize::from(window[0])
-                        | usize::from(window[1]) << 3
-                        | usize::from(window[2]) << 6;
-                    *o = u8::from(lut[index & 511]);
+                let (left, centre, right) = (&columns[..w], &columns[1..=w], &columns[2..w + 2]);
+                for (((code, &l), &c), &r) in codes.iter_mut().zip(left).zip(centre).zip(right) {
+                    *code = u16::from(l) | u16::from(c) << 3 | u16::from(r) << 6;
+                }
+                for (o, &code) in out_row.iter_mut().zip(&codes) {
+                    *o = u8::from(lut[usize::from(code) & 511]);
                 }
             }
         },

@@ -75,7 +75,8 @@ impl Level {
     ///
     /// When the passing levels are all those from some grey level up (the identity, and any
     /// non-decreasing map such as the improved Otsu's power law), each pixel is one comparison,
-    /// which vectorises; a table lookup per pixel was 3 % of the 8 Mpx pipeline's time.
+    /// which vectorises; a table lookup per pixel was 2.7 % of the samples of the 8 Mpx mosaic's
+    /// pipeline (`perf record` of `bench-peers-worker`).
     ///
     /// ```
     /// use seg_otsu::Level;

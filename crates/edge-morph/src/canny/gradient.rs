@@ -39,21 +39,18 @@ impl RowSource for &FloatImage {
 /// whole image. Each pixel there sums `k[dy][dx] · b` in row-major kernel order from 0.0; with
 /// `b` ∈ {0, 1} every term is `k` or 0, and adding 0.0 changes nothing, so a pixel's value
 /// depends only on which of its neighbours are set. For a 3×3 kernel those 9 bits index a
-/// table of the 512 sums, computed in the same order (the kernel's row-major order, whatever
-/// the order of the bits in the index).
+/// table of the 512 sums, computed in the same order.
 #[derive(Clone)]
 pub(crate) struct SmoothedMask<'a> {
     mask: MaskView<'a>,
     kernel: &'a [f64],
     side: usize,
-    /// `sums[code]`: the kernel's sum over the set bits of `code`, for 3×3. Bit `3·dx + dy`
-    /// is the neighbour in column `dx` and row `dy` of the window: column-major, so that a
-    /// column's three pixels are three adjacent bits.
+    /// `sums[code]`: the kernel's sum over the set bits of `code` (bit `3·dy + dx`), for 3×3.
     sums: Vec<f64>,
     padded: Vec<f64>,
-    /// 3×3 only: each column's three pixels as 3 bits (up, centre, down), with a replicated
-    /// column at each end.
-    columns: Vec<u8>,
+    /// 3×3 only: one mask row as 0/1 with a replicated pixel at each end, and the codes.
+    bits: Vec<u8>,
+    codes: Vec<u16>,
 }
 
 impl<'a> SmoothedMask<'a> {
@@ -62,10 +59,10 @@ impl<'a> SmoothedMask<'a> {
         let sums = if side == 3 {
             (0..512u16)
                 .map(|code| {
-                    kernel.iter().enumerate().fold(0.0, |acc, (i, &k)| {
-                        let (dy, dx) = (i / 3, i % 3);
-                        acc + k * f64::from(code >> (3 * dx + dy) & 1)
-                    })
+                    kernel
+                        .iter()
+                        .enumerate()
+                        .fold(0.0, |acc, (i, &k)| acc + k * f64::from(code >> i & 1))
                 })
                 .collect()
         } else {
@@ -73,7 +70,8 @@ impl<'a> SmoothedMask<'a> {
         };
         Self {
             padded: vec![0.0; mask.width() + side - 1],
-            columns: vec![0; mask.width() + 2],
+            bits: vec![0; mask.width() + 2],
+            codes: vec![0; mask.width()],
             mask,
             kernel,
             side,
@@ -81,24 +79,31 @@ impl<'a> SmoothedMask<'a> {
         }
     }
 
-    /// 3×3 kernels: one table lookup per pixel, its index built in two loops that vectorise
-    /// (each column's three bits, then three adjacent columns' bits).
+    /// 3×3 kernels: one table lookup per pixel.
     fn read_row_3x3(&mut self, y: usize, out: &mut [f64]) {
         let (w, h) = (self.mask.width(), self.mask.height());
-        let [up, centre, down] =
-            [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|sy| self.mask.row(sy));
-        let columns = &mut self.columns[1..=w];
-        for (((c, &u), &m), &d) in columns.iter_mut().zip(up).zip(centre).zip(down) {
-            *c = u8::from(u != 0) | u8::from(m != 0) << 1 | u8::from(d != 0) << 2;
+        let rows = [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|sy| self.mask.row(sy));
+        for (dy, row) in rows.iter().enumerate() {
+            // The row as 0/1 with one replicated pixel at each end.
+            self.bits[0] = u8::from(row[0] != 0);
+            for (bit, &b) in self.bits[1..=w].iter_mut().zip(row.iter()) {
+                *bit = u8::from(b != 0);
+            }
+            self.bits[w + 1] = u8::from(row[w - 1] != 0);
+            // Bits 3·dy + dx for dx = 0, 1, 2: the left neighbour, the pixel, the right one.
+            let shift = 3 * dy;
+            let triples = self.bits.windows(3);
+            for (code, t) in self.codes.iter_mut().zip(triples) {
+                let triple = u16::from(t[0]) | u16::from(t[1]) << 1 | u16::from(t[2]) << 2;
+                *code = if dy == 0 {
+                    triple
+                } else {
+                    *code | triple << shift
+                };
+            }
         }
-        // The replicated border columns.
-        self.columns[0] = self.columns[1];
-        self.columns[w + 1] = self.columns[w];
-        let windows = self.columns.windows(3);
-        for (o, window) in out.iter_mut().zip(windows) {
-            let code =
-                usize::from(window[0]) | usize::from(window[1]) << 3 | usize::from(window[2]) << 6;
-            *o = self.sums[code & 511];
+        for (o, &code) in out.iter_mut().zip(&self.codes) {
+            *o = self.sums[usize::from(code)];
         }
     }
 }
@@ -313,7 +318,7 @@ impl<S: RowSource> pulp::WithSimd for ComputeRow<'_, S> {
 /// all taps, and the compiler vectorises across the block. Each pixel's sum is a chain of
 /// dependent adds (one per tap), so a block must hold enough independent chains to hide the
 /// add's latency: 8 pixels (two AVX2 registers) left the convolutions latency-bound; 32 (eight
-/// registers of four) made the exact 8 Mpx Canny of the criterion bench about 20 % faster.
+/// registers of four) made the exact 8 Mpx Canny of the criterion bench 15–25 % faster.
 const BLOCK: usize = 32;
 
 /// Convolution along a row from its replicate-padded copy (`r` extra values at each end):

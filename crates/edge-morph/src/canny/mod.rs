@@ -447,7 +447,7 @@ fn suppress_non_maxima<S: RowSource>(
 ) -> (f64, Pending) {
     let (w, h) = (gradient.width(), gradient.height());
     let mut largest = Largest::default();
-    let mut pending = Pending::default();
+    let mut pending = Pending::new(w);
     if w < 3 || h < 3 {
         // No interior, so no candidates, and the maximum is not needed.
         return (0.0, pending);

@@ -62,7 +62,6 @@ pub(crate) const MARGIN: f64 = 1e-12;
 const SCREEN_RANGE: std::ops::RangeInclusive<f64> = 1e-290..=1e290;
 
 /// What a band's suppression leaves for when the maximum is known ([`Pending::resolve`]).
-#[derive(Default)]
 pub(crate) struct Pending {
     /// The derivatives of each [`CANDIDATE`] pixel of the band, in raster order, a slice per
     /// row: on speckle a sixth of the pixels are candidates, and one growing vector would
@@ -72,7 +71,7 @@ pub(crate) struct Pending {
     /// Each row's slice comes with the offset of the row's first byte in the band, so that
     /// [`Pending::resolve`] marks a row at a time.
     gradients: Vec<(usize, Box<[Gradient]>)>,
-    /// The rows' width.
+    /// The image's width: each row's bytes in the band.
     width: usize,
     /// The current row's candidates' columns (scratch; one slot per pixel).
     maxima_at: Vec<u32>,
@@ -109,6 +108,7 @@ pub(crate) fn suppress_row(
     pending: &mut Pending,
 ) {
     let w = n.row.m.len();
+    debug_assert_eq!(w, pending.width, "rows of the image's width");
     pending.codes.resize(w, SKIP);
     pulp::Arch::new().dispatch(ClassifyRow {
         n,
@@ -151,7 +151,6 @@ pub(crate) fn suppress_row(
     }
     let (dx, dy) = (n.row.dx, n.row.dy);
     let gradients = maxima_at.iter().map(|&x| (dx[x as usize], dy[x as usize]));
-    pending.width = w;
     pending.gradients.push((at, gradients.collect()));
 }
 
@@ -221,6 +220,17 @@ const GROUP: usize = 8;
 const SPARSE_ROW_FRACTION: usize = 8;
 
 impl Pending {
+    /// Nothing pending yet, for rows `width` pixels wide.
+    pub(crate) fn new(width: usize) -> Self {
+        Self {
+            gradients: Vec::new(),
+            width,
+            maxima_at: Vec::new(),
+            close_calls: Vec::new(),
+            codes: Vec::new(),
+        }
+    }
+
     /// Turns the band's candidates and close calls into [`WEAK`] and [`STRONG`] pixels (or
     /// nothing), as MATLAB decides them on `m / max`: kept when `> low` and a local maximum,
     /// strong when `> high`. The candidates are compared on their screening magnitude, and on
@@ -295,7 +305,7 @@ fn mark(m: f64, (low, high): (f64, f64)) -> u8 {
 ///
 /// [`ROOT_RANGE`]: super::ROOT_RANGE
 struct MarkCandidates<'a> {
-    gradients: &'a [(f64, f64)],
+    gradients: &'a [Gradient],
     max: f64,
     thresholds: (f64, f64),
     margin: Option<f64>,
@@ -323,7 +333,7 @@ impl pulp::WithSimd for MarkCandidates<'_> {
 
 /// The mark of a candidate [`MarkCandidates`] could not settle: on `root_or_hypot / max`, and
 /// on `hypot / max` where that is within `margin` of a threshold, as MATLAB's values decide.
-fn rechecked((dx, dy): (f64, f64), max: f64, thresholds: (f64, f64), margin: Option<f64>) -> u8 {
+fn rechecked((dx, dy): Gradient, max: f64, thresholds: (f64, f64), margin: Option<f64>) -> u8 {
     let (low, high) = thresholds;
     let m = root_or_hypot(dx, dy) / max;
     let m = match margin {
@@ -438,8 +448,8 @@ pub(crate) fn hysteresis(mut candidates: Mask, bands: &[Range<usize>]) -> Mask {
     on_threads(band_rows_mut(bytes, w, bands), |band| {
         let mut stack = Vec::new();
         let mut from = 0;
-        // A vectorised search: a byte at a time, the seeds' search was 2.5 % of the 8 Mpx
-        // pipeline's time.
+        // A vectorised search: a byte at a time, the seeds' search was 1.2–1.6 % of the
+        // samples of the 8 Mpx mosaic's pipeline (`perf record` of `bench-peers-worker`).
         while let Some(offset) = memchr::memchr(STRONG, &band[from..]) {
             let seed = from + offset;
             from = seed + 1;
