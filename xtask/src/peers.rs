@@ -93,10 +93,16 @@ pub fn peak_rss_bytes() -> Option<u64> {
     Some(kib * 1024)
 }
 
-/// Our side, in this process: the three stages on `image`, `repeats` timed runs each.
+/// Our side, in this process: the three stages on `image`, `repeats` timed runs each. The
+/// improved stage keeps its buffers in a [`seg_otsu::Workspace`] from run to run (one per
+/// thread), as a batch does; OpenCV's side reuses its freed arrays through its allocator.
 pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxError> {
     use edge_morph::{Algorithm2Params, landmark_centroids};
-    use seg_otsu::{GlobalThreshold, ImprovedOtsuParams, Otsu, Preset, improved_otsu};
+    use seg_otsu::{
+        GlobalThreshold, ImprovedOtsuParams, Otsu, Preset, Workspace, improved_otsu,
+        improved_otsu_with,
+    };
+    use std::sync::Mutex;
     let image = sonar_io::load_gray8(image, &sonar_io::Gray8Mapping::default())?;
     let params = ImprovedOtsuParams::preset(Preset::HighResSss);
     let alg2 = Algorithm2Params::with_min_area(params.small_contour_size);
@@ -115,8 +121,10 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
     };
     // Both stages on `params.threads` threads (the row bands of Canny, N_x and Algorithm 2's
     // labelling).
-    let pipeline_with = |params: &ImprovedOtsuParams| -> Result<(), String> {
-        let r = improved_otsu(&image, params).map_err(|e| e.to_string())?;
+    let workspaces = [(); 2].map(|_| Mutex::new(Workspace::default()));
+    let pipeline_on = |params: &ImprovedOtsuParams, workspace: &Mutex<Workspace>| {
+        let mut workspace = workspace.lock().map_err(|e| e.to_string())?;
+        let r = improved_otsu_with(&image, params, &mut workspace).map_err(|e| e.to_string())?;
         let alg2 = Algorithm2Params {
             threads: params.threads,
             ..alg2
@@ -124,9 +132,9 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
         std::hint::black_box(
             landmark_centroids(r.binary.view(), &alg2).map_err(|e| e.to_string())?,
         );
-        Ok(())
+        Ok::<(), String>(())
     };
-    let pipeline = || pipeline_with(&params);
+    let pipeline_with = |params: &ImprovedOtsuParams| pipeline_on(params, &workspaces[0]);
     let mut seconds = BTreeMap::new();
     seconds.insert(
         "otsu".into(),
@@ -139,7 +147,8 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
     seconds.insert(
         "improved".into(),
         timed(&|| {
-            std::hint::black_box(improved_otsu(&image, &params)?);
+            let mut workspace = workspaces[0].lock().map_err(|e| e.to_string())?;
+            std::hint::black_box(improved_otsu_with(&image, &params, &mut workspace)?);
             Ok(())
         })?,
     );
@@ -153,7 +162,10 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
     // The single-image peak, before two pipelines run at once.
     let peak_rss_bytes = peak_rss_bytes();
     let two_at_once = timed(&|| {
-        let (a, b) = rayon::join(pipeline, pipeline);
+        let (a, b) = rayon::join(
+            || pipeline_on(&params, &workspaces[0]),
+            || pipeline_on(&params, &workspaces[1]),
+        );
         Ok(a.and(b)?)
     })?;
     let banded = ImprovedOtsuParams {

@@ -43,7 +43,8 @@ mod thin;
 
 pub use algorithm2::{Algorithm2Output, Algorithm2Params, landmark_centroids};
 pub use canny::{
-    CannyOutput, CannyParams, CannyPrecision, CannyThresholds, canny, canny_smoothed_mask,
+    CannyOutput, CannyParams, CannyPrecision, CannyThresholds, Workspace, canny,
+    canny_smoothed_mask, canny_smoothed_mask_with,
 };
 pub use components::Connectivity;
 pub use error::{Error, Result};

@@ -18,8 +18,8 @@ use crate::histogram::Histogram;
 use crate::level::Level;
 use crate::otsu::{OtsuResult, TieRule, otsu};
 use edge_morph::{
-    CannyParams, CannyPrecision, CannyThresholds, Connectivity, Mask, canny_smoothed_mask,
-    count_small_components_on, gaussian_kernel_2d,
+    CannyParams, CannyPrecision, CannyThresholds, Connectivity, Mask, Workspace,
+    canny_smoothed_mask_with, count_small_components_on, gaussian_kernel_2d,
 };
 use image::GrayImage;
 
@@ -227,6 +227,29 @@ pub struct ImprovedOtsuReport {
 /// # Ok::<(), seg_otsu::Error>(())
 /// ```
 pub fn improved_otsu(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<ImprovedOtsuReport> {
+    improved_otsu_with(image, params, &mut Workspace::default())
+}
+
+/// [`improved_otsu`] keeping Canny's buffers in `workspace` between calls
+/// ([`edge_morph::canny_smoothed_mask_with`]): for batches and repeated calls, which then
+/// neither allocate nor fault in those pages afresh. The same report.
+///
+/// ```
+/// use seg_otsu::{ImprovedOtsuParams, Workspace, improved_otsu, improved_otsu_with};
+/// let mut workspace = Workspace::default();
+/// let params = ImprovedOtsuParams::default();
+/// for seed in 1..4u32 {
+///     let img = image::GrayImage::from_fn(64, 48, |x, y| image::Luma([((x * 31 + y * 17) * seed % 251) as u8]));
+///     let report = improved_otsu_with(&img, &params, &mut workspace)?;
+///     assert_eq!(report.binary, improved_otsu(&img, &params)?.binary);
+/// }
+/// # Ok::<(), seg_otsu::Error>(())
+/// ```
+pub fn improved_otsu_with(
+    image: &GrayImage,
+    params: &ImprovedOtsuParams,
+    workspace: &mut Workspace,
+) -> Result<ImprovedOtsuReport> {
     params.validate()?;
     let histogram = Histogram::of(image);
     let otsu_t = otsu(&histogram, params.ties)?;
@@ -243,7 +266,7 @@ pub fn improved_otsu(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<I
         precision: CannyPrecision::Exact,
         threads: params.threads,
     };
-    let edges = canny_smoothed_mask(b.view(), &kernel, &canny_params)?;
+    let edges = canny_smoothed_mask_with(b.view(), &kernel, &canny_params, workspace)?;
     let small_contours = count_small_components_on(
         edges.edges.view(),
         params.small_contour_size,

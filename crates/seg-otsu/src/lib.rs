@@ -30,8 +30,12 @@ mod improved;
 mod level;
 mod otsu;
 
+pub use edge_morph::Workspace;
 pub use error::{Error, Result};
 pub use histogram::Histogram;
-pub use improved::{ImprovedOtsuParams, ImprovedOtsuReport, Preset, improved_otsu, power_law_lut};
+pub use improved::{
+    ImprovedOtsuParams, ImprovedOtsuReport, Preset, improved_otsu, improved_otsu_with,
+    power_law_lut,
+};
 pub use level::{GlobalThreshold, Level};
 pub use otsu::{Otsu, OtsuResult, TieRule, otsu};

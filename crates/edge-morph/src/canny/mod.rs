@@ -32,6 +32,24 @@ use gradient::{CACHE_BYTES, GradientRows, RowSource, SmoothedMask};
 use std::ops::Range;
 use suppress::{GradientRow, MARGIN, Neighbourhood, Pending, Screen, hysteresis, suppress_row};
 
+/// Buffers that repeated calls keep instead of allocating them afresh
+/// ([`canny_smoothed_mask_with`]; `seg_otsu::improved_otsu_with`). It holds on to the largest
+/// call's memory until it is dropped: for Canny, 16 bytes per suppression candidate (a sixth
+/// of the pixels on speckle). One per thread: calls that share one run in turn.
+#[derive(Default)]
+pub struct Workspace {
+    /// One per row band, for the suppression's candidates.
+    pending: Vec<Pending>,
+}
+
+impl std::fmt::Debug for Workspace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Workspace")
+            .field("bands", &self.pending.len())
+            .finish_non_exhaustive()
+    }
+}
+
 /// How Canny chooses its two thresholds (on the magnitude normalised to [0, 1]).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum CannyThresholds {
@@ -123,7 +141,7 @@ pub struct CannyOutput {
 /// # Ok::<(), edge_morph::Error>(())
 /// ```
 pub fn canny(image: &FloatImage, params: &CannyParams) -> Result<CannyOutput> {
-    canny_rows(image, params)
+    canny_rows(image, params, &mut Workspace::default())
 }
 
 /// Canny of a binary mask smoothed by a square `kernel` with replicated borders: the same bits
@@ -153,16 +171,46 @@ pub fn canny_smoothed_mask(
     kernel: &[f64],
     params: &CannyParams,
 ) -> Result<CannyOutput> {
-    let side = check_square_kernel(kernel)?;
-    canny_rows(SmoothedMask::new(mask, kernel, side), params)
+    canny_smoothed_mask_with(mask, kernel, params, &mut Workspace::default())
 }
 
-fn canny_rows<S: RowSource + Clone + Send>(source: S, params: &CannyParams) -> Result<CannyOutput> {
+/// [`canny_smoothed_mask`] with the suppression's buffers kept in `workspace` for the next
+/// call: repeated calls on images of one size then neither allocate them nor fault in fresh
+/// pages for them (at 8 Mpx of speckle, tens of megabytes a call). The same bits.
+///
+/// ```
+/// use edge_morph::{CannyParams, Mask, Workspace, canny_smoothed_mask, canny_smoothed_mask_with,
+///     gaussian_kernel_2d};
+/// let kernel = gaussian_kernel_2d(3, 0.5)?;
+/// let mut workspace = Workspace::default();
+/// for radius in [6, 9, 12] {
+///     let disc = Mask::from_fn(40, 40, |x, y| (x as i32 - 20).pow(2) + (y as i32 - 20).pow(2) < radius * radius);
+///     let params = CannyParams::default();
+///     let reused = canny_smoothed_mask_with(disc.view(), &kernel, &params, &mut workspace)?;
+///     assert_eq!(reused, canny_smoothed_mask(disc.view(), &kernel, &params)?);
+/// }
+/// # Ok::<(), edge_morph::Error>(())
+/// ```
+pub fn canny_smoothed_mask_with(
+    mask: MaskView<'_>,
+    kernel: &[f64],
+    params: &CannyParams,
+    workspace: &mut Workspace,
+) -> Result<CannyOutput> {
+    let side = check_square_kernel(kernel)?;
+    canny_rows(SmoothedMask::new(mask, kernel, side), params, workspace)
+}
+
+fn canny_rows<S: RowSource + Clone + Send>(
+    source: S,
+    params: &CannyParams,
+    workspace: &mut Workspace,
+) -> Result<CannyOutput> {
     let automatic = params.thresholds == CannyThresholds::Automatic;
     let planes = 2 * source.width() * source.height() * std::mem::size_of::<f64>();
     let cached = automatic && planes <= CACHE_BYTES;
     let bands = if cached { 1 } else { params.threads.max(1) };
-    canny_in_bands(source, params, CACHE_BYTES, bands, MARGIN)
+    canny_in_bands(source, params, CACHE_BYTES, bands, MARGIN, workspace)
 }
 
 /// [`canny_rows`] in `bands` row bands (each on its own thread when there are several),
@@ -186,6 +234,7 @@ fn canny_in_bands<S: RowSource + Clone + Send>(
     cache_bytes: usize,
     bands: usize,
     margin: f64,
+    workspace: &mut Workspace,
 ) -> Result<CannyOutput> {
     check_sigma(params.sigma)?;
     let thresholds = validate(params.thresholds)?;
@@ -263,9 +312,16 @@ fn canny_in_bands<S: RowSource + Clone + Send>(
     };
     let mut candidates = Mask::new(w, h);
     let band_bytes = band_rows_mut(candidates.bytes_mut(), w, &rows);
-    let bands = bands_of(&mut gradients, &rows).into_iter().zip(band_bytes);
-    let suppressed = on_threads(bands.collect(), |((gradient, rows), keep)| {
-        let (largest, pending) = suppress_non_maxima(gradient, screen, norm, rows, keep);
+    // Kept for every band count seen, so that calls alternating between counts reuse them.
+    if workspace.pending.len() < bands {
+        workspace.pending.resize_with(bands, Pending::default);
+    }
+    let bands = bands_of(&mut gradients, &rows)
+        .into_iter()
+        .zip(band_bytes)
+        .zip(&mut workspace.pending);
+    let suppressed = on_threads(bands.collect(), |(((gradient, rows), keep), pending)| {
+        let largest = suppress_non_maxima(gradient, screen, norm, rows, keep, pending);
         (largest, pending, keep)
     });
     let max = suppressed.iter().map(|(m, _, _)| *m).fold(0.0, f64::max);
@@ -437,20 +493,21 @@ pub(crate) fn root_or_hypot(x: f64, y: f64) -> f64 {
 
 /// The last pass: non-maximum suppression of the interior rows among `rows`, into `keep`
 /// (the bytes of `rows`), with the three rows it needs kept in a ring. Returns the largest
-/// `norm(dx, dy)` of the band's rows and what waits for the image's largest.
+/// `norm(dx, dy)` of the band's rows; what waits for the image's largest is left in `pending`.
 fn suppress_non_maxima<S: RowSource>(
     gradient: &mut GradientRows<S>,
     screen: Screen,
     norm: fn(f64, f64) -> f64,
     rows: Range<usize>,
     keep: &mut [u8],
-) -> (f64, Pending) {
+    pending: &mut Pending,
+) -> f64 {
     let (w, h) = (gradient.width(), gradient.height());
     let mut largest = Largest::default();
-    let mut pending = Pending::new(w);
+    pending.reset(w);
     if w < 3 || h < 3 {
         // No interior, so no candidates, and the maximum is not needed.
-        return (0.0, pending);
+        return 0.0;
     }
     let (first, end) = (rows.start.max(1), rows.end.min(h - 1));
     // Ring of three rows of (dx, dy, m), row y in slot y % 3.
@@ -486,16 +543,9 @@ fn suppress_non_maxima<S: RowSource>(
         };
         let at = (y - rows.start) * w;
         let band_row = &mut keep[at..at + w];
-        suppress_row(
-            &neighbourhood,
-            screen,
-            largest.value,
-            at,
-            band_row,
-            &mut pending,
-        );
+        suppress_row(&neighbourhood, screen, largest.value, at, band_row, pending);
     }
-    (largest.value, pending)
+    largest.value
 }
 
 fn validate(t: CannyThresholds) -> Result<CannyThresholds> {
@@ -680,8 +730,8 @@ mod tests {
         ) {
             let image = FloatImage::from_vec(w, h, pixels).unwrap();
             let params = automatic_or_scalar(automatic, 0.3);
-            let cached = canny_in_bands(&image, &params, usize::MAX, 1, MARGIN).unwrap();
-            let recomputed = canny_in_bands(&image, &params, 0, 1, MARGIN).unwrap();
+            let cached = canny_in_bands(&image, &params, usize::MAX, 1, MARGIN, &mut Workspace::default()).unwrap();
+            let recomputed = canny_in_bands(&image, &params, 0, 1, MARGIN, &mut Workspace::default()).unwrap();
             prop_assert_eq!(cached, recomputed);
         }
 
@@ -704,19 +754,20 @@ mod tests {
         ) {
             let image = FloatImage::from_vec(w, h, pixels).unwrap();
             let params = automatic_or_scalar(false, t);
-            let screened = canny_in_bands(&image, &params, 0, 1, MARGIN).unwrap();
-            let hypot = canny_in_bands(&image, &params, 0, 1, f64::INFINITY).unwrap();
+            let screened = canny_in_bands(&image, &params, 0, 1, MARGIN, &mut Workspace::default()).unwrap();
+            let hypot = canny_in_bands(&image, &params, 0, 1, f64::INFINITY, &mut Workspace::default()).unwrap();
             prop_assert_eq!(&screened, &hypot);
             let mask = Mask::from_fn(w, h, |x, y| image.pixels()[y * w + x] > 0.5);
             let kernel = crate::gaussian_kernel_2d(3, 0.5).unwrap();
             let source = SmoothedMask::new(mask.view(), &kernel, 3);
-            let screened = canny_in_bands(source.clone(), &params, 0, 1, MARGIN).unwrap();
-            prop_assert_eq!(screened, canny_in_bands(source, &params, 0, 1, f64::INFINITY).unwrap());
+            let screened = canny_in_bands(source.clone(), &params, 0, 1, MARGIN, &mut Workspace::default()).unwrap();
+            prop_assert_eq!(screened, canny_in_bands(source, &params, 0, 1, f64::INFINITY, &mut Workspace::default()).unwrap());
         }
 
         /// Row bands on several threads give the same edges and thresholds as one band, for
         /// any number of bands (more bands than rows included), on images and on smoothed
-        /// masks, whatever the threshold kind.
+        /// masks, whatever the threshold kind; and a workspace carried from call to call (other
+        /// pixels, other band counts) changes nothing.
         #[test]
         fn row_bands_give_the_same_edges_as_one_band(
             (w, h, pixels) in (0usize..30, 0usize..40).prop_flat_map(|(w, h)| {
@@ -727,13 +778,15 @@ mod tests {
         ) {
             let image = FloatImage::from_vec(w, h, pixels).unwrap();
             let params = automatic_or_scalar(automatic, 0.2);
-            let one = canny_in_bands(&image, &params, 0, 1, MARGIN).unwrap();
-            prop_assert_eq!(&canny_in_bands(&image, &params, 0, bands, MARGIN).unwrap(), &one);
+            let mut carried = Workspace::default();
+            let one = canny_in_bands(&image, &params, 0, 1, MARGIN, &mut Workspace::default()).unwrap();
+            prop_assert_eq!(&canny_in_bands(&image, &params, 0, bands, MARGIN, &mut carried).unwrap(), &one);
             let mask = Mask::from_fn(w, h, |x, y| image.pixels()[y * w + x] > 0.5);
             let kernel = crate::gaussian_kernel_2d(3, 0.5).unwrap();
             let source = SmoothedMask::new(mask.view(), &kernel, 3);
-            let one = canny_in_bands(source.clone(), &params, 0, 1, MARGIN).unwrap();
-            prop_assert_eq!(canny_in_bands(source, &params, 0, bands, MARGIN).unwrap(), one);
+            let one_mask = canny_in_bands(source.clone(), &params, 0, 1, MARGIN, &mut Workspace::default()).unwrap();
+            prop_assert_eq!(&canny_in_bands(source, &params, 0, bands, MARGIN, &mut carried).unwrap(), &one_mask);
+            prop_assert_eq!(canny_in_bands(&image, &params, 0, 1, MARGIN, &mut carried).unwrap(), one);
         }
     }
 }

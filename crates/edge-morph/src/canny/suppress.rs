@@ -62,6 +62,7 @@ pub(crate) const MARGIN: f64 = 1e-12;
 const SCREEN_RANGE: std::ops::RangeInclusive<f64> = 1e-290..=1e290;
 
 /// What a band's suppression leaves for when the maximum is known ([`Pending::resolve`]).
+#[derive(Default)]
 pub(crate) struct Pending {
     /// The derivatives of each [`CANDIDATE`] pixel of the band, in raster order, a slice per
     /// row: on speckle a sixth of the pixels are candidates, and one growing vector would
@@ -69,8 +70,12 @@ pub(crate) struct Pending {
     /// take half the memory, but it cost 8 % of the 8 Mpx pipeline's time; the threshold
     /// test needs it only when the screening magnitude is within the margin of a threshold.)
     /// Each row's slice comes with the offset of the row's first byte in the band, so that
-    /// [`Pending::resolve`] marks a row at a time.
-    gradients: Vec<(usize, Box<[Gradient]>)>,
+    /// [`Pending::resolve`] marks a row at a time. The first `rows` entries are this pass's;
+    /// the vectors are kept (cleared) for the next pass over an image through the same
+    /// [`Workspace`](crate::Workspace), which then neither allocates nor faults in fresh
+    /// pages for them.
+    gradients: Vec<(usize, Vec<Gradient>)>,
+    rows: usize,
     /// The image's width: each row's bytes in the band.
     width: usize,
     /// The current row's candidates' columns (scratch; one slot per pixel).
@@ -151,7 +156,14 @@ pub(crate) fn suppress_row(
     }
     let (dx, dy) = (n.row.dx, n.row.dy);
     let gradients = maxima_at.iter().map(|&x| (dx[x as usize], dy[x as usize]));
-    pending.gradients.push((at, gradients.collect()));
+    if pending.rows == pending.gradients.len() {
+        pending.gradients.push((at, Vec::new()));
+    }
+    let (row_at, row) = &mut pending.gradients[pending.rows];
+    *row_at = at;
+    row.clear();
+    row.extend(gradients);
+    pending.rows += 1;
 }
 
 /// Classifies the interior pixels of a row into `codes` ([`SKIP`], [`MAXIMUM`] or
@@ -220,15 +232,11 @@ const GROUP: usize = 8;
 const SPARSE_ROW_FRACTION: usize = 8;
 
 impl Pending {
-    /// Nothing pending yet, for rows `width` pixels wide.
-    pub(crate) fn new(width: usize) -> Self {
-        Self {
-            gradients: Vec::new(),
-            width,
-            maxima_at: Vec::new(),
-            close_calls: Vec::new(),
-            codes: Vec::new(),
-        }
+    /// Nothing pending, for rows `width` pixels wide; the buffers of an earlier pass are kept.
+    pub(crate) fn reset(&mut self, width: usize) {
+        self.rows = 0;
+        self.width = width;
+        self.close_calls.clear();
     }
 
     /// Turns the band's candidates and close calls into [`WEAK`] and [`STRONG`] pixels (or
@@ -236,14 +244,14 @@ impl Pending {
     /// strong when `> high`. The candidates are compared on their screening magnitude, and on
     /// `hypot / max` where that is within `screen`'s margin of a threshold.
     pub(crate) fn resolve(
-        self,
+        &mut self,
         keep: &mut [u8],
         max: f64,
         (low, high): (f64, f64),
         screen: Screen,
     ) {
         let mut marks = Vec::new();
-        for (at, gradients) in &self.gradients {
+        for (at, gradients) in &self.gradients[..self.rows] {
             // One slot more than the candidates: the scatter below reads one ahead.
             marks.clear();
             marks.resize(gradients.len() + 1, 0);
@@ -274,7 +282,7 @@ impl Pending {
             }
             debug_assert_eq!(next, gradients.len(), "one gradient per candidate");
         }
-        for call in self.close_calls {
+        for call in self.close_calls.drain(..) {
             let m = call.magnitudes.map(|row| row.map(|m| m / max));
             if m[1][1] > low && local_maximum(&m, call.gradient, 0.0).0 {
                 keep[call.at] = mark(m[1][1], (low, high));
