@@ -1,0 +1,139 @@
+//! The landmarks of issue 19's resampling test, measured: each synthetic scene rendered at
+//! 0.25×, 0.5×, 1× and 2× its resolution (seeds 1 and 2), segmented by several detectors, with
+//! the ground-truth parts hit and the other detections counted at each resolution.
+//!
+//! `cargo run --release -p xtask --example resolution_probe` prints the table of
+//! docs/DETECTION.md ("The same landmarks at every resolution: not reached"). A part is hit
+//! when a detection's centroid, rounded to the nearest pixel, lies on it; every other detection
+//! (a false alarm or a second hit on a part) counts as "other".
+
+use sim_world::scene::ScenePreset;
+use sonar_detect::{Detector, Method, Preset};
+
+type BoxError = Box<dyn std::error::Error>;
+
+const SCALES: [f64; 4] = [0.25, 0.5, 1.0, 2.0];
+const SCENES: [(ScenePreset, Preset); 3] = [
+    (ScenePreset::Ship, Preset::HighResSss),
+    (ScenePreset::Branch, Preset::LowResSss),
+    (ScenePreset::Body, Preset::Fls),
+];
+
+/// A detector to probe: its method, a local-contrast floor, and whether Algorithm 2's opening
+/// scales with the pixel count (a size in square metres) instead of staying in pixels.
+struct Probe {
+    name: &'static str,
+    method: Method,
+    min_contrast: Option<f64>,
+    opening_in_metres: bool,
+}
+
+const PROBES: [Probe; 6] = [
+    Probe {
+        name: "recommended",
+        method: Method::Recommended,
+        min_contrast: None,
+        opening_in_metres: false,
+    },
+    Probe {
+        name: "size-free Otsu",
+        method: Method::SizeFreeOtsu,
+        min_contrast: None,
+        opening_in_metres: false,
+    },
+    Probe {
+        name: "size-free, contrast ≥ 1",
+        method: Method::SizeFreeOtsu,
+        min_contrast: Some(1.0),
+        opening_in_metres: false,
+    },
+    Probe {
+        name: "size-free, contrast ≥ 2",
+        method: Method::SizeFreeOtsu,
+        min_contrast: Some(2.0),
+        opening_in_metres: false,
+    },
+    Probe {
+        name: "max entropy, contrast ≥ 2",
+        method: Method::MaxEntropy,
+        min_contrast: Some(2.0),
+        opening_in_metres: false,
+    },
+    Probe {
+        name: "size-free, contrast ≥ 2, opening in m²",
+        method: Method::SizeFreeOtsu,
+        min_contrast: Some(2.0),
+        opening_in_metres: true,
+    },
+];
+
+/// `(parts hit, other detections)` of `probe` on `scene` rendered at `scale` from `seed`.
+fn score(
+    scene: ScenePreset,
+    preset: Preset,
+    probe: &Probe,
+    scale: f64,
+    seed: u64,
+) -> Result<(usize, usize), BoxError> {
+    let mut config = scene.config();
+    config.sonar = config.sonar.at_resolution(scale);
+    let rendered = config.generate(seed)?;
+    let mut detector = Detector::new(probe.method, preset);
+    if let Some(k) = probe.min_contrast {
+        detector = detector.with_min_contrast(k)?;
+    }
+    if probe.opening_in_metres {
+        let x = (detector.open_area() as f64 * scale * scale)
+            .round()
+            .max(1.0);
+        detector = detector.with_open_area(x as u64)?;
+    }
+    let segmentation = detector.segment(&rendered.image)?;
+    let mut hit = vec![false; rendered.parts.len() + 1];
+    let (mut parts_hit, mut others) = (0, 0);
+    for (k, region) in segmentation.regions.regions.iter().enumerate() {
+        if !segmentation.is_detection(k) {
+            continue;
+        }
+        let (x, y) = region.centroid();
+        let part = usize::from(
+            rendered
+                .labels
+                .get_pixel(x.round() as u32, y.round() as u32)[0],
+        );
+        if part > 0 && !std::mem::replace(&mut hit[part], true) {
+            parts_hit += 1;
+        } else {
+            others += 1;
+        }
+    }
+    Ok((parts_hit, others))
+}
+
+fn main() -> Result<(), BoxError> {
+    let names: Vec<&str> = PROBES.iter().map(|p| p.name).collect();
+    println!("| scene (parts), seed | {} |", names.join(" | "));
+    println!("|---|{}", "---|".repeat(PROBES.len()));
+    for (scene, preset) in SCENES {
+        let parts = scene.config().generate(1)?.parts.len();
+        for seed in [1, 2] {
+            let mut cells = Vec::new();
+            for probe in &PROBES {
+                let scores = SCALES
+                    .iter()
+                    .map(|&scale| {
+                        let (hit, others) = score(scene, preset, probe, scale, seed)?;
+                        Ok(format!("{hit}+{others}"))
+                    })
+                    .collect::<Result<Vec<_>, BoxError>>()?;
+                cells.push(scores.join(", "));
+            }
+            println!(
+                "| {} ({parts}), {seed} | {} |",
+                scene.name(),
+                cells.join(" | ")
+            );
+        }
+    }
+    Ok(())
+}
