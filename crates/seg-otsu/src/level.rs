@@ -88,14 +88,18 @@ impl Level {
     pub fn binarize_mapped(&self, image: &GrayImage, map: &[u8; 256]) -> Mask {
         let cut = self.first_foreground();
         let passes: [u8; 256] = std::array::from_fn(|v| u8::from(u16::from(map[v]) >= cut));
-        let pixels = image.as_raw();
-        let bytes = match step_at(&passes).map(u8::try_from) {
-            Some(Ok(from)) => pixels.iter().map(|&v| u8::from(v >= from)).collect(),
-            Some(Err(_)) => vec![0; pixels.len()],
-            None => pixels.iter().map(|&v| passes[usize::from(v)]).collect(),
-        };
-        Mask::from_bytes(image.width() as usize, image.height() as usize, bytes)
-            .expect("one byte per pixel")
+        let (w, h) = (image.width() as usize, image.height() as usize);
+        match step_at(&passes) {
+            // `Mask::above` writes the bytes as 0/1 itself: `from_bytes` would pass over them
+            // again to make them so.
+            Some(from @ 1..=255) => Mask::above(image, (from - 1) as u8),
+            Some(0) => Mask::from_fn(w, h, |_, _| true),
+            Some(_) => Mask::new(w, h),
+            None => {
+                let bytes = image.as_raw().iter().map(|&v| passes[usize::from(v)]);
+                Mask::from_bytes(w, h, bytes.collect()).expect("one byte per pixel")
+            }
+        }
     }
 }
 

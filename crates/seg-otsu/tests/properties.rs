@@ -89,6 +89,18 @@ proptest! {
 }
 
 #[test]
+fn binarize_mapped_where_every_level_or_none_passes() {
+    let img = GrayImage::from_raw(3, 2, vec![0, 1, 2, 128, 254, 255]).unwrap();
+    let level = seg_otsu::Level::from_grey(0.0);
+    assert_eq!(level.binarize_mapped(&img, &[1; 256]).count(), 6);
+    assert_eq!(level.binarize_mapped(&img, &[0; 256]).count(), 0);
+    assert_eq!(
+        seg_otsu::Level::from_grey(254.5).binarize(&img).as_bytes(),
+        &[0, 0, 0, 0, 0, 1]
+    );
+}
+
+#[test]
 fn constant_and_empty_inputs() {
     let flat = GrayImage::from_pixel(8, 8, image::Luma([77]));
     let r = otsu(&Histogram::of(&flat), TieRule::Mean).unwrap();
