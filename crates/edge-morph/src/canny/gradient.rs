@@ -158,6 +158,8 @@ pub(crate) struct GradientRows<S> {
     slots: Vec<usize>,
     /// The column-smoothed row, with `r` replicated values at either end.
     padded: Vec<f64>,
+    /// Blocks known to be zero ([`ZeroBlocks`]).
+    zero: ZeroBlocks,
     largest_input: f64,
     /// Small images only ([`CACHE_BYTES`]): every `(dx, dy)` row of the first pass, so that
     /// later passes read them instead of convolving again.
@@ -192,6 +194,7 @@ impl<S: RowSource> GradientRows<S> {
             next_source: 0,
             slots: vec![0; taps],
             padded: vec![0.0; width + taps - 1],
+            zero: ZeroBlocks::new(width, taps),
             largest_input: 0.0,
             cache: (2 * width * height * std::mem::size_of::<f64>() <= cache_bytes)
                 .then(|| Vec::with_capacity(2 * width * height)),
@@ -262,8 +265,9 @@ impl<S: RowSource> GradientRows<S> {
             self.largest_input = padded_row[r..r + w]
                 .iter()
                 .fold(self.largest_input, |m, v| m.max(v.abs()));
+            let smoothed_zero = self.zero.read_row(slot, &padded_row[r..r + w]);
             let smoothed_row = &mut self.smoothed_rows[slot * w..(slot + 1) * w];
-            convolve_padded(padded_row, &self.smooth, smoothed_row);
+            convolve_padded(padded_row, &self.smooth, smoothed_row, smoothed_zero);
             self.next_source += 1;
         }
         for (j, slot) in self.slots.iter_mut().enumerate() {
@@ -275,21 +279,24 @@ impl<S: RowSource> GradientRows<S> {
             stride: padded_width,
             start: r,
         };
+        let (column_zero, dx_zero) = self.zero.smoothed_down_columns(&self.slots);
         combine_rows(
             source_rows,
             &self.slots,
             &self.smooth,
             &mut self.padded[r..r + w],
+            column_zero,
         );
         replicate_ends(&mut self.padded, r);
-        convolve_padded(&self.padded, &self.derivative, dx);
+        convolve_padded(&self.padded, &self.derivative, dx, dx_zero);
         // dy: the rows smoothed along the row, differentiated down the columns.
         let smoothed_rows = RingRows {
             values: &self.smoothed_rows,
             stride: w,
             start: 0,
         };
-        combine_rows(smoothed_rows, &self.slots, &self.derivative, dy);
+        let dy_zero = self.zero.differentiated_down_columns(&self.slots);
+        combine_rows(smoothed_rows, &self.slots, &self.derivative, dy, dy_zero);
     }
 }
 
@@ -321,13 +328,109 @@ impl<S: RowSource> pulp::WithSimd for ComputeRow<'_, S> {
 /// registers of four) made the exact 8 Mpx Canny of the criterion bench 15–25 % faster.
 const BLOCK: usize = 32;
 
-/// Convolution along a row from its replicate-padded copy (`r` extra values at each end):
-/// `out[x] = Σ_j k[j] · padded[x + 2r − j]`, summed for j ascending from 0.0.
+/// Which blocks of [`BLOCK`] columns of the convolutions' inputs and outputs are all zero, so
+/// that the convolutions write zeros there instead of summing them: each sum starts at +0.0
+/// and adds `k · (±0.0) = ±0.0`, which leaves +0.0 (round to nearest), so the bits are the
+/// ones the sums give. A binary segmentation's smoothed mask is zero over wide stretches of
+/// background: on the bench-peers mosaic (8 Mpx), 17 % of the blocks of the two passes down
+/// the columns and 6 % of the pass along the row for `dx`. Measured in one process, the two
+/// ways in turn (15–60 runs each, three rounds): the improved Otsu's stage 1–3 % faster on
+/// the mosaic and 2–5 % on the Scotsman waterfall; the convolutions are not bound by their
+/// arithmetic alone.
+///
+/// A convolution along a row of radius `r ≤ BLOCK` reads block `b` and its two neighbours
+/// (at the ends, the replicated pixel lies in the end block itself); across rows, the same
+/// block of every ring row it sums. Kernels wider than that never skip.
+struct ZeroBlocks {
+    blocks: usize,
+    skipping: bool,
+    /// Per ring slot: the source row's blocks that are zero, and those of the row smoothed
+    /// along it.
+    source: Vec<u8>,
+    smoothed: Vec<u8>,
+    /// Scratch for the current output row: the column-smoothed row's and `dx`'s zero blocks.
+    column: Vec<u8>,
+    output: Vec<u8>,
+}
+
+impl ZeroBlocks {
+    fn new(width: usize, taps: usize) -> Self {
+        let blocks = width.div_ceil(BLOCK);
+        Self {
+            blocks,
+            skipping: taps / 2 <= BLOCK,
+            source: vec![0; taps * blocks],
+            smoothed: vec![0; taps * blocks],
+            column: vec![0; blocks],
+            output: vec![0; blocks],
+        }
+    }
+
+    /// Records the zero blocks of the source row now in `slot`; returns those of its
+    /// smoothing along the row.
+    #[inline(always)]
+    fn read_row(&mut self, slot: usize, row: &[f64]) -> &[u8] {
+        let n = self.blocks;
+        let source = &mut self.source[slot * n..][..n];
+        for (flag, block) in source.iter_mut().zip(row.chunks(BLOCK)) {
+            let nonzero = block.iter().fold(false, |any, &v| any | (v != 0.0));
+            *flag = u8::from(self.skipping && !nonzero);
+        }
+        let smoothed = &mut self.smoothed[slot * n..][..n];
+        with_neighbours(source, smoothed);
+        smoothed
+    }
+
+    /// The zero blocks of the source rows smoothed down the columns (those zero in every row
+    /// of `slots`), and of that row differentiated along it (`dx`).
+    #[inline(always)]
+    fn smoothed_down_columns(&mut self, slots: &[usize]) -> (&[u8], &[u8]) {
+        in_every_slot(&self.source, self.blocks, slots, &mut self.column);
+        with_neighbours(&self.column, &mut self.output);
+        (&self.column, &self.output)
+    }
+
+    /// The zero blocks of the smoothed rows differentiated down the columns (`dy`).
+    #[inline(always)]
+    fn differentiated_down_columns(&mut self, slots: &[usize]) -> &[u8] {
+        in_every_slot(&self.smoothed, self.blocks, slots, &mut self.output);
+        &self.output
+    }
+}
+
+/// `out[b] = zero[b − 1] & zero[b] & zero[b + 1]`, an end block standing in for its missing
+/// neighbour.
 #[inline(always)]
-fn convolve_padded(padded: &[f64], k: &[f64], out: &mut [f64]) {
+fn with_neighbours(zero: &[u8], out: &mut [u8]) {
+    let last = zero.len().saturating_sub(1);
+    for (b, o) in out.iter_mut().enumerate() {
+        *o = zero[b.saturating_sub(1)] & zero[b] & zero[(b + 1).min(last)];
+    }
+}
+
+/// `out[b]` = 1 where block `b` is zero in the rows of every one of `slots`.
+#[inline(always)]
+fn in_every_slot(flags: &[u8], blocks: usize, slots: &[usize], out: &mut [u8]) {
+    out.fill(1);
+    for &slot in slots {
+        for (o, &f) in out.iter_mut().zip(&flags[slot * blocks..][..blocks]) {
+            *o &= f;
+        }
+    }
+}
+
+/// Convolution along a row from its replicate-padded copy (`r` extra values at each end):
+/// `out[x] = Σ_j k[j] · padded[x + 2r − j]`, summed for j ascending from 0.0; the blocks
+/// flagged in `zero` are known to come out +0.0 ([`ZeroBlocks`]).
+#[inline(always)]
+fn convolve_padded(padded: &[f64], k: &[f64], out: &mut [f64], zero: &[u8]) {
     let (r, w) = (k.len() / 2, out.len());
     let mut blocks = out.chunks_exact_mut(BLOCK);
-    for (b, block) in (&mut blocks).enumerate() {
+    for ((b, block), &zero) in (&mut blocks).enumerate().zip(zero) {
+        if zero != 0 {
+            block.fill(0.0);
+            continue;
+        }
         let mut acc = [0.0f64; BLOCK];
         for (j, &kj) in k.iter().enumerate() {
             let taps = &padded[b * BLOCK + 2 * r - j..][..BLOCK];
@@ -356,9 +459,10 @@ struct RingRows<'a> {
 }
 
 /// Convolution across rows: `out[x] = Σ_j k[j] · ring_row(slots[j])[x]`, summed for j
-/// ascending from 0.0, where `ring_row(s)` is the `out.len()` values of `ring`'s slot `s`.
+/// ascending from 0.0, where `ring_row(s)` is the `out.len()` values of `ring`'s slot `s`; the
+/// blocks flagged in `zero` are known to come out +0.0 ([`ZeroBlocks`]).
 #[inline(always)]
-fn combine_rows(ring: RingRows<'_>, slots: &[usize], k: &[f64], out: &mut [f64]) {
+fn combine_rows(ring: RingRows<'_>, slots: &[usize], k: &[f64], out: &mut [f64], zero: &[u8]) {
     let w = out.len();
     let RingRows {
         values: ring,
@@ -366,7 +470,11 @@ fn combine_rows(ring: RingRows<'_>, slots: &[usize], k: &[f64], out: &mut [f64])
         start,
     } = ring;
     let mut blocks = out.chunks_exact_mut(BLOCK);
-    for (b, block) in (&mut blocks).enumerate() {
+    for ((b, block), &zero) in (&mut blocks).enumerate().zip(zero) {
+        if zero != 0 {
+            block.fill(0.0);
+            continue;
+        }
         let mut acc = [0.0f64; BLOCK];
         for (&kj, &slot) in k.iter().zip(slots) {
             let row = &ring[slot * stride + start + b * BLOCK..][..BLOCK];
@@ -393,7 +501,85 @@ mod tests {
     use crate::{FloatImage, filter_replicate};
     use proptest::prelude::*;
 
+    /// The gradient of `image` as spec §6 writes it, one whole-image sum per pixel in kernel
+    /// order from 0.0: `c = Σ_j g[j] · I[y + r − j]` down the columns, `dx = Σ_j g′[j] ·
+    /// c[x + r − j]` along the row; `s` and `dy` transposed; borders replicated.
+    fn reference_gradient(image: &FloatImage, g: &[f64], d: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let (w, h, r) = (image.width(), image.height(), g.len() / 2);
+        let at = |x: usize, j: usize, n: usize| (x + r).saturating_sub(j).min(n - 1);
+        let pixel = |x: usize, y: usize| image.pixels()[y * w + x];
+        let sum = |k: &[f64], v: &dyn Fn(usize) -> f64| {
+            k.iter()
+                .enumerate()
+                .fold(0.0, |acc, (j, &kj)| acc + kj * v(j))
+        };
+        let columns: Vec<f64> = (0..w * h)
+            .map(|i| sum(g, &|j| pixel(i % w, at(i / w, j, h))))
+            .collect();
+        let along: Vec<f64> = (0..w * h)
+            .map(|i| sum(g, &|j| pixel(at(i % w, j, w), i / w)))
+            .collect();
+        let dx = (0..w * h)
+            .map(|i| sum(d, &|j| columns[i / w * w + at(i % w, j, w)]))
+            .collect();
+        let dy = (0..w * h)
+            .map(|i| sum(d, &|j| along[at(i / w, j, h) * w + i % w]))
+            .collect();
+        (dx, dy)
+    }
+
+    /// Every row of `rows` against the whole-image `(dx, dy)`, bit for bit.
+    fn rows_match<S: RowSource>(
+        mut rows: GradientRows<S>,
+        (dx_expected, dy_expected): (&[f64], &[f64]),
+    ) -> Result<(), TestCaseError> {
+        let (w, h) = (rows.width(), rows.height());
+        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(a, b)| a.to_bits() == b.to_bits());
+        let (mut dx, mut dy) = (vec![0.0; w], vec![0.0; w]);
+        for y in 0..h {
+            rows.row(y, &mut dx, &mut dy);
+            prop_assert!(same(&dx, &dx_expected[y * w..(y + 1) * w]), "dx, row {}", y);
+            prop_assert!(same(&dy, &dy_expected[y * w..(y + 1) * w]), "dy, row {}", y);
+        }
+        Ok(())
+    }
+
     proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// The streamed gradient rows are the whole-image sums, bit for bit, on masks of sparse
+        /// blobs wide enough for whole blocks of zeros ([`ZeroBlocks`]), at widths on and off
+        /// the block size, and on grey images with zero stretches, signed zeros and huge values.
+        #[test]
+        fn gradient_rows_are_the_whole_image_sums(
+            (w, h) in (1usize..140, 1usize..24),
+            blobs in prop::collection::vec((0usize..140, 0usize..24, 0usize..4), 0..8),
+            grey in any::<bool>(),
+            value in prop_oneof![Just(-0.0f64), Just(1e300), -2.0f64..2.0],
+            sigma in prop_oneof![Just(std::f64::consts::SQRT_2), Just(0.5), Just(9.0)],
+        ) {
+            let on = |x: usize, y: usize| {
+                blobs.iter().any(|&(bx, by, r)| x.abs_diff(bx) <= r && y.abs_diff(by) <= r)
+            };
+            let mask = Mask::from_fn(w, h, on);
+            let image = if grey {
+                let pixels = (0..w * h).map(|i| if on(i % w, i / w) { value } else { 0.0 });
+                FloatImage::from_vec(w, h, pixels.collect()).unwrap()
+            } else {
+                let kernel = crate::gaussian_kernel_2d(3, 0.5).unwrap();
+                filter_replicate(&FloatImage::from_mask(&mask), &kernel).unwrap()
+            };
+            let (g, d) = crate::canny::gaussian_and_derivative(sigma);
+            let (dx_expected, dy_expected) = reference_gradient(&image, &g, &d);
+            let expected = (&dx_expected[..], &dy_expected[..]);
+            rows_match(GradientRows::new(&image, g.clone(), d.clone(), 0), expected)?;
+            if !grey {
+                let kernel = crate::gaussian_kernel_2d(3, 0.5).unwrap();
+                let source = SmoothedMask::new(mask.view(), &kernel, 3);
+                rows_match(GradientRows::new(source, g, d, 0), expected)?;
+            }
+        }
+
         /// The smoothed mask's rows are `filter_replicate`'s, bit for bit, for any mask and any
         /// square kernel: asymmetric ones too, where a table indexed in the wrong bit order
         /// would sum the wrong neighbours (a symmetric kernel hides that up to rounding).
