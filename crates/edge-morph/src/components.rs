@@ -107,7 +107,7 @@ impl Components {
     }
 
     /// `(x0, x1, component)` of each run of row `y`, left to right.
-    fn row_runs(&self, y: usize) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
+    pub fn row_runs(&self, y: usize) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
         let runs = self.row_start[y]..self.row_start[y + 1];
         self.spans[runs.clone()]
             .iter()

@@ -28,7 +28,7 @@ pub(crate) fn area_open_in(
     let components = Components::in_bands(mask, true, connectivity, bands);
     let areas = components.areas();
     let mut out = Mask::new(mask.width(), mask.height());
-    paint(&mut out, &components, |c| areas[c] >= min_area);
+    paint(&mut out, None, &components, |c| areas[c] >= min_area, bands);
     out
 }
 
@@ -83,21 +83,46 @@ pub(crate) fn fill_holes_in(mask: MaskView<'_>, background: Connectivity, bands:
             touches_border[c] = true;
         }
     }
-    let mut out = mask.to_mask();
-    paint(&mut out, &components, |c| !touches_border[c]);
+    let mut out = Mask::new(mask.width(), mask.height());
+    paint(
+        &mut out,
+        Some(mask),
+        &components,
+        |c| !touches_border[c],
+        bands,
+    );
     out
 }
 
-/// Sets the pixels of the components for which `keep` is true.
-pub(crate) fn paint(out: &mut Mask, components: &Components, keep: impl Fn(usize) -> bool) {
-    let w = out.width();
-    let bytes = out.bytes_mut();
-    for (run, c) in components.iter() {
-        if keep(c) {
-            let start = run.y as usize * w;
-            bytes[start + run.x0 as usize..start + run.x1 as usize].fill(1);
-        }
-    }
+/// Sets the pixels of the components for which `keep` is true, over a copy of `base` when
+/// given, in `bands` row bands (each on its own thread: painting all the runs was 1.8 ms of
+/// the area opening's 9 ms on two threads at 8 Mpx, and the copy 1 ms of the hole filling's
+/// 4 ms).
+fn paint(
+    out: &mut Mask,
+    base: Option<MaskView<'_>>,
+    components: &Components,
+    keep: impl Fn(usize) -> bool + Sync,
+    bands: usize,
+) {
+    let (w, h) = (out.width(), out.height());
+    let rows = row_bands(h, bands);
+    let band_bytes = band_rows_mut(out.bytes_mut(), w, &rows);
+    on_threads(
+        rows.into_iter().zip(band_bytes).collect(),
+        |(rows, bytes)| {
+            for (y, row) in rows.zip(bytes.chunks_exact_mut(w.max(1))) {
+                if let Some(base) = base {
+                    row.copy_from_slice(base.row(y));
+                }
+                for (x0, x1, c) in components.row_runs(y) {
+                    if keep(c as usize) {
+                        row[x0 as usize..x1 as usize].fill(1);
+                    }
+                }
+            }
+        },
+    );
 }
 
 /// `imdilate(BW, ones(side))` for an odd `side`: pixels outside the image are background.

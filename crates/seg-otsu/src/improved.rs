@@ -251,7 +251,7 @@ pub fn improved_otsu_with(
     workspace: &mut Workspace,
 ) -> Result<ImprovedOtsuReport> {
     params.validate()?;
-    let histogram = Histogram::of(image);
+    let histogram = histogram_on(image, params.threads);
     let otsu_t = otsu(&histogram, params.ties)?;
     let t = otsu_t.level;
     let b = t.binarize(image);
@@ -291,6 +291,34 @@ pub fn improved_otsu_with(
         refine(image, &histogram, params, &mut report)?;
     }
     Ok(report)
+}
+
+/// [`Histogram::of`] with the pixels split among `threads` threads (0 counts as 1), the
+/// counts summed: the same histogram. On one thread it was 3.2 ms of the 8 Mpx mosaic's
+/// pipeline, run while the other thread waits.
+fn histogram_on(image: &GrayImage, threads: usize) -> Histogram {
+    let pixels = image.as_raw();
+    let part = pixels.len().div_ceil(threads.max(1)).max(1);
+    if part >= pixels.len() {
+        return Histogram::of(image);
+    }
+    let parts: Vec<Histogram> = std::thread::scope(|scope| {
+        let running: Vec<_> = pixels
+            .chunks(part)
+            .map(|chunk| scope.spawn(move || Histogram::of_pixels(chunk)))
+            .collect();
+        running
+            .into_iter()
+            .map(|part| part.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
+    let mut counts = [0u64; 256];
+    for part in &parts {
+        for (total, &c) in counts.iter_mut().zip(part.counts()) {
+            *total += c;
+        }
+    }
+    Histogram::from_counts(counts)
 }
 
 /// Step 5: power law, Otsu on the upper class of `J`, binary `J > T*`, without `J` or a pass

@@ -86,6 +86,15 @@ proptest! {
         prop_assert!(r.refined_on_original >= r.otsu.level.value() - 1e-12);
         prop_assert!(r.binary.count() <= r.otsu.level.binarize(&img).count());
     }
+
+    /// Threads (the histogram's parts, Canny's and N_x's row bands) change nothing in the
+    /// report, more threads than pixels included.
+    #[test]
+    fn improved_otsu_on_threads_is_the_one_thread_report(img in images(), threads in 2usize..8) {
+        let params = ImprovedOtsuParams { limit: 0, ..Default::default() };
+        let one = improved_otsu(&img, &params).unwrap();
+        prop_assert_eq!(improved_otsu(&img, &ImprovedOtsuParams { threads, ..params }).unwrap(), one);
+    }
 }
 
 #[test]

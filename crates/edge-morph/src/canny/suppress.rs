@@ -479,9 +479,11 @@ pub(crate) fn hysteresis(mut candidates: Mask, bands: &[Range<usize>]) -> Mask {
             }
         }
     }
-    for b in bytes.iter_mut() {
-        *b = u8::from(*b == KEPT);
-    }
+    on_threads(band_rows_mut(bytes, w, bands), |band| {
+        for b in band {
+            *b = u8::from(*b == KEPT);
+        }
+    });
     candidates
 }
 
