@@ -517,6 +517,7 @@ fn bench_peers(args: &BenchPeersArgs) -> Result<(), BoxError> {
     // The whole-process comparison needs the Python helper that times a process.
     let cli = python.as_ref().map(|_| release_cli()).transpose()?;
     let mut runs = Vec::new();
+    let steal_before = peers::cpu_steal_and_total();
     for image in images {
         let n = args.repeats.unwrap_or(match image.megapixels() {
             m if m > 20.0 => 3,
@@ -537,6 +538,16 @@ fn bench_peers(args: &BenchPeersArgs) -> Result<(), BoxError> {
             &target,
         )?);
     }
+    let note = match peers::steal_share(steal_before, peers::cpu_steal_and_total()) {
+        Some(steal) => format!(
+            "{note} The host took {:.0} % of this machine's CPU time (steal, `/proc/stat`) \
+             while the images were timed.",
+            100.0 * steal
+        )
+        .trim_start()
+        .to_string(),
+        None => note,
+    };
     let repeats = args.repeats.map_or(
         "7 (1 Mpx and below), 5 (8 Mpx) or 3 (40 Mpx)".to_string(),
         |n| n.to_string(),

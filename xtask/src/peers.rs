@@ -44,6 +44,12 @@ pub struct Measurement {
     /// afresh), and in turn with it, so that the host's load falls on both alike.
     #[serde(default)]
     pub one_thread: Vec<f64>,
+    /// Ours only: the share of the machine's CPU time that its host took (steal) while
+    /// [`Measurement::one_thread`] and [`Measurement::two_threads`] ran, where the kernel
+    /// reports it: a virtual machine whose host runs its second core part time cannot show a
+    /// two-thread speed-up, whatever the code does.
+    #[serde(default)]
+    pub steal_during_threads: Option<f64>,
 }
 
 /// One whole process, timed from its start to its exit by `peers.py whole`.
@@ -91,6 +97,29 @@ pub fn peak_rss_bytes() -> Option<u64> {
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kib * 1024)
+}
+
+/// `(steal, total)` jiffies over all CPUs since boot, from the first line of `/proc/stat`
+/// (`cpu user nice system idle iowait irq softirq steal …`).
+pub fn cpu_steal_and_total() -> Option<(u64, u64)> {
+    let stat = std::fs::read_to_string("/proc/stat").ok()?;
+    let fields: Vec<u64> = stat
+        .lines()
+        .next()?
+        .strip_prefix("cpu ")?
+        .split_whitespace()
+        .map(str::parse)
+        .collect::<Result<_, _>>()
+        .ok()?;
+    // Guest time (fields 9 and 10) is already counted in user and nice.
+    Some((*fields.get(7)?, fields.iter().take(8).sum()))
+}
+
+/// The share of CPU time stolen between two [`cpu_steal_and_total`] readings.
+pub fn steal_share(before: Option<(u64, u64)>, after: Option<(u64, u64)>) -> Option<f64> {
+    let ((steal0, total0), (steal1, total1)) = (before?, after?);
+    let total = total1.checked_sub(total0).filter(|&t| t > 0)?;
+    Some(steal1.saturating_sub(steal0) as f64 / total as f64)
 }
 
 /// Our side, in this process: the three stages on `image`, `repeats` timed runs each. The
@@ -180,10 +209,12 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
     one()?;
     two()?;
     let (mut one_thread, mut two_threads) = (Vec::new(), Vec::new());
+    let before = cpu_steal_and_total();
     for _ in 0..repeats {
         one_thread.push(once(&one)?);
         two_threads.push(once(&two)?);
     }
+    let steal_during_threads = steal_share(before, cpu_steal_and_total());
     let results = BTreeMap::from([
         ("otsu".to_string(), report.otsu.level.grey()),
         ("n_x".to_string(), report.small_contours as f64),
@@ -201,6 +232,7 @@ pub fn measure_ours(image: &Path, repeats: usize) -> Result<Measurement, BoxErro
         two_at_once,
         two_threads,
         one_thread,
+        steal_during_threads,
     })
 }
 
@@ -733,11 +765,14 @@ fn goals(runs: &[ImageRun], s: &mut String) {
         .filter(|r| (7.0..10.0).contains(&r.image.megapixels()))
     {
         let banded = banded_speedup(&r.ours);
-        let line = match banded {
+        let mut line = match banded {
             Some(x) if x >= 1.7 => format!("{x:.2}×: met"),
             Some(x) => format!("{x:.2}×: missed"),
             None => "not measured".into(),
         };
+        if let Some(steal) = r.ours.steal_during_threads {
+            line.push_str(&steal_remark(steal));
+        }
         s.push_str(&format!(
             "- {}: at least 1.7× on 2 threads (row bands): {line}.\n",
             r.image.name
@@ -755,6 +790,22 @@ fn goals(runs: &[ImageRun], s: &mut String) {
         s.push_str(&format!("- {}, the whole process: {line}.\n", r.image.name));
     }
 }
+
+/// What the host's steal during the thread runs means for their figure.
+fn steal_remark(steal: f64) -> String {
+    let share = format!("{:.0} %", 100.0 * steal);
+    if steal < STEAL_NOTED {
+        format!(" (the host took {share} of this machine's CPU time meanwhile)")
+    } else {
+        format!(
+            " (the host took {share} of this machine's CPU time meanwhile: with a second core \
+             that runs part time, this figure measures the host more than the code)"
+        )
+    }
+}
+
+/// Steal above which a two-thread figure is flagged as the host's.
+const STEAL_NOTED: f64 = 0.05;
 
 /// Replaces the text between the bench-peers markers of `doc` (appending the section when
 /// the markers are missing).
@@ -805,8 +856,22 @@ mod tests {
             two_at_once: Vec::new(),
             two_threads: Vec::new(),
             one_thread: Vec::new(),
+            steal_during_threads: None,
         };
         assert_eq!(m.median("pipeline"), Some(0.25));
         assert_eq!(m.median("otsu"), None);
+    }
+
+    #[test]
+    fn steal_is_the_stolen_share_of_the_time_between_readings() {
+        assert_eq!(steal_share(Some((10, 1000)), Some((60, 1200))), Some(0.25));
+        assert_eq!(steal_share(Some((10, 1000)), Some((10, 1000))), None);
+        assert_eq!(steal_share(None, Some((10, 1000))), None);
+        // This machine's kernel reports the counters, and they only grow.
+        if let Some((steal, total)) = cpu_steal_and_total() {
+            assert!(steal <= total);
+        }
+        assert!(steal_remark(0.33).contains("33 %") && steal_remark(0.33).contains("host more"));
+        assert!(!steal_remark(0.01).contains("host more"));
     }
 }
