@@ -13,6 +13,17 @@ pub(crate) fn row_bands(h: usize, bands: usize) -> Vec<Range<usize>> {
         .collect()
 }
 
+/// Pixels per band below which a pass of a few operations per pixel (a copy, a paint, a
+/// relabel) runs on fewer threads: starting a scoped thread and waking the other core took
+/// 70–150 µs on the benchmark VM, what such a pass spends on about a megapixel.
+const CHEAP_PASS_PIXELS: usize = 1 << 20;
+
+/// [`row_bands`] for a pass of a few operations per pixel over a `w × h` image: at most
+/// `bands`, and no more than one per [`CHEAP_PASS_PIXELS`].
+pub(crate) fn cheap_pass_bands(w: usize, h: usize, bands: usize) -> Vec<Range<usize>> {
+    row_bands(h, bands.min((w * h / CHEAP_PASS_PIXELS).max(1)))
+}
+
 /// The bytes of each band's rows (rows of `w` bytes), as disjoint slices of `bytes`.
 pub(crate) fn band_rows_mut<'a>(
     mut bytes: &'a mut [u8],

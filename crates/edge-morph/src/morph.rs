@@ -1,7 +1,7 @@
 //! Binary morphology with MATLAB semantics: `bwareaopen`, `bwmorph(…,'bridge')`,
 //! `imdilate(…, ones(n))` and `imfill(…,'holes')`.
 
-use crate::bands::{band_rows_mut, on_threads, row_bands};
+use crate::bands::{band_rows_mut, cheap_pass_bands, on_threads, row_bands};
 use crate::components::{Components, Connectivity};
 use crate::error::{Error, Result};
 use crate::mask::{Mask, MaskView};
@@ -28,7 +28,8 @@ pub(crate) fn area_open_in(
     let components = Components::in_bands(mask, true, connectivity, bands);
     let areas = components.areas();
     let mut out = Mask::new(mask.width(), mask.height());
-    paint(&mut out, None, &components, |c| areas[c] >= min_area, bands);
+    let rows = cheap_pass_bands(mask.width(), mask.height(), bands);
+    paint(&mut out, None, &components, |c| areas[c] >= min_area, &rows);
     out
 }
 
@@ -84,32 +85,27 @@ pub(crate) fn fill_holes_in(mask: MaskView<'_>, background: Connectivity, bands:
         }
     }
     let mut out = Mask::new(mask.width(), mask.height());
-    paint(
-        &mut out,
-        Some(mask),
-        &components,
-        |c| !touches_border[c],
-        bands,
-    );
+    let rows = cheap_pass_bands(mask.width(), mask.height(), bands);
+    let keep = |c: usize| !touches_border[c];
+    paint(&mut out, Some(mask), &components, keep, &rows);
     out
 }
 
 /// Sets the pixels of the components for which `keep` is true, over a copy of `base` when
-/// given, in `bands` row bands (each on its own thread: painting all the runs was 1.8 ms of
-/// the area opening's 9 ms on two threads at 8 Mpx, and the copy 1 ms of the hole filling's
-/// 4 ms).
+/// given, in the row bands `rows` (each on its own thread: painting all the runs was 1.8 ms
+/// of the area opening's 9 ms on two threads at 8 Mpx, and the copy 1 ms of the hole
+/// filling's 4 ms).
 fn paint(
     out: &mut Mask,
     base: Option<MaskView<'_>>,
     components: &Components,
     keep: impl Fn(usize) -> bool + Sync,
-    bands: usize,
+    rows: &[std::ops::Range<usize>],
 ) {
-    let (w, h) = (out.width(), out.height());
-    let rows = row_bands(h, bands);
-    let band_bytes = band_rows_mut(out.bytes_mut(), w, &rows);
+    let w = out.width();
+    let band_bytes = band_rows_mut(out.bytes_mut(), w, rows);
     on_threads(
-        rows.into_iter().zip(band_bytes).collect(),
+        rows.iter().cloned().zip(band_bytes).collect(),
         |(rows, bytes)| {
             for (y, row) in rows.zip(bytes.chunks_exact_mut(w.max(1))) {
                 if let Some(base) = base {
@@ -168,7 +164,7 @@ fn dilate3_in(src: MaskView<'_>, out: &mut Mask, bands: usize) {
     let rows = row_bands(h, bands);
     let band_bytes = band_rows_mut(out.bytes_mut(), w, &rows);
     on_threads(
-        rows.into_iter().zip(band_bytes).collect(),
+        rows.iter().cloned().zip(band_bytes).collect(),
         |(rows, bytes)| {
             dilate3_rows(src, rows, bytes);
         },
@@ -317,7 +313,7 @@ pub(crate) fn bridge_in(mask: MaskView<'_>, bands: usize) -> Mask {
     let band_bytes = band_rows_mut(out.bytes_mut(), w, &rows);
     let zero_row = vec![0u8; w];
     on_threads(
-        rows.into_iter().zip(band_bytes).collect(),
+        rows.iter().cloned().zip(band_bytes).collect(),
         |(rows, bytes)| {
             // Each column's three pixels as 3 bits (up, centre, down), with a zero column on
             // either side; then each pixel's 9-bit index from three shifted slices of them, and
@@ -367,6 +363,31 @@ mod tests {
                 .all(|i| lut[i as usize])
         );
     }
+
+    proptest::proptest! {
+        /// Painting in row bands (any number, more than rows included), over a copy of the
+        /// mask or not, sets the same pixels as painting in one.
+        #[test]
+        fn banded_paint_is_one_band_paint(
+            (w, h, bits) in (1usize..30, 1usize..30).prop_flat_map(|(w, h)| {
+                (Just(w), Just(h), proptest::collection::vec(proptest::bool::ANY, w * h))
+            }),
+            bands in 2usize..40,
+            over_the_mask in proptest::bool::ANY,
+        ) {
+            let mask = Mask::from_fn(w, h, |x, y| bits[y * w + x]);
+            let components = Components::of(mask.view(), true, Connectivity::Eight);
+            let base = over_the_mask.then(|| mask.view());
+            let keep = |c: usize| c % 3 != 1;
+            let mut one = Mask::new(w, h);
+            paint(&mut one, base, &components, keep, &row_bands(h, 1));
+            let mut banded = Mask::new(w, h);
+            paint(&mut banded, base, &components, keep, &row_bands(h, bands));
+            proptest::prop_assert_eq!(banded, one);
+        }
+    }
+
+    use proptest::strategy::{Just, Strategy};
 
     #[test]
     fn two_corners_of_one_side_stay_background() {

@@ -293,12 +293,16 @@ pub fn improved_otsu_with(
     Ok(report)
 }
 
-/// [`Histogram::of`] with the pixels split among `threads` threads (0 counts as 1), the
-/// counts summed: the same histogram. On one thread it was 3.2 ms of the 8 Mpx mosaic's
-/// pipeline, run while the other thread waits.
+/// The fewest pixels worth a thread of their own in [`histogram_on`]: starting one took
+/// 70–150 µs on the benchmark VM, what counting about 0.3 Mpx takes.
+const PIXELS_PER_PART: usize = 1 << 20;
+
+/// [`Histogram::of`] with the pixels split among up to `threads` threads (0 counts as 1; at
+/// least [`PIXELS_PER_PART`] each), the counts summed: the same histogram. On one thread it
+/// was 3.2 ms of the 8 Mpx mosaic's pipeline, run while the other thread waits.
 fn histogram_on(image: &GrayImage, threads: usize) -> Histogram {
     let pixels = image.as_raw();
-    let part = pixels.len().div_ceil(threads.max(1)).max(1);
+    let part = pixels.len().div_ceil(threads.max(1)).max(PIXELS_PER_PART);
     if part >= pixels.len() {
         return Histogram::of(image);
     }
@@ -357,4 +361,22 @@ pub fn power_law_lut(gamma: f64) -> [u8; 256] {
             .floor()
             .clamp(0.0, 255.0) as u8
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Above [`PIXELS_PER_PART`] the histogram is counted in parts: the same counts, for
+    /// part sizes that do and do not divide the pixel count.
+    #[test]
+    fn the_histogram_in_parts_is_the_histogram() {
+        let image = GrayImage::from_fn(2049, 1031, |x, y| {
+            image::Luma([((x * 7 + y * 13 + x * y) % 251) as u8])
+        });
+        let whole = Histogram::of(&image);
+        for threads in [0, 1, 2, 3, 64] {
+            assert_eq!(histogram_on(&image, threads), whole, "{threads} threads");
+        }
+    }
 }
