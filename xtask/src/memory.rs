@@ -64,7 +64,7 @@ pub fn measure(cli: &Path, image: BenchImage, out_dir: &Path) -> Result<MemoryRu
     })
 }
 
-/// `(seconds, peak bytes)` from `detect`'s summary line (`… in 0.70 s, peak memory 79 MiB`).
+/// `(seconds, peak bytes)` from `detect`'s summary line (`… in 0.70 s, peak memory 79.4 MiB`).
 pub fn parse_summary(stderr: &str) -> Option<(f64, u64)> {
     let line = stderr.lines().rev().find(|l| l.contains("peak memory"))?;
     let seconds = line.split(" in ").nth(1)?.split(' ').next()?.parse().ok()?;

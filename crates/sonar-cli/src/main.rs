@@ -332,7 +332,7 @@ fn detect(
         String::new()
     };
     let memory = batch::peak_memory_bytes().map_or(String::new(), |b| {
-        format!(", peak memory {:.0} MiB", b as f64 / f64::from(1 << 20))
+        format!(", peak memory {:.1} MiB", b as f64 / f64::from(1 << 20))
     });
     eprintln!(
         "sonar-landmarks: {} inputs, {images} images, {} regions ({landmarks} landmarks), {} failed, in {seconds:.2} s{rate}{memory}",

@@ -39,12 +39,19 @@ const WINDOWS: [&str; 4] = ["--window-pings", "256", "--window-overlap", "64"];
 
 #[test]
 fn memory_stays_flat_as_the_line_grows() {
-    // Flat within 10 % from one line to eighteen (growing with the line would be 18×): one
-    // window's images at a time, and the rows on disk until they are written.
+    // One window's images at a time, and the rows on disk until they are written: flat
+    // within 10 % from six lines to eighteen (growing with the line would be 3×). The first
+    // windows still warm the allocator's arenas, so the 1× line peaks lower (measured
+    // 2026-12-19: 12.3–12.6 MiB at 1×, 13.1–13.6 at 6×, 13.5–13.6 at 18×, 13.6–13.8 at 36×);
+    // against it the bound is a quarter.
     let (_, one) = detect_long_line(1, &WINDOWS);
-    let (six, _) = detect_long_line(6, &WINDOWS);
+    let (six, six_peak) = detect_long_line(6, &WINDOWS);
     let (eighteen, long) = detect_long_line(18, &WINDOWS);
-    assert!(long <= 1.1 * one, "peak {long} bytes at 18×, {one} at 1×");
+    assert!(
+        long <= 1.1 * six_peak,
+        "peak {long} bytes at 18×, {six_peak} at 6×"
+    );
+    assert!(long <= 1.25 * one, "peak {long} bytes at 18×, {one} at 1×");
     // Windows fall differently on each copy, so the rows grow about, not exactly, threefold.
     let ratio = eighteen.len() as f64 / six.len() as f64;
     assert!(
