@@ -39,16 +39,50 @@ impl Run {
 ///
 /// Memory: 8 bytes per run (its span; rows are implied by `row_start`), 4 for its component,
 /// and 12 per provisional label during the scan; the run vectors are sized by a counting pass
-/// first, so they never grow by copying.
-#[derive(Debug, PartialEq)]
+/// first, so they never grow by copying. Labelled in row bands
+/// ([`Components::in_bands`]), the runs stay in their bands' vectors: joining them into one
+/// would copy every run on one thread, with both copies alive.
+#[derive(Debug)]
 pub(crate) struct Components {
+    /// Consecutive row bands covering the image's rows in order (one, unless labelled in
+    /// bands).
+    bands: Vec<BandRuns>,
+    pub count: usize,
+}
+
+/// The runs of a band of rows.
+#[derive(Debug)]
+struct BandRuns {
+    /// The band's first row in the image.
+    first_row: usize,
     /// `[x0, x1)` of every run, row by row.
     spans: Vec<(u32, u32)>,
-    /// Row `y`'s runs are `spans[row_start[y]..row_start[y + 1]]`.
+    /// The band's row `y`'s runs are `spans[row_start[y]..row_start[y + 1]]`.
     row_start: Vec<usize>,
     /// Component index (0-based, raster order of first pixel) of each run.
     component_of_run: Vec<u32>,
-    pub count: usize,
+}
+
+impl BandRuns {
+    /// `(x0, x1, component)` of each run of the band's row `y`, left to right.
+    fn row_runs(&self, y: usize) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
+        let runs = self.row_start[y]..self.row_start[y + 1];
+        self.spans[runs.clone()]
+            .iter()
+            .zip(&self.component_of_run[runs])
+            .map(|(&(x0, x1), &c)| (x0, x1, c))
+    }
+
+    fn rows(&self) -> usize {
+        self.row_start.len() - 1
+    }
+}
+
+/// The same runs with the same components, in the same order, however the rows are banded.
+impl PartialEq for Components {
+    fn eq(&self, other: &Self) -> bool {
+        self.count == other.count && self.iter().eq(other.iter())
+    }
 }
 
 impl Components {
@@ -98,21 +132,22 @@ impl Components {
         }
         row_start.push(spans.len());
         let count = sets.number_components(&mut labels);
-        Self {
+        let band = BandRuns {
+            first_row: 0,
             spans,
             row_start,
             component_of_run: labels,
+        };
+        Self {
+            bands: vec![band],
             count,
         }
     }
 
     /// `(x0, x1, component)` of each run of row `y`, left to right.
     pub fn row_runs(&self, y: usize) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
-        let runs = self.row_start[y]..self.row_start[y + 1];
-        self.spans[runs.clone()]
-            .iter()
-            .zip(&self.component_of_run[runs])
-            .map(|(&(x0, x1), &c)| (x0, x1, c))
+        let band = &self.bands[self.bands.partition_point(|b| b.first_row <= y) - 1];
+        band.row_runs(y - band.first_row)
     }
 
     /// Pixel count of each component.
@@ -126,23 +161,13 @@ impl Components {
 
     /// Iterates `(run, component)` in raster order.
     pub fn iter(&self) -> impl Iterator<Item = (Run, usize)> + '_ {
-        self.row_start
-            .windows(2)
-            .enumerate()
-            .flat_map(move |(y, bounds)| {
-                let (first, end) = (bounds[0], bounds[1]);
-                self.spans[first..end]
-                    .iter()
-                    .zip(&self.component_of_run[first..end])
-                    .map(move |(&(x0, x1), &c)| {
-                        let run = Run {
-                            y: y as u32,
-                            x0,
-                            x1,
-                        };
-                        (run, c as usize)
-                    })
+        self.bands.iter().flat_map(|band| {
+            (0..band.rows()).flat_map(move |y| {
+                let row = (band.first_row + y) as u32;
+                band.row_runs(y)
+                    .map(move |(x0, x1, c)| (Run { y: row, x0, x1 }, c as usize))
             })
+        })
     }
 }
 
@@ -165,8 +190,10 @@ impl Components {
             Self::of(mask.rows(rows), value, connectivity)
         });
         // Component `c` of band `b` is the provisional label `first[b] + c` of one set of
-        // equivalences over all bands, numbered at the end in the order labels first appear in
-        // the joined runs, which is raster order of first pixel, as `of` numbers them.
+        // equivalences over all bands. Labels first appear in the bands' runs in the order
+        // of their numbers (each band numbers its components by first pixel, and the bands
+        // come in row order), so numbering the sets in label order numbers the components
+        // in raster order of first pixel, as `of` does.
         let first: Vec<u32> = parts
             .iter()
             .scan(0, |next, part| {
@@ -196,24 +223,24 @@ impl Components {
                 }
             }
         }
-        let runs = parts.iter().map(|p| p.spans.len()).sum();
-        let mut joined = Self {
-            spans: Vec::with_capacity(runs),
-            row_start: Vec::with_capacity(h + 1),
-            component_of_run: Vec::with_capacity(runs),
-            count: 0,
-        };
-        for (part, &offset) in parts.iter().zip(&first) {
-            let base = joined.spans.len();
-            let starts = &part.row_start[..part.row_start.len() - 1];
-            joined.row_start.extend(starts.iter().map(|&s| base + s));
-            joined.spans.extend_from_slice(&part.spans);
-            let labels = part.component_of_run.iter().map(|&c| offset + c);
-            joined.component_of_run.extend(labels);
-        }
-        joined.count = sets.number_components(&mut joined.component_of_run);
-        joined.row_start.push(joined.spans.len());
-        joined
+        let mut number: Vec<u32> = (0..labels as u32).collect();
+        let count = sets.number_components(&mut number);
+        let bands = parts
+            .into_iter()
+            .zip(&rows)
+            .zip(first)
+            .map(|((part, rows), first)| {
+                let mut band = part.bands.into_iter().next().expect("one band per part");
+                band.first_row = rows.start;
+                (band, first)
+            });
+        let bands = on_threads(bands.collect(), |(mut band, first)| {
+            for c in &mut band.component_of_run {
+                *c = number[(first + *c) as usize];
+            }
+            band
+        });
+        Self { bands, count }
     }
 }
 
