@@ -332,11 +332,11 @@ const BLOCK: usize = 32;
 /// that the convolutions write zeros there instead of summing them: each sum starts at +0.0
 /// and adds `k · (±0.0) = ±0.0`, which leaves +0.0 (round to nearest), so the bits are the
 /// ones the sums give. A binary segmentation's smoothed mask is zero over wide stretches of
-/// background: on the bench-peers mosaic (8 Mpx), 17 % of the blocks of the two passes down
-/// the columns and 6 % of the pass along the row for `dx`. Measured in one process, the two
-/// ways in turn (15–60 runs each, three rounds): the improved Otsu's stage 1–3 % faster on
-/// the mosaic and 2–5 % on the Scotsman waterfall; the convolutions are not bound by their
-/// arithmetic alone.
+/// background: on the bench-peers mosaic (8 Mpx), 17 % of the blocks of `dx`'s pass down the
+/// columns, 13 % of the source rows' smoothing along the row, and 6 % of `dx`'s pass along
+/// the row and of `dy`'s down the columns. Measured in one process, the two ways in turn
+/// (15–60 runs each, three rounds): the improved Otsu's stage 1–3 % faster on the mosaic and
+/// 2–5 % on the Scotsman waterfall; the convolutions are not bound by their arithmetic alone.
 ///
 /// A convolution along a row of radius `r ≤ BLOCK` reads block `b` and its two neighbours
 /// (at the ends, the replicated pixel lies in the end block itself); across rows, the same
