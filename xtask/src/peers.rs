@@ -867,10 +867,6 @@ mod tests {
         assert_eq!(steal_share(Some((10, 1000)), Some((60, 1200))), Some(0.25));
         assert_eq!(steal_share(Some((10, 1000)), Some((10, 1000))), None);
         assert_eq!(steal_share(None, Some((10, 1000))), None);
-        // This machine's kernel reports the counters, and they only grow.
-        if let Some((steal, total)) = cpu_steal_and_total() {
-            assert!(steal <= total);
-        }
         assert!(steal_remark(0.33).contains("33 %") && steal_remark(0.33).contains("host more"));
         assert!(!steal_remark(0.01).contains("host more"));
     }

@@ -24,6 +24,28 @@ pub(crate) fn cheap_pass_bands(w: usize, h: usize, bands: usize) -> Vec<Range<us
     row_bands(h, bands.min((w * h / CHEAP_PASS_PIXELS).max(1)))
 }
 
+/// Runs `job` on the row bands of a `width × height` image, each on its own scoped thread
+/// when there are several, and returns the results in band order: for a pass of a few
+/// operations per pixel, at most `threads` bands (0 counts as 1) and no more than one per
+/// megapixel, as the crate's own such passes take them. A panic in a job is resumed here.
+///
+/// ```
+/// // A sum over the pixels of a 2048 × 1024 image in two bands, one per megapixel.
+/// let pixels = vec![1u8; 2048 * 1024];
+/// let sums = edge_morph::in_row_bands(2048, 1024, 2, |rows| {
+///     pixels[rows.start * 2048..rows.end * 2048].iter().map(|&v| u64::from(v)).sum::<u64>()
+/// });
+/// assert_eq!(sums, vec![1 << 20, 1 << 20]);
+/// ```
+pub fn in_row_bands<T: Send>(
+    width: usize,
+    height: usize,
+    threads: usize,
+    job: impl Fn(Range<usize>) -> T + Sync,
+) -> Vec<T> {
+    on_threads(cheap_pass_bands(width, height, threads), job)
+}
+
 /// The bytes of each band's rows (rows of `w` bytes), as disjoint slices of `bytes`.
 pub(crate) fn band_rows_mut<'a>(
     mut bytes: &'a mut [u8],

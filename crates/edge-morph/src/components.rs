@@ -8,7 +8,7 @@
 //! memory is O(runs). Every binary operation of the crate that needs components (labelling,
 //! `area_open`, `fill_holes`, N_x, Canny hysteresis) runs through [`Components`].
 
-use crate::bands::{on_threads, row_bands};
+use crate::bands::{cheap_pass_bands, on_threads, row_bands};
 use crate::mask::MaskView;
 
 /// Pixel adjacency used for components.
@@ -234,12 +234,20 @@ impl Components {
                 band.first_row = rows.start;
                 (band, first)
             });
-        let bands = on_threads(bands.collect(), |(mut band, first)| {
+        let relabel = |(mut band, first): (BandRuns, u32)| {
             for c in &mut band.component_of_run {
                 *c = number[(first + *c) as usize];
             }
             band
-        });
+        };
+        // A few operations per run: on the bands' threads only where a cheap pass over the
+        // pixels would be (a megapixel per band), since starting them costs more below.
+        let bands: Vec<_> = bands.collect();
+        let bands = if cheap_pass_bands(mask.width(), h, rows.len()).len() > 1 {
+            on_threads(bands, relabel)
+        } else {
+            bands.into_iter().map(relabel).collect()
+        };
         Self { bands, count }
     }
 }

@@ -42,6 +42,7 @@ mod morph;
 mod thin;
 
 pub use algorithm2::{Algorithm2Output, Algorithm2Params, landmark_centroids};
+pub use bands::in_row_bands;
 pub use canny::{
     CannyOutput, CannyParams, CannyPrecision, CannyThresholds, Workspace, canny,
     canny_smoothed_mask, canny_smoothed_mask_with,

@@ -164,7 +164,7 @@ fn dilate3_in(src: MaskView<'_>, out: &mut Mask, bands: usize) {
     let rows = row_bands(h, bands);
     let band_bytes = band_rows_mut(out.bytes_mut(), w, &rows);
     on_threads(
-        rows.iter().cloned().zip(band_bytes).collect(),
+        rows.into_iter().zip(band_bytes).collect(),
         |(rows, bytes)| {
             dilate3_rows(src, rows, bytes);
         },
@@ -313,7 +313,7 @@ pub(crate) fn bridge_in(mask: MaskView<'_>, bands: usize) -> Mask {
     let band_bytes = band_rows_mut(out.bytes_mut(), w, &rows);
     let zero_row = vec![0u8; w];
     on_threads(
-        rows.iter().cloned().zip(band_bytes).collect(),
+        rows.into_iter().zip(band_bytes).collect(),
         |(rows, bytes)| {
             // Each column's three pixels as 3 bits (up, centre, down), with a zero column on
             // either side; then each pixel's 9-bit index from three shifted slices of them, and

@@ -293,28 +293,15 @@ pub fn improved_otsu_with(
     Ok(report)
 }
 
-/// The fewest pixels worth a thread of their own in [`histogram_on`]: starting one took
-/// 70–150 µs on the benchmark VM, what counting about 0.3 Mpx takes.
-const PIXELS_PER_PART: usize = 1 << 20;
-
-/// [`Histogram::of`] with the pixels split among up to `threads` threads (0 counts as 1; at
-/// least [`PIXELS_PER_PART`] each), the counts summed: the same histogram. On one thread it
-/// was 3.2 ms of the 8 Mpx mosaic's pipeline, run while the other thread waits.
+/// [`Histogram::of`] counted in row bands on up to `threads` threads
+/// ([`edge_morph::in_row_bands`]: no more than one per megapixel), the counts summed: the same
+/// histogram. On one thread it was 3.2 ms of the 8 Mpx mosaic's pipeline, run while the
+/// other thread waits.
 fn histogram_on(image: &GrayImage, threads: usize) -> Histogram {
+    let (w, h) = (image.width() as usize, image.height() as usize);
     let pixels = image.as_raw();
-    let part = pixels.len().div_ceil(threads.max(1)).max(PIXELS_PER_PART);
-    if part >= pixels.len() {
-        return Histogram::of(image);
-    }
-    let parts: Vec<Histogram> = std::thread::scope(|scope| {
-        let running: Vec<_> = pixels
-            .chunks(part)
-            .map(|chunk| scope.spawn(move || Histogram::of_pixels(chunk)))
-            .collect();
-        running
-            .into_iter()
-            .map(|part| part.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-            .collect()
+    let parts = edge_morph::in_row_bands(w, h, threads, |rows| {
+        Histogram::of_pixels(&pixels[rows.start * w..rows.end * w])
     });
     let mut counts = [0u64; 256];
     for part in &parts {
@@ -367,8 +354,8 @@ pub fn power_law_lut(gamma: f64) -> [u8; 256] {
 mod tests {
     use super::*;
 
-    /// Above [`PIXELS_PER_PART`] the histogram is counted in parts: the same counts, for
-    /// part sizes that do and do not divide the pixel count.
+    /// Above a megapixel per band the histogram is counted in row bands: the same counts,
+    /// for band heights that do and do not divide the image's.
     #[test]
     fn the_histogram_in_parts_is_the_histogram() {
         let image = GrayImage::from_fn(2049, 1031, |x, y| {

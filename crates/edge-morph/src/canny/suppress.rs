@@ -451,7 +451,7 @@ const KEPT: u8 = 2;
 /// Candidates are interior pixels (the suppression never keeps a border pixel), so every
 /// neighbour of one is inside the image.
 pub(crate) fn hysteresis(mut candidates: Mask, bands: &[Range<usize>]) -> Mask {
-    let w = candidates.width();
+    let (w, h) = (candidates.width(), candidates.height());
     let bytes = candidates.bytes_mut();
     on_threads(band_rows_mut(bytes, w, bands), |band| {
         let mut stack = Vec::new();
@@ -479,7 +479,6 @@ pub(crate) fn hysteresis(mut candidates: Mask, bands: &[Range<usize>]) -> Mask {
             }
         }
     }
-    let h = bands.last().map_or(0, |b| b.end);
     let cheap = cheap_pass_bands(w, h, bands.len());
     on_threads(band_rows_mut(bytes, w, &cheap), |band| {
         for b in band {
