@@ -1,6 +1,6 @@
-//! Row bands: an image's rows split into contiguous ranges, each worked on its own scoped
-//! thread. Canny, the labelling and the bridge all split this way, so every band splits the
-//! same.
+//! Row bands: an image's rows split into contiguous ranges, each worked on its own thread (the
+//! first on the calling one, the others on scoped threads). Canny, the labelling and the
+//! bridge all split this way, so every band splits the same.
 
 use std::ops::Range;
 
@@ -24,8 +24,8 @@ pub(crate) fn cheap_pass_bands(w: usize, h: usize, bands: usize) -> Vec<Range<us
     row_bands(h, bands.min((w * h / CHEAP_PASS_PIXELS).max(1)))
 }
 
-/// Runs `job` on the row bands of a `width × height` image, each on its own scoped thread
-/// when there are several, and returns the results in band order: for a pass of a few
+/// Runs `job` on the row bands of a `width × height` image, each on its own thread when there
+/// are several (the first on this one), and returns the results in band order: for a pass of a few
 /// operations per pixel, at most `threads` bands (0 counts as 1) and no more than one per
 /// megapixel, as the crate's own such passes take them. A panic in a job is resumed here.
 ///
@@ -62,21 +62,52 @@ pub(crate) fn band_rows_mut<'a>(
         .collect()
 }
 
-/// Runs `job` on every item, each on its own scoped thread when there are several, and
-/// returns the results in order (a panic in a job is resumed here).
+/// Runs `job` on every item, the first on this thread and each other on its own scoped
+/// thread, and returns the results in order (a panic in a job is resumed here). This thread
+/// works rather than waits: spawning every item instead left it to sleep until the last band
+/// ended, and each pipeline on two threads at 8 Mpx took 3–5 % longer (paired runs in one
+/// process, 2026-12-19).
 pub(crate) fn on_threads<I: Send, T: Send>(items: Vec<I>, job: impl Fn(I) -> T + Sync) -> Vec<T> {
-    if items.len() <= 1 {
-        return items.into_iter().map(job).collect();
+    let mut items = items.into_iter();
+    let Some(first) = items.next() else {
+        return Vec::new();
+    };
+    if items.len() == 0 {
+        return vec![job(first)];
     }
     let job = &job;
     std::thread::scope(|scope| {
-        let running: Vec<_> = items
-            .into_iter()
-            .map(|item| scope.spawn(move || job(item)))
-            .collect();
-        running
-            .into_iter()
-            .map(|band| band.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+        let others: Vec<_> = items.map(|item| scope.spawn(move || job(item))).collect();
+        let first = job(first);
+        std::iter::once(first)
+            .chain(
+                others
+                    .into_iter()
+                    .map(|band| band.join().unwrap_or_else(|e| std::panic::resume_unwind(e))),
+            )
             .collect()
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::on_threads;
+
+    #[test]
+    fn results_come_in_item_order() {
+        for n in [0u64, 1, 2, 5] {
+            let squares = on_threads((0..n).collect(), |i| i * i);
+            assert_eq!(squares, (0..n).map(|i| i * i).collect::<Vec<_>>());
+        }
+    }
+
+    #[test]
+    fn a_panic_in_any_job_reaches_the_caller() {
+        for bad in 0..3 {
+            let caught = std::panic::catch_unwind(|| {
+                on_threads((0..3).collect(), |i| assert_ne!(i, bad, "band {i}"))
+            });
+            assert!(caught.is_err(), "band {bad}");
+        }
+    }
 }
