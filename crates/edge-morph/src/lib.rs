@@ -39,6 +39,7 @@ mod gaussian;
 mod label;
 mod mask;
 mod morph;
+mod simd;
 mod thin;
 
 pub use algorithm2::{Algorithm2Output, Algorithm2Params, landmark_centroids};

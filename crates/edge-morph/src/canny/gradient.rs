@@ -239,7 +239,7 @@ impl<S: RowSource> GradientRows<S> {
             }
             debug_assert_eq!(y, self.cached_rows, "rows are computed in order");
         }
-        pulp::Arch::new().dispatch(ComputeRow {
+        crate::simd::dispatch(ComputeRow {
             rows: self,
             y,
             dx,
@@ -300,11 +300,12 @@ impl<S: RowSource> GradientRows<S> {
     }
 }
 
-/// [`GradientRows::compute_row`] with the widest vector instructions the machine has (pulp's
-/// runtime dispatch; AVX2 on x86-64 where present, else the SSE2 baseline): the loops below
-/// vectorise across pixels, each pixel's sum keeps its order, and no multiply and add are
-/// fused, so the bits are the same on every machine. `with_simd` and everything it runs are
-/// `#[inline(always)]` so that they compile under the dispatched target features.
+/// [`GradientRows::compute_row`] with the widest vector instructions the machine has
+/// ([`crate::simd::dispatch`]; AVX-512 or AVX2 on x86-64 where present, else the SSE2
+/// baseline): the loops below vectorise across pixels, each pixel's sum keeps its order, and
+/// no multiply and add are fused, so the bits are the same on every machine. `with_simd` and
+/// everything it runs are `#[inline(always)]` so that they compile under the dispatched target
+/// features.
 struct ComputeRow<'a, S> {
     rows: &'a mut GradientRows<S>,
     y: usize,

@@ -416,9 +416,10 @@ fn largest_square(dx: &[f64], dy: &[f64]) -> f64 {
 }
 
 /// The screening magnitudes of a gradient row, and (`largest`, for the band's own rows) the
-/// running maximum, under pulp's runtime dispatch (AVX2 where the CPU has it): a struct whose
-/// `with_simd` is `#[inline(always)]`, as a closure there was not inlined and ran at the SSE2
-/// baseline. The same operations in the same order, so the same bits on every machine.
+/// running maximum, under [`crate::simd::dispatch`] (AVX-512 or AVX2 where the CPU has it): a
+/// struct whose `with_simd` is `#[inline(always)]`, as a closure there was not inlined and ran
+/// at the SSE2 baseline. The same operations in the same order, so the same bits on every
+/// machine.
 struct ScreenRow<'a> {
     dx: &'a [f64],
     dy: &'a [f64],
@@ -519,7 +520,7 @@ fn suppress_non_maxima<S: RowSource>(
                    y: usize| {
         let [dx, dy, m] = &mut ring[y % 3];
         gradient.row(y, dx, dy);
-        pulp::Arch::new().dispatch(ScreenRow {
+        crate::simd::dispatch(ScreenRow {
             dx,
             dy,
             m,
@@ -681,8 +682,56 @@ mod tests {
         }
     }
 
+    /// Images of `width × height` pixels full of exact ties (0 and 1), with grey values and
+    /// some far beyond the unit range either way.
+    fn ties_and_wide_ranges(
+        width: std::ops::Range<usize>,
+        height: std::ops::Range<usize>,
+    ) -> impl Strategy<Value = (usize, usize, Vec<f64>)> {
+        (width, height).prop_flat_map(|(w, h)| {
+            let value = prop_oneof![
+                4 => Just(0.0),
+                4 => Just(1.0),
+                2 => 0.0f64..1.0,
+                1 => -1e200f64..1e200,
+                1 => -1e-200f64..1e-200,
+            ];
+            (Just(w), Just(h), prop::collection::vec(value, w * h))
+        })
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Every instruction set the dispatch can pick (the widest the CPU has, AVX2, the
+        /// baseline) gives the same edges and thresholds: on grey images with wide dynamic
+        /// ranges, on smoothed masks wide enough for whole blocks of zeros, with automatic and
+        /// scalar thresholds, exact and fast.
+        #[test]
+        fn every_instruction_set_gives_the_same_edges(
+            (w, h, pixels) in ties_and_wide_ranges(3..90, 3..24),
+            automatic in any::<bool>(),
+            fast in any::<bool>(),
+        ) {
+            let image = FloatImage::from_vec(w, h, pixels).unwrap();
+            let params = CannyParams {
+                precision: if fast { CannyPrecision::Fast } else { CannyPrecision::Exact },
+                ..automatic_or_scalar(automatic, 0.3)
+            };
+            let mask = Mask::from_fn(w, h, |x, y| image.pixels()[y * w + x] > 0.5);
+            let kernel = crate::gaussian_kernel_2d(3, 0.5).unwrap();
+            let source = SmoothedMask::new(mask.view(), &kernel, 3);
+            let levels = crate::simd::pinned::on_every_level(|| {
+                let mut workspace = Workspace::default();
+                (
+                    canny_in_bands(&image, &params, 0, 1, MARGIN, &mut workspace).unwrap(),
+                    canny_in_bands(source.clone(), &params, usize::MAX, 2, MARGIN, &mut workspace).unwrap(),
+                )
+            });
+            for (level, edges) in &levels[1..] {
+                prop_assert_eq!(edges, &levels[0].1, "{} against {}", level, levels[0].0);
+            }
+        }
 
         /// The shortcut of [`Largest`] (`hypot` only near the largest `dx² + dy²`) finds the same
         /// maximum as `hypot` everywhere, on inputs full of ties and on wide dynamic ranges.
@@ -740,16 +789,7 @@ mod tests {
         /// (full of exact ties), on grey images and on wide dynamic ranges.
         #[test]
         fn screened_suppression_keeps_what_hypot_keeps(
-            (w, h, pixels) in (3usize..32, 3usize..32).prop_flat_map(|(w, h)| {
-                let value = prop_oneof![
-                    4 => Just(0.0),
-                    4 => Just(1.0),
-                    2 => 0.0f64..1.0,
-                    1 => -1e200f64..1e200,
-                    1 => -1e-200f64..1e-200,
-                ];
-                (Just(w), Just(h), prop::collection::vec(value, w * h))
-            }),
+            (w, h, pixels) in ties_and_wide_ranges(3..32, 3..32),
             t in 0.05f64..0.9,
         ) {
             let image = FloatImage::from_vec(w, h, pixels).unwrap();

@@ -115,7 +115,7 @@ pub(crate) fn suppress_row(
     let w = n.row.m.len();
     debug_assert_eq!(w, pending.width, "rows of the image's width");
     pending.codes.resize(w, SKIP);
-    pulp::Arch::new().dispatch(ClassifyRow {
+    crate::simd::dispatch(ClassifyRow {
         n,
         screen,
         largest_so_far,
@@ -167,8 +167,8 @@ pub(crate) fn suppress_row(
 }
 
 /// Classifies the interior pixels of a row into `codes` ([`SKIP`], [`MAXIMUM`] or
-/// [`CLOSE_CALL`]) under pulp's runtime dispatch (AVX2 where the CPU has it): the same
-/// operations per pixel in the same order on every machine, so the same decisions.
+/// [`CLOSE_CALL`]) under [`crate::simd::dispatch`] (AVX-512 or AVX2 where the CPU has it): the
+/// same operations per pixel in the same order on every machine, so the same decisions.
 struct ClassifyRow<'a, 'n> {
     n: &'a Neighbourhood<'n>,
     screen: Screen,
@@ -256,7 +256,7 @@ impl Pending {
             marks.clear();
             marks.resize(gradients.len() + 1, 0);
             let (row_marks, _) = marks.split_at_mut(gradients.len());
-            pulp::Arch::new().dispatch(MarkCandidates {
+            crate::simd::dispatch(MarkCandidates {
                 gradients,
                 max,
                 thresholds: (low, high),
@@ -307,7 +307,7 @@ fn mark(m: f64, (low, high): (f64, f64)) -> u8 {
     }
 }
 
-/// The marks of one row's candidates from their derivatives, under pulp's runtime dispatch
+/// The marks of one row's candidates from their derivatives, under [`crate::simd::dispatch`]
 /// (the roots and divisions vectorise): `sqrt(dx² + dy²) / max` where the sum of squares is
 /// in [`ROOT_RANGE`] and the result is not within `margin` of a threshold, else [`RECHECK`].
 ///
