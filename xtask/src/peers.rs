@@ -507,11 +507,7 @@ fn ratio(ours: &Measurement, peer: Option<&Measurement>, stage: &str) -> String 
 /// A short description of this machine: CPU model, logical cores, memory.
 pub fn machine() -> String {
     let cpuinfo = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
-    let model = cpuinfo
-        .lines()
-        .find(|l| l.starts_with("model name"))
-        .and_then(|l| l.split_once(':'))
-        .map_or("unknown CPU".to_string(), |(_, m)| m.trim().to_string());
+    let model = cpu(&cpuinfo);
     let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
     let memory = std::fs::read_to_string("/proc/meminfo")
         .ok()
@@ -522,6 +518,35 @@ pub fn machine() -> String {
         })
         .unwrap_or_else(|| "unknown memory".into());
     format!("{model}, {cores} logical cores, {memory}")
+}
+
+/// The first CPU of `/proc/cpuinfo`: its model name, family and model numbers, and the widest
+/// vector instructions Canny's loops can dispatch to (the VM's CPU has changed under the same
+/// model name, "AMD EPYC", from one without AVX-512 to one with it).
+fn cpu(cpuinfo: &str) -> String {
+    let field = |name: &str| {
+        cpuinfo
+            .lines()
+            .find(|l| l.split(':').next().is_some_and(|key| key.trim() == name))
+            .and_then(|l| l.split_once(':'))
+            .map(|(_, value)| value.trim())
+    };
+    let model = field("model name").unwrap_or("unknown CPU");
+    let flags: Vec<&str> = field("flags").unwrap_or("").split_whitespace().collect();
+    let has = |all: &[&str]| all.iter().all(|f| flags.contains(f));
+    let vectors = if has(&["avx512f", "avx512bw", "avx512cd", "avx512dq", "avx512vl"]) {
+        "AVX-512"
+    } else if has(&["avx2", "fma"]) {
+        "AVX2"
+    } else {
+        "no AVX2"
+    };
+    match (field("cpu family"), field("model")) {
+        (Some(family), Some(number)) => {
+            format!("{model} (family {family}, model {number}, {vectors})")
+        }
+        _ => format!("{model} ({vectors})"),
+    }
 }
 
 /// The report: time per stage with ratios, agreement of results, scaling and memory, and the
@@ -825,6 +850,16 @@ pub fn splice(doc: &str, section: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_cpu_line_names_family_model_and_vector_width() {
+        let zen4 = "processor\t: 0\ncpu family\t: 25\nmodel\t\t: 17\nmodel name\t: AMD EPYC\n\
+                    flags\t\t: fpu avx2 fma avx512f avx512dq avx512cd avx512bw avx512vl\n";
+        assert_eq!(cpu(zen4), "AMD EPYC (family 25, model 17, AVX-512)");
+        let zen3 = "cpu family\t: 25\nmodel\t\t: 1\nmodel name\t: AMD EPYC\nflags\t\t: avx2 fma\n";
+        assert_eq!(cpu(zen3), "AMD EPYC (family 25, model 1, AVX2)");
+        assert_eq!(cpu(""), "unknown CPU (no AVX2)");
+    }
 
     #[test]
     fn the_section_between_the_markers_is_replaced_and_the_rest_kept() {
