@@ -617,12 +617,14 @@ fn time_image(
     cli: Option<&Path>,
     target: &Path,
 ) -> Result<peers::ImageRun, BoxError> {
-    let ours: peers::Measurement = peers::run_json(
-        std::process::Command::new(std::env::current_exe()?)
-            .arg("bench-peers-worker")
-            .arg(&image.path)
-            .arg(repeats.to_string()),
-    )?;
+    let ours_once = || -> Result<peers::Measurement, BoxError> {
+        peers::run_json(
+            std::process::Command::new(std::env::current_exe()?)
+                .arg("bench-peers-worker")
+                .arg(&image.path)
+                .arg(repeats.to_string()),
+        )
+    };
     let params = seg_otsu::ImprovedOtsuParams::preset(seg_otsu::Preset::HighResSss);
     let job = |python: &peers::PythonPeers, library: &str, repeats: usize| {
         let (x, canny_high) = (params.small_contour_size, params.canny_high);
@@ -635,7 +637,21 @@ fn time_image(
             None
         }
     };
-    let (opencv, skimage) = (peer("opencv"), peer("skimage"));
+    let (mut our_rounds, mut opencv_rounds) = (Vec::new(), Vec::new());
+    for _ in 0..peers::ROUNDS {
+        our_rounds.push(ours_once()?);
+        opencv_rounds.extend(peer("opencv"));
+    }
+    let ours = peers::Measurement::pooled(our_rounds)?;
+    let opencv = match peers::Measurement::pooled(opencv_rounds) {
+        Ok(m) => Some(m),
+        Err(e) if python.is_some() => {
+            eprintln!("  opencv on {}: {e}", image.path.display());
+            None
+        }
+        Err(_) => None,
+    };
+    let skimage = peer("skimage");
     let whole = python.zip(cli).and_then(|(python, cli)| {
         let rows = target.join("whole-process-rows.csv");
         let ours: Vec<std::ffi::OsString> = [cli.as_os_str(), "detect".as_ref()]

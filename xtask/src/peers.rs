@@ -18,6 +18,12 @@ use std::process::Command;
 
 type BoxError = Box<dyn std::error::Error>;
 
+/// Rounds per image of our worker process and OpenCV's, in turn, whose runs are pooled
+/// ([`Measurement::pooled`]): this VM's speed drifted by 20 % within minutes, and with one
+/// process each the two libraries were timed in different phases of it. scikit-image runs
+/// once (no target depends on it).
+pub const ROUNDS: usize = 3;
+
 /// The stages, in order.
 pub const STAGES: [&str; 3] = ["otsu", "improved", "algorithm2"];
 
@@ -81,6 +87,34 @@ pub fn summary(v: &[f64]) -> Option<(f64, f64, f64)> {
 }
 
 impl Measurement {
+    /// The runs of several rounds of one job, as one measurement: every timed run of every
+    /// round, the largest peak and the rounds' mean steal. Fails if the rounds' results (Otsu
+    /// level, N_x, T*, regions) or versions differ, or if there is no round.
+    pub fn pooled(rounds: Vec<Measurement>) -> Result<Measurement, String> {
+        let mut rounds = rounds.into_iter();
+        let mut pooled = rounds.next().ok_or("no round to pool")?;
+        let mut steals: Vec<f64> = pooled.steal_during_threads.into_iter().collect();
+        for round in rounds {
+            if round.results != pooled.results || round.versions != pooled.versions {
+                return Err(format!(
+                    "the rounds disagree: {:?} against {:?}",
+                    round.results, pooled.results
+                ));
+            }
+            for (stage, seconds) in round.seconds {
+                pooled.seconds.entry(stage).or_default().extend(seconds);
+            }
+            pooled.peak_rss_bytes = pooled.peak_rss_bytes.max(round.peak_rss_bytes);
+            pooled.two_at_once.extend(round.two_at_once);
+            pooled.two_threads.extend(round.two_threads);
+            pooled.one_thread.extend(round.one_thread);
+            steals.extend(round.steal_during_threads);
+        }
+        pooled.steal_during_threads =
+            (!steals.is_empty()).then(|| steals.iter().sum::<f64>() / steals.len() as f64);
+        Ok(pooled)
+    }
+
     /// Median seconds of `stage`; `pipeline` is the sum of the medians of `improved` and
     /// `algorithm2`.
     pub fn median(&self, stage: &str) -> Option<f64> {
@@ -588,8 +622,9 @@ fn how_measured(runs: &[ImageRun], repeats: &str, command: &str, peers_note: &st
     s.push_str(&format!(
         "Command: `{command}`. Machine: {}. Ours: {rustc}, release profile, one thread per \
          process; peers: {versions}, one thread (`cv2.setNumThreads(1)`, `OMP_NUM_THREADS=1`). \
-         One process per library and image; {repeats} timed runs per stage after one warm-up; \
-         medians with the range in brackets. Stage definitions and each peer's closest \
+         Per image, {ROUNDS} rounds of our process and OpenCV's in turn, each {repeats} timed \
+         runs per stage after one warm-up, pooled (scikit-image: one process); medians with \
+         the range in brackets. Stage definitions and each peer's closest \
          functions: `xtask/peers/peers.py`. {peers_note}\n\n",
         machine()
     ));
@@ -895,6 +930,37 @@ mod tests {
         };
         assert_eq!(m.median("pipeline"), Some(0.25));
         assert_eq!(m.median("otsu"), None);
+    }
+
+    #[test]
+    fn pooled_rounds_keep_every_run_the_largest_peak_and_the_mean_steal() {
+        let round = |improved: Vec<f64>, peak, steal, regions| Measurement {
+            versions: BTreeMap::new(),
+            results: BTreeMap::from([("regions".to_string(), regions)]),
+            seconds: BTreeMap::from([("improved".to_string(), improved)]),
+            peak_rss_bytes: Some(peak),
+            two_at_once: Vec::new(),
+            two_threads: vec![1.0],
+            one_thread: vec![2.0],
+            steal_during_threads: Some(steal),
+        };
+        let pooled = Measurement::pooled(vec![
+            round(vec![0.3, 0.1], 10, 0.0, 5.0),
+            round(vec![0.2], 30, 0.5, 5.0),
+            round(vec![0.5, 0.4], 20, 0.25, 5.0),
+        ])
+        .unwrap();
+        assert_eq!(pooled.seconds["improved"], vec![0.3, 0.1, 0.2, 0.5, 0.4]);
+        assert_eq!(pooled.median("improved"), Some(0.3));
+        assert_eq!(pooled.peak_rss_bytes, Some(30));
+        assert_eq!(pooled.steal_during_threads, Some(0.25));
+        assert_eq!((pooled.two_threads.len(), pooled.one_thread.len()), (3, 3));
+        let disagree = Measurement::pooled(vec![
+            round(vec![0.1], 1, 0.0, 5.0),
+            round(vec![0.1], 1, 0.0, 6.0),
+        ]);
+        assert!(disagree.unwrap_err().contains("disagree"));
+        assert!(Measurement::pooled(Vec::new()).is_err());
     }
 
     #[test]
