@@ -643,13 +643,13 @@ fn time_image(
         opencv_rounds.extend(peer("opencv"));
     }
     let ours = peers::Measurement::pooled(our_rounds)?;
-    let opencv = match peers::Measurement::pooled(opencv_rounds) {
-        Ok(m) => Some(m),
-        Err(e) if python.is_some() => {
-            eprintln!("  opencv on {}: {e}", image.path.display());
-            None
-        }
-        Err(_) => None,
+    // A round that failed has said so already; the others are pooled.
+    let opencv = if opencv_rounds.is_empty() {
+        None
+    } else {
+        peers::Measurement::pooled(opencv_rounds)
+            .map_err(|e| eprintln!("  opencv on {}: {e}", image.path.display()))
+            .ok()
     };
     let skimage = peer("skimage");
     let whole = python.zip(cli).and_then(|(python, cli)| {

@@ -97,8 +97,8 @@ impl Measurement {
         for round in rounds {
             if round.results != pooled.results || round.versions != pooled.versions {
                 return Err(format!(
-                    "the rounds disagree: {:?} against {:?}",
-                    round.results, pooled.results
+                    "the rounds disagree: {:?} ({:?}) against {:?} ({:?})",
+                    round.results, round.versions, pooled.results, pooled.versions
                 ));
             }
             for (stage, seconds) in round.seconds {

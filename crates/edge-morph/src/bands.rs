@@ -65,8 +65,8 @@ pub(crate) fn band_rows_mut<'a>(
 /// Runs `job` on every item, the first on this thread and each other on its own scoped
 /// thread, and returns the results in order (a panic in a job is resumed here). This thread
 /// works rather than waits: spawning every item instead left it to sleep until the last band
-/// ended, and each pipeline on two threads at 8 Mpx took 3–5 % longer (paired runs in one
-/// process, 2026-12-19).
+/// ended, and the pipeline on two threads at 8 Mpx took 6–11 % longer in four rounds of five
+/// (paired runs in one process, each after a one-thread run, 2026-12-19).
 pub(crate) fn on_threads<I: Send, T: Send>(items: Vec<I>, job: impl Fn(I) -> T + Sync) -> Vec<T> {
     let mut items = items.into_iter();
     let Some(first) = items.next() else {

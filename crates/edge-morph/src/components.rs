@@ -442,17 +442,9 @@ mod tests {
     fn bands_of_a_megapixel_relabel_on_threads_as_one_band_would() {
         let (w, h) = (2048, 1024);
         assert_eq!(crate::bands::cheap_pass_bands(w, h, 2).len(), 2);
-        // Speckle from a linear congruential generator: a third foreground, in grains.
-        let mut state = 12345u64;
-        let bits: Vec<bool> = (0..w * h)
-            .map(|_| {
-                state = state
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (state >> 33) % 3 == 0
-            })
-            .collect();
-        let mask = Mask::from_fn(w, h, |x, y| bits[y * w + x]);
+        // Speckle binarised near its Otsu level: a third foreground, in grains.
+        let speckle = test_fixtures::sonar_like_image(w as u32, h as u32, 1);
+        let mask = Mask::above(&speckle, 44);
         for (value, connectivity) in [(true, Connectivity::Eight), (false, Connectivity::Four)] {
             let whole = Components::of(mask.view(), value, connectivity);
             assert!(whole.count > 10_000, "{} components", whole.count);

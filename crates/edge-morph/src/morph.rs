@@ -348,6 +348,7 @@ pub(crate) fn bridge_in(mask: MaskView<'_>, bands: usize) -> Mask {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::strategy::{Just, Strategy};
 
     #[test]
     fn bridge_table_has_119_new_pixels_like_octave() {
@@ -386,8 +387,6 @@ mod tests {
             proptest::prop_assert_eq!(banded, one);
         }
     }
-
-    use proptest::strategy::{Just, Strategy};
 
     #[test]
     fn two_corners_of_one_side_stay_background() {

@@ -5,9 +5,9 @@
 //!
 //! AVX-512 made the improved Otsu's stage 6 % faster than AVX2 on the 8 Mpx mosaic (an AMD
 //! EPYC with AVX-512, one thread, minima of 10 runs, three rounds in turn: 122.6–126.0 ms
-//! against 130.0–133.7 ms). The cores did not get wider: the loops got more registers. Only
-//! measured on that Zen 4; on Intel cores that lower their clock for 512-bit work it may pay
-//! less, or not at all.
+//! against 130.0–133.7 ms). The cores are no wider (Zen 4 runs a 512-bit operation as two
+//! halves); twice the registers is the likely reason, not measured. Only measured on that Zen
+//! 4; on Intel cores that lower their clock for 512-bit work it may pay less, or not at all.
 
 /// Runs `op` under the widest instruction set the CPU has (in tests: the one pinned).
 #[inline(always)]

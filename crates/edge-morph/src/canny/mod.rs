@@ -705,8 +705,9 @@ mod tests {
 
         /// Every instruction set the dispatch can pick (the widest the CPU has, AVX2, the
         /// baseline) gives the same edges and thresholds: on grey images with wide dynamic
-        /// ranges, on smoothed masks wide enough for whole blocks of zeros, with automatic and
-        /// scalar thresholds, exact and fast.
+        /// ranges (in one band, the derivatives cached), on smoothed masks wide enough for
+        /// whole blocks of zeros (in two bands), with automatic and scalar thresholds, exact
+        /// and fast.
         #[test]
         fn every_instruction_set_gives_the_same_edges(
             (w, h, pixels) in ties_and_wide_ranges(3..90, 3..24),
@@ -724,8 +725,8 @@ mod tests {
             let levels = crate::simd::pinned::on_every_level(|| {
                 let mut workspace = Workspace::default();
                 (
-                    canny_in_bands(&image, &params, 0, 1, MARGIN, &mut workspace).unwrap(),
-                    canny_in_bands(source.clone(), &params, usize::MAX, 2, MARGIN, &mut workspace).unwrap(),
+                    canny_in_bands(&image, &params, usize::MAX, 1, MARGIN, &mut workspace).unwrap(),
+                    canny_in_bands(source.clone(), &params, 0, 2, MARGIN, &mut workspace).unwrap(),
                 )
             });
             for (level, edges) in &levels[1..] {
