@@ -13,15 +13,32 @@ pub(crate) fn row_bands(h: usize, bands: usize) -> Vec<Range<usize>> {
         .collect()
 }
 
-/// Pixels per band below which a pass of a few operations per pixel (a copy, a paint, a
-/// relabel) runs on fewer threads: starting a scoped thread and waking the other core took
-/// 70–150 µs on the benchmark VM, what such a pass spends on about a megapixel.
+/// Pixels per band below which a pass of a few operations per pixel (a histogram) runs on
+/// fewer threads: starting a scoped thread and waking the other core took 70–150 µs on the
+/// benchmark VM, what such a pass spends on about a megapixel.
 const CHEAP_PASS_PIXELS: usize = 1 << 20;
+
+/// The same for a pass that only streams bytes (a paint of runs, a copy, a relabel of runs),
+/// which spends under a millisecond on 8 Mpx: the second thread's start and join cost more.
+/// On the 8 Mpx mosaic (three traces of 15 pipelines, 2026-12-20) the two paints of
+/// Algorithm 2 took 3.4, 1.8 and 1.7 ms on two threads against 1.5, 1.4 and 1.0 on one, and
+/// relabelling the bands' runs on their threads took 0.9–1.0 ms a pipeline.
+const STREAMING_PASS_PIXELS: usize = 1 << 24;
 
 /// [`row_bands`] for a pass of a few operations per pixel over a `w × h` image: at most
 /// `bands`, and no more than one per [`CHEAP_PASS_PIXELS`].
 pub(crate) fn cheap_pass_bands(w: usize, h: usize, bands: usize) -> Vec<Range<usize>> {
-    row_bands(h, bands.min((w * h / CHEAP_PASS_PIXELS).max(1)))
+    bands_of_at_least(w, h, bands, CHEAP_PASS_PIXELS)
+}
+
+/// [`row_bands`] for a pass that only streams bytes: no more than one band per
+/// [`STREAMING_PASS_PIXELS`].
+pub(crate) fn streaming_pass_bands(w: usize, h: usize, bands: usize) -> Vec<Range<usize>> {
+    bands_of_at_least(w, h, bands, STREAMING_PASS_PIXELS)
+}
+
+fn bands_of_at_least(w: usize, h: usize, bands: usize, pixels: usize) -> Vec<Range<usize>> {
+    row_bands(h, bands.min((w * h / pixels).max(1)))
 }
 
 /// Runs `job` on the row bands of a `width × height` image, each on its own thread when there

@@ -8,7 +8,7 @@
 //! memory is O(runs). Every binary operation of the crate that needs components (labelling,
 //! `area_open`, `fill_holes`, N_x, Canny hysteresis) runs through [`Components`].
 
-use crate::bands::{cheap_pass_bands, on_threads, row_bands};
+use crate::bands::{on_threads, row_bands, streaming_pass_bands};
 use crate::mask::MaskView;
 
 /// Pixel adjacency used for components.
@@ -181,6 +181,20 @@ impl Components {
         connectivity: Connectivity,
         bands: usize,
     ) -> Self {
+        // A few operations per run: on the bands' threads only where a pass streaming the
+        // pixels would be, since starting them costs more below.
+        let relabel_on_threads = streaming_pass_bands(mask.width(), mask.height(), bands).len() > 1;
+        Self::joined_in_bands(mask, value, connectivity, bands, relabel_on_threads)
+    }
+
+    /// [`Components::in_bands`], the bands' runs relabelled on their own threads or not.
+    fn joined_in_bands(
+        mask: MaskView<'_>,
+        value: bool,
+        connectivity: Connectivity,
+        bands: usize,
+        relabel_on_threads: bool,
+    ) -> Self {
         let h = mask.height();
         let rows = row_bands(h, bands);
         if rows.len() == 1 {
@@ -240,10 +254,8 @@ impl Components {
             }
             band
         };
-        // A few operations per run: on the bands' threads only where a cheap pass over the
-        // pixels would be (a megapixel per band), since starting them costs more below.
         let bands: Vec<_> = bands.collect();
-        let bands = if cheap_pass_bands(mask.width(), h, rows.len()).len() > 1 {
+        let bands = if relabel_on_threads {
             on_threads(bands, relabel)
         } else {
             bands.into_iter().map(relabel).collect()
@@ -415,7 +427,8 @@ mod tests {
 
         /// Components in row bands, joined across the borders, are the whole mask's (the same
         /// runs, components and numbering), for either value and connectivity and any number
-        /// of bands (more bands than rows too), on sparse to dense masks.
+        /// of bands (more bands than rows too), on sparse to dense masks, with the runs
+        /// relabelled on the bands' threads or on this one.
         #[test]
         fn banded_components_are_the_whole_masks(
             (w, h, bits) in (1usize..40, 1usize..40).prop_flat_map(|(w, h)| {
@@ -427,31 +440,30 @@ mod tests {
             bands in 1usize..9,
             value in any::<bool>(),
             eight in any::<bool>(),
+            relabel_on_threads in any::<bool>(),
         ) {
             let mask = Mask::from_fn(w, h, |x, y| bits[y * w + x]);
             let connectivity = if eight { Connectivity::Eight } else { Connectivity::Four };
             let whole = Components::of(mask.view(), value, connectivity);
-            let banded = Components::in_bands(mask.view(), value, connectivity, bands);
+            let banded =
+                Components::joined_in_bands(mask.view(), value, connectivity, bands, relabel_on_threads);
             prop_assert_eq!(banded, whole);
         }
     }
 
-    /// At two megapixels the bands relabel their runs on their own threads (a megapixel per
-    /// band, as the cheap passes take them), which the small masks above never reach.
+    /// Two megapixels of speckle, relabelled on the bands' threads: tens of thousands of
+    /// components over a border, more than the small masks above reach.
     #[test]
     fn bands_of_a_megapixel_relabel_on_threads_as_one_band_would() {
         let (w, h) = (2048, 1024);
-        assert_eq!(crate::bands::cheap_pass_bands(w, h, 2).len(), 2);
         // Speckle binarised near its Otsu level: a third foreground, in grains.
         let speckle = test_fixtures::sonar_like_image(w as u32, h as u32, 1);
         let mask = Mask::above(&speckle, 44);
         for (value, connectivity) in [(true, Connectivity::Eight), (false, Connectivity::Four)] {
             let whole = Components::of(mask.view(), value, connectivity);
             assert!(whole.count > 10_000, "{} components", whole.count);
-            assert_eq!(
-                Components::in_bands(mask.view(), value, connectivity, 2),
-                whole
-            );
+            let banded = Components::joined_in_bands(mask.view(), value, connectivity, 2, true);
+            assert_eq!(banded, whole);
         }
     }
 

@@ -1,7 +1,7 @@
 //! Binary morphology with MATLAB semantics: `bwareaopen`, `bwmorph(…,'bridge')`,
 //! `imdilate(…, ones(n))` and `imfill(…,'holes')`.
 
-use crate::bands::{band_rows_mut, cheap_pass_bands, on_threads, row_bands};
+use crate::bands::{band_rows_mut, on_threads, row_bands, streaming_pass_bands};
 use crate::components::{Components, Connectivity};
 use crate::error::{Error, Result};
 use crate::mask::{Mask, MaskView};
@@ -28,7 +28,7 @@ pub(crate) fn area_open_in(
     let components = Components::in_bands(mask, true, connectivity, bands);
     let areas = components.areas();
     let mut out = Mask::new(mask.width(), mask.height());
-    let rows = cheap_pass_bands(mask.width(), mask.height(), bands);
+    let rows = streaming_pass_bands(mask.width(), mask.height(), bands);
     paint(&mut out, None, &components, |c| areas[c] >= min_area, &rows);
     out
 }
@@ -85,16 +85,15 @@ pub(crate) fn fill_holes_in(mask: MaskView<'_>, background: Connectivity, bands:
         }
     }
     let mut out = Mask::new(mask.width(), mask.height());
-    let rows = cheap_pass_bands(mask.width(), mask.height(), bands);
+    let rows = streaming_pass_bands(mask.width(), mask.height(), bands);
     let keep = |c: usize| !touches_border[c];
     paint(&mut out, Some(mask), &components, keep, &rows);
     out
 }
 
 /// Sets the pixels of the components for which `keep` is true, over a copy of `base` when
-/// given, in the row bands `rows` (each on its own thread: painting all the runs was 1.8 ms
-/// of the area opening's 9 ms on two threads at 8 Mpx, and the copy 1 ms of the hole
-/// filling's 4 ms).
+/// given, in the row bands `rows`, each on its own thread (a streaming pass: one band per
+/// 16 Mpx, since at 8 Mpx the paint takes about a millisecond).
 fn paint(
     out: &mut Mask,
     base: Option<MaskView<'_>>,

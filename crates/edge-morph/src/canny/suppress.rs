@@ -1,7 +1,7 @@
 //! Non-maximum suppression one row at a time, and hysteresis over the kept pixels.
 
 use super::root_or_hypot;
-use crate::bands::{band_rows_mut, cheap_pass_bands, on_threads};
+use crate::bands::{band_rows_mut, on_threads, streaming_pass_bands};
 use crate::mask::Mask;
 use std::ops::Range;
 
@@ -479,8 +479,8 @@ pub(crate) fn hysteresis(mut candidates: Mask, bands: &[Range<usize>]) -> Mask {
             }
         }
     }
-    let cheap = cheap_pass_bands(w, h, bands.len());
-    on_threads(band_rows_mut(bytes, w, &cheap), |band| {
+    let streaming = streaming_pass_bands(w, h, bands.len());
+    on_threads(band_rows_mut(bytes, w, &streaming), |band| {
         for b in band {
             *b = u8::from(*b == KEPT);
         }
