@@ -18,8 +18,8 @@ use crate::histogram::Histogram;
 use crate::level::Level;
 use crate::otsu::{OtsuResult, TieRule, otsu};
 use edge_morph::{
-    CannyParams, CannyPrecision, CannyThresholds, Connectivity, Mask, Workspace,
-    canny_smoothed_mask_with, count_small_components_on, gaussian_kernel_2d,
+    CannyParams, CannyPrecision, CannyThresholds, Mask, Workspace, canny_smoothed_mask_with,
+    gaussian_kernel_2d,
 };
 use image::GrayImage;
 
@@ -108,8 +108,8 @@ pub struct ImprovedOtsuParams {
     pub gamma: f64,
     /// Tie rule of both Otsu steps; MATLAB's mean by default.
     pub ties: TieRule,
-    /// Threads for the row bands of Canny ([`CannyParams::threads`]) and of N_x's labelling
-    /// (1 in every preset); `sonar-detect` also gives them to Algorithm 2's labelling and to
+    /// Threads for the row bands of Canny ([`CannyParams::threads`], whose hysteresis also
+    /// counts N_x's components) and of the histogram (1 in every preset); `sonar-detect` also gives them to Algorithm 2's labelling and to
     /// an XTF window's channels side by side. The result is the same bits for every count.
     pub threads: usize,
 }
@@ -267,12 +267,7 @@ pub fn improved_otsu_with(
         threads: params.threads,
     };
     let edges = canny_smoothed_mask_with(b.view(), &kernel, &canny_params, workspace)?;
-    let small_contours = count_small_components_on(
-        edges.edges.view(),
-        params.small_contour_size,
-        Connectivity::Eight,
-        params.threads,
-    );
+    let small_contours = edges.components_below(params.small_contour_size);
     let limit = params.limit_for(u64::from(image.width()) * u64::from(image.height()));
     let fired = small_contours > limit;
     let mut report = ImprovedOtsuReport {

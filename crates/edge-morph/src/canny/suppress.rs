@@ -440,6 +440,16 @@ fn local_maximum(m: &[[f64; 3]; 3], (ix, iy): (f64, f64), margin: f64) -> (bool,
 /// Marks the hysteresis has made: a pixel of a group that holds a strong one.
 const KEPT: u8 = 2;
 
+/// A pixel of an edge that touches a band border, once counted ([`hysteresis`]).
+const COUNTED: u8 = 8;
+
+/// The edges that [`hysteresis`] keeps, and the pixel count of each of their 8-connected
+/// components, ascending.
+pub(crate) struct Kept {
+    pub edges: Mask,
+    pub component_areas: Vec<u64>,
+}
+
 /// Keeps the 8-connected groups of `candidates` ([`WEAK`] and [`STRONG`] bytes) that contain
 /// a strong pixel and clears the rest, in place. The groups kept do not depend on the order
 /// of the seeds, so the row `bands` (one band: the whole image) are flooded each on its own
@@ -448,55 +458,108 @@ const KEPT: u8 = 2;
 /// over the whole image. A group with a strong pixel is kept within the band of that pixel,
 /// and every way out of the kept pixels into the group's candidates crosses such a border.
 ///
+/// A kept group is one component of the edges (two kept groups that touched would be one), so
+/// the floods count the components' pixels too, for N_x without labelling the edges again: a
+/// band's flood that reaches neither its first nor its last row is a whole component; the
+/// components on those rows are counted by one more flood over the kept pixels, at the end.
+///
 /// Candidates are interior pixels (the suppression never keeps a border pixel), so every
 /// neighbour of one is inside the image.
-pub(crate) fn hysteresis(mut candidates: Mask, bands: &[Range<usize>]) -> Mask {
+pub(crate) fn hysteresis(mut candidates: Mask, bands: &[Range<usize>]) -> Kept {
     let (w, h) = (candidates.width(), candidates.height());
     let bytes = candidates.bytes_mut();
-    on_threads(band_rows_mut(bytes, w, bands), |band| {
+    let inside = on_threads(band_rows_mut(bytes, w, bands), |band| {
         let mut stack = Vec::new();
+        let mut areas = Vec::new();
         let mut from = 0;
         // A vectorised search: a byte at a time, the seeds' search was 1.2–1.6 % of the
         // samples of the 8 Mpx mosaic's pipeline (`perf record` of `bench-peers-worker`).
         while let Some(offset) = memchr::memchr(STRONG, &band[from..]) {
             let seed = from + offset;
             from = seed + 1;
-            flood(band, w, seed, &mut stack);
+            let group = flood(band, w, seed, &mut stack, Follow::Candidates);
+            if !group.at_first_or_last_row {
+                areas.push(group.area);
+            }
         }
+        areas
     });
     let mut stack = Vec::new();
-    for border in bands.iter().skip(1).map(|b| b.start) {
+    let borders: Vec<usize> = bands.iter().skip(1).map(|b| b.start).collect();
+    for &border in &borders {
         for x in 1..w.saturating_sub(1) {
             for (kept_row, other_row) in [(border - 1, border), (border, border - 1)] {
                 if bytes[kept_row * w + x] != KEPT {
                     continue;
                 }
                 for j in other_row * w + x - 1..=other_row * w + x + 1 {
-                    if bytes[j] == WEAK || bytes[j] == STRONG {
-                        flood(bytes, w, j, &mut stack);
+                    if bytes[j] & ODD == 1 {
+                        flood(bytes, w, j, &mut stack, Follow::Candidates);
                     }
                 }
             }
         }
     }
+    let mut component_areas = inside.concat();
+    // Every band's first and last rows are the rows either side of a border (the image's
+    // first and last rows hold no candidates).
+    for &border in &borders {
+        for y in [border - 1, border] {
+            for i in y * w..(y + 1) * w {
+                if bytes[i] == KEPT {
+                    component_areas.push(flood(bytes, w, i, &mut stack, Follow::Kept).area);
+                }
+            }
+        }
+    }
+    component_areas.sort_unstable();
     let streaming = streaming_pass_bands(w, h, bands.len());
     on_threads(band_rows_mut(bytes, w, &streaming), |band| {
         for b in band {
-            *b = u8::from(*b == KEPT);
+            *b = u8::from(*b == KEPT) | u8::from(*b == COUNTED);
         }
     });
-    candidates
+    Kept {
+        edges: candidates,
+        component_areas,
+    }
 }
 
-/// Marks `seed` and every candidate 8-connected to it [`KEPT`], through `bytes` (rows of width
-/// `w`: the image, or a band of it, whose neighbours beyond its first and last rows are not
-/// followed). The stack holds each kept pixel at most once (no component table: that took 5
-/// bytes per pixel on speckle).
-fn flood(bytes: &mut [u8], w: usize, seed: usize, stack: &mut Vec<usize>) {
-    bytes[seed] = KEPT;
+/// What a [`flood`] follows and marks: the candidates, marking them [`KEPT`], or the kept
+/// pixels, marking them [`COUNTED`].
+#[derive(Clone, Copy)]
+enum Follow {
+    Candidates,
+    Kept,
+}
+
+/// The pixels one [`flood`] marked, and whether one of them is on the first or last row of
+/// its `bytes`.
+struct Group {
+    area: u64,
+    at_first_or_last_row: bool,
+}
+
+/// Marks `seed` and every pixel 8-connected to it that `follow` names, through `bytes` (rows
+/// of width `w`: the image, or a band of it, whose neighbours beyond its first and last rows
+/// are not followed). The stack holds each marked pixel at most once (no component table:
+/// that took 5 bytes per pixel on speckle).
+fn flood(bytes: &mut [u8], w: usize, seed: usize, stack: &mut Vec<usize>, follow: Follow) -> Group {
+    let (open, mark) = match follow {
+        Follow::Candidates => (ODD, KEPT),
+        Follow::Kept => (KEPT, COUNTED),
+    };
+    let last_row = bytes.len().saturating_sub(w);
+    let mut group = Group {
+        area: 0,
+        at_first_or_last_row: false,
+    };
+    bytes[seed] = mark;
     stack.push(seed);
     while let Some(i) = stack.pop() {
         debug_assert!(i % w != 0 && i % w != w - 1, "border pixel {i}");
+        group.area += 1;
+        group.at_first_or_last_row |= i < w || i >= last_row;
         // Above the first row the index wraps to far beyond the end, and is skipped too.
         let neighbours = [
             i.wrapping_sub(w + 1),
@@ -508,31 +571,43 @@ fn flood(bytes: &mut [u8], w: usize, seed: usize, stack: &mut Vec<usize>) {
             i + w,
             i + w + 1,
         ];
-        // Which neighbours are still candidates, as bits, without a branch for each: a test
-        // and branch per neighbour took 9–28 % longer over the 8 Mpx mosaic's hysteresis
-        // (six traces of 10 pipelines, the two in turn, 2026-12-20). The same pixels are
-        // pushed in the same order.
-        let mut open = 0u32;
+        // Which neighbours are still open, as bits, without a branch for each: a test and
+        // branch per neighbour took 9–28 % longer over the 8 Mpx mosaic's hysteresis (six
+        // traces of 10 pipelines, the two in turn, 2026-12-20). The same pixels are pushed
+        // in the same order. The candidates are the odd marks ([`ODD`]), and [`KEPT`] is
+        // the only mark with its bit.
+        let mut opened = 0u32;
         for (k, &j) in neighbours.iter().enumerate() {
-            open |= u32::from(bytes.get(j).map_or(0, |&b| b & ODD)) << k;
+            opened |= u32::from(bytes.get(j).map_or(0, |&b| u8::from(b & open != 0))) << k;
         }
-        while open != 0 {
-            let j = neighbours[open.trailing_zeros() as usize];
-            open &= open - 1;
-            bytes[j] = KEPT;
+        while opened != 0 {
+            let j = neighbours[opened.trailing_zeros() as usize];
+            opened &= opened - 1;
+            bytes[j] = mark;
             stack.push(j);
         }
     }
+    group
 }
 
-/// The candidates' marks are the odd ones: [`WEAK`] and [`STRONG`], not 0 or [`KEPT`].
+/// The candidates' marks are the odd ones: [`WEAK`] and [`STRONG`], not 0, [`KEPT`] or
+/// [`COUNTED`]. When the kept pixels are counted no strong pixel is left (each was a seed),
+/// and of the marks left only [`KEPT`] has [`KEPT`]'s bit.
 const ODD: u8 = 1;
-const _: () = assert!(WEAK & ODD == 1 && STRONG & ODD == 1 && KEPT & ODD == 0);
+const _: () = assert!(
+    WEAK & ODD == 1
+        && STRONG & ODD == 1
+        && KEPT & ODD == 0
+        && COUNTED & ODD == 0
+        && WEAK & KEPT == 0
+        && COUNTED & KEPT == 0
+);
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::bands::row_bands;
+    use crate::components::Components;
     use proptest::prelude::*;
 
     /// The suppression's test as it was written before it went branch-free: one `if` per
@@ -635,7 +710,13 @@ mod tests {
             }
             let one = hysteresis(candidates.clone(), &row_bands(h, 1));
             let many = hysteresis(candidates, &row_bands(h, n));
-            prop_assert_eq!(many, one);
+            prop_assert_eq!(&many.edges, &one.edges);
+            // The floods' areas are the edges' components', however banded.
+            let mut labelled =
+                Components::of(one.edges.view(), true, crate::Connectivity::Eight).areas();
+            labelled.sort_unstable();
+            prop_assert_eq!(&one.component_areas, &labelled);
+            prop_assert_eq!(&many.component_areas, &labelled);
         }
     }
 
@@ -660,6 +741,7 @@ mod tests {
         candidates.bytes_mut()[7 * w + 9] = STRONG;
         let snake = candidates.bytes_mut().iter().filter(|&&b| b != 0).count();
         let kept = hysteresis(candidates, &row_bands(h, 3));
-        assert_eq!(kept.count(), snake);
+        assert_eq!(kept.edges.count(), snake);
+        assert_eq!(kept.component_areas, vec![snake as u64]);
     }
 }
