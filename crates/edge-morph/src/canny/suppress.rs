@@ -28,8 +28,15 @@ pub(crate) struct Neighbourhood<'a> {
     pub down: GradientRow<'a>,
 }
 
-/// A suppression candidate, marked in the band's bytes until the maximum is known.
+/// A suppression candidate, marked in the band's bytes until the maximum is known. No other
+/// mark has its bit ([`Pending::resolve`] finds the candidates by it).
 const CANDIDATE: u8 = 4;
+const _: () = assert!(
+    WEAK & CANDIDATE == 0
+        && STRONG & CANDIDATE == 0
+        && KEPT & CANDIDATE == 0
+        && COUNTED & CANDIDATE == 0
+);
 
 /// How the suppression of one pass decides before the magnitude's maximum is known.
 ///
@@ -252,33 +259,41 @@ impl Pending {
     ) {
         let mut marks = Vec::new();
         for (at, gradients) in &self.gradients[..self.rows] {
-            // One slot more than the candidates: the scatter below reads one ahead.
             marks.clear();
-            marks.resize(gradients.len() + 1, 0);
-            let (row_marks, _) = marks.split_at_mut(gradients.len());
+            marks.resize(gradients.len(), 0);
             crate::simd::dispatch(MarkCandidates {
                 gradients,
                 max,
                 thresholds: (low, high),
                 margin: screen.margin,
-                marks: row_marks,
+                marks: &mut marks,
             });
-            for (mark, &gradient) in row_marks.iter_mut().zip(gradients.iter()) {
+            for (mark, &gradient) in marks.iter_mut().zip(gradients.iter()) {
                 if *mark == RECHECK {
                     *mark = rechecked(gradient, max, (low, high), screen.margin);
                 }
             }
-            // Branch-free, by masks (a select here compiled to a branch): the candidates are a
-            // random sixth of the pixels on speckle. The index is clamped so that the slice's
-            // bounds check folds away; the spare slot is read past the last candidate only.
-            let last = gradients.len();
-            let marks = &marks[..=last];
+            // Eight bytes at a time: the row's bytes are 0 or [`CANDIDATE`], the only mark
+            // with its bit, and each candidate takes the next mark. A select per byte (the
+            // loop carried a count through every byte) made the 8 Mpx mosaic's resolution
+            // take up to 1.2× as long on one thread and 1.2–1.3× on two (four traces of 10
+            // pipelines, the two builds in turn, 2026-12-20).
             let mut next = 0;
-            for byte in &mut keep[*at..*at + self.width] {
-                let candidate = u8::from(*byte == CANDIDATE);
-                let select = 0u8.wrapping_sub(candidate);
-                *byte = (marks[next.min(last)] & select) | (*byte & !select);
-                next += usize::from(candidate);
+            let mut chunks = keep[*at..*at + self.width].chunks_exact_mut(8);
+            for chunk in &mut chunks {
+                let word = u64::from_le_bytes((&*chunk).try_into().expect("8 bytes"));
+                let mut found = word & u64::from_ne_bytes([CANDIDATE; 8]);
+                while found != 0 {
+                    chunk[found.trailing_zeros() as usize / 8] = marks[next];
+                    next += 1;
+                    found &= found - 1;
+                }
+            }
+            for byte in chunks.into_remainder() {
+                if *byte == CANDIDATE {
+                    *byte = marks[next];
+                    next += 1;
+                }
             }
             debug_assert_eq!(next, gradients.len(), "one gradient per candidate");
         }
