@@ -335,8 +335,18 @@ pub(crate) fn bridge_in(mask: MaskView<'_>, bands: usize) -> Mask {
                 for (((code, &l), &c), &r) in codes.iter_mut().zip(left).zip(centre).zip(right) {
                     *code = u16::from(l) | u16::from(c) << 3 | u16::from(r) << 6;
                 }
-                for (o, &code) in out_row.iter_mut().zip(&codes) {
-                    *o = u8::from(lut[usize::from(code) & 511]);
+                // The table only where a pixel of the window is set: 32 codes of 0 at a time
+                // are 32 zeros (the table's entry for 0), and the area opening leaves a sparse
+                // mask. Looking every code up, the bridge took 6.3–7.6 ms on the 8 Mpx mosaic,
+                // against 4.7–5.7 ms (six traces of 10 pipelines, the two in turn, 2026-12-20).
+                for (o, c) in out_row.chunks_mut(32).zip(codes.chunks(32)) {
+                    if c.iter().fold(0, |any, &c| any | c) == 0 {
+                        o.fill(0);
+                    } else {
+                        for (o, &code) in o.iter_mut().zip(c) {
+                            *o = u8::from(lut[usize::from(code) & 511]);
+                        }
+                    }
                 }
             }
         },
@@ -356,6 +366,8 @@ mod tests {
             .filter(|&i| i >> bit(0, 0) & 1 == 0 && lut[i as usize])
             .count();
         assert_eq!(turned_on, 119);
+        // An empty window stays empty: `bridge_in` skips the table for codes of 0.
+        assert!(!lut[0]);
         // Foreground centres always stay.
         assert!(
             (0..512u32)
