@@ -102,8 +102,17 @@ impl<'a> SmoothedMask<'a> {
                 };
             }
         }
-        for (o, &code) in out.iter_mut().zip(&self.codes) {
-            *o = self.sums[usize::from(code)];
+        // Runs of 16 windows with no set pixel are 16 zeros (the table's entry for 0 is +0.0)
+        // without a lookup each: the Otsu binary is mostly background. Looking every code up
+        // took 8.3–12.7 ms per 8 Mpx against 7.3–8.1 (minima of 21, three rounds in turn).
+        for (o, codes) in out.chunks_mut(16).zip(self.codes.chunks(16)) {
+            if codes.iter().fold(0, |any, &c| any | c) == 0 {
+                o.fill(0.0);
+            } else {
+                for (o, &code) in o.iter_mut().zip(codes) {
+                    *o = self.sums[usize::from(code)];
+                }
+            }
         }
     }
 }
@@ -583,12 +592,14 @@ mod tests {
 
         /// The smoothed mask's rows are `filter_replicate`'s, bit for bit, for any mask and any
         /// square kernel: asymmetric ones too, where a table indexed in the wrong bit order
-        /// would sum the wrong neighbours (a symmetric kernel hides that up to rounding).
+        /// would sum the wrong neighbours (a symmetric kernel hides that up to rounding). Sparse
+        /// masks too, whose empty windows come in runs.
         #[test]
         fn smoothed_mask_rows_are_filter_replicates(
-            (w, h, bits) in (1usize..20, 1usize..20).prop_flat_map(|(w, h)| {
-                (Just(w), Just(h), prop::collection::vec(any::<bool>(), w * h))
-            }),
+            (w, h, bits) in (1usize..48, 1usize..20, prop_oneof![Just(0.02), Just(0.5)])
+                .prop_flat_map(|(w, h, p)| {
+                    (Just(w), Just(h), prop::collection::vec(prop::bool::weighted(p), w * h))
+                }),
             side in prop_oneof![Just(1usize), Just(3), Just(5)],
             seed in prop::collection::vec(-1.0f64..1.0, 25),
         ) {
