@@ -109,8 +109,9 @@ pub struct ImprovedOtsuParams {
     /// Tie rule of both Otsu steps; MATLAB's mean by default.
     pub ties: TieRule,
     /// Threads for the row bands of Canny ([`CannyParams::threads`], whose hysteresis also
-    /// counts N_x's components) and of the histogram (1 in every preset); `sonar-detect` also gives them to Algorithm 2's labelling and to
-    /// an XTF window's channels side by side. The result is the same bits for every count.
+    /// counts N_x's components) and of the histogram (1 in every preset); `sonar-detect` also
+    /// gives them to Algorithm 2's labelling and to an XTF window's channels side by side. The
+    /// result is the same bits for every count.
     pub threads: usize,
 }
 

@@ -589,8 +589,8 @@ fn flood(bytes: &mut [u8], w: usize, seed: usize, stack: &mut Vec<usize>, follow
         // Which neighbours are still open, as bits, without a branch for each: a test and
         // branch per neighbour took 9–28 % longer over the 8 Mpx mosaic's hysteresis (six
         // traces of 10 pipelines, the two in turn, 2026-12-20). The same pixels are pushed
-        // in the same order. The candidates are the odd marks ([`ODD`]), and [`KEPT`] is
-        // the only mark with its bit.
+        // in the same order. The candidates are the odd marks, and when the kept pixels are
+        // counted [`KEPT`] is the only mark left with its bit ([`ODD`]).
         let mut opened = 0u32;
         for (k, &j) in neighbours.iter().enumerate() {
             opened |= u32::from(bytes.get(j).map_or(0, |&b| u8::from(b & open != 0))) << k;
