@@ -841,8 +841,8 @@ mod tests {
 
         /// Row bands on several threads give the same edges and thresholds as one band, for
         /// any number of bands (more bands than rows included), on images and on smoothed
-        /// masks, whatever the threshold kind; and a workspace carried from call to call (other
-        /// pixels, other band counts) changes nothing.
+        /// masks, whatever the threshold kind, thinned or not; and a workspace carried from call
+        /// to call (other pixels, other band counts) changes nothing.
         #[test]
         fn row_bands_give_the_same_edges_as_one_band(
             (w, h, pixels) in (0usize..30, 0usize..40).prop_flat_map(|(w, h)| {
@@ -850,11 +850,17 @@ mod tests {
             }),
             bands in 2usize..9,
             automatic in any::<bool>(),
+            thin in any::<bool>(),
         ) {
             let image = FloatImage::from_vec(w, h, pixels).unwrap();
-            let params = automatic_or_scalar(automatic, 0.2);
+            let params = CannyParams { thin, ..automatic_or_scalar(automatic, 0.2) };
             let mut carried = Workspace::default();
             let one = canny_in_bands(&image, &params, 0, 1, MARGIN, &mut Workspace::default()).unwrap();
+            // The component areas are the edges' (counted by the floods, or after thinning by
+            // a labelling).
+            let mut labelled = Components::of(one.edges.view(), true, Connectivity::Eight).areas();
+            labelled.sort_unstable();
+            prop_assert_eq!(&one.component_areas, &labelled);
             prop_assert_eq!(&canny_in_bands(&image, &params, 0, bands, MARGIN, &mut carried).unwrap(), &one);
             let mask = Mask::from_fn(w, h, |x, y| image.pixels()[y * w + x] > 0.5);
             let kernel = crate::gaussian_kernel_2d(3, 0.5).unwrap();
