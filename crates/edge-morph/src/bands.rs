@@ -22,7 +22,7 @@ const CHEAP_PASS_PIXELS: usize = 1 << 20;
 /// which spends under a millisecond on 8 Mpx: the second thread's start and join cost more.
 /// On the 8 Mpx mosaic (three traces of 15 pipelines, 2026-12-20) the two paints of
 /// Algorithm 2 took 3.4, 1.8 and 1.7 ms on two threads against 1.5, 1.4 and 1.0 on one, and
-/// relabelling the bands' runs on their threads took 0.9–1.0 ms a pipeline.
+/// relabelling the bands' runs on their threads took 2.1, 1.0 and 0.9 ms a pipeline.
 const STREAMING_PASS_PIXELS: usize = 1 << 24;
 
 /// [`row_bands`] for a pass of a few operations per pixel over a `w × h` image: at most
@@ -42,9 +42,9 @@ fn bands_of_at_least(w: usize, h: usize, bands: usize, pixels: usize) -> Vec<Ran
 }
 
 /// Runs `job` on the row bands of a `width × height` image, each on its own thread when there
-/// are several (the first on this one), and returns the results in band order: for a pass of a few
-/// operations per pixel, at most `threads` bands (0 counts as 1) and no more than one per
-/// megapixel, as the crate's own such passes take them. A panic in a job is resumed here.
+/// are several (the first on this one), and returns the results in band order: for a pass of
+/// a few operations per pixel, at most `threads` bands (0 counts as 1) and no more than one
+/// per megapixel, as the crate's own such passes take them. A panic in a job is resumed here.
 ///
 /// ```
 /// // A sum over the pixels of a 2048 × 1024 image in two bands, one per megapixel.

@@ -6,7 +6,8 @@
 //! first run in raster order, and numbering roots in run order labels components in raster
 //! order of their first pixel. Work is O(pixels) for the scan plus O(runs · α) for the unions;
 //! memory is O(runs). Every binary operation of the crate that needs components (labelling,
-//! `area_open`, `fill_holes`, N_x, Canny hysteresis) runs through [`Components`].
+//! `area_open`, `fill_holes`, `count_small_components`) runs through [`Components`]; Canny's
+//! hysteresis floods its candidates instead, and counts the improved Otsu's N_x as it goes.
 
 use crate::bands::{on_threads, row_bands, streaming_pass_bands};
 use crate::mask::MaskView;

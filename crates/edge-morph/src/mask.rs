@@ -259,3 +259,26 @@ pub fn neighbours_8(i: usize, width: usize) -> [usize; 8] {
         i + w + 1,
     ]
 }
+
+/// `out[x] = entry(codes[x])` for a row of 3 × 3 neighbourhood codes (one bit per pixel of the
+/// window), writing `empty`, which must be `entry(0)`, for each run of `chunk` codes of 0
+/// without looking them up: a binary segmentation is mostly background, and its empty windows
+/// come in runs. The bridge's table and the pre-smoothing's sums are read so.
+#[inline(always)]
+pub(crate) fn look_up_codes<T: Copy>(
+    codes: &[u16],
+    out: &mut [T],
+    chunk: usize,
+    empty: T,
+    entry: impl Fn(u16) -> T,
+) {
+    for (out, codes) in out.chunks_mut(chunk).zip(codes.chunks(chunk)) {
+        if codes.iter().fold(0, |any, &c| any | c) == 0 {
+            out.fill(empty);
+        } else {
+            for (o, &code) in out.iter_mut().zip(codes) {
+                *o = entry(code);
+            }
+        }
+    }
+}

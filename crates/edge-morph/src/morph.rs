@@ -4,7 +4,7 @@
 use crate::bands::{band_rows_mut, on_threads, row_bands, streaming_pass_bands};
 use crate::components::{Components, Connectivity};
 use crate::error::{Error, Result};
-use crate::mask::{Mask, MaskView};
+use crate::mask::{Mask, MaskView, look_up_codes};
 
 /// `bwareaopen(BW, min_area, conn)`: keeps the components with at least `min_area` pixels.
 /// O(pixels).
@@ -335,19 +335,12 @@ pub(crate) fn bridge_in(mask: MaskView<'_>, bands: usize) -> Mask {
                 for (((code, &l), &c), &r) in codes.iter_mut().zip(left).zip(centre).zip(right) {
                     *code = u16::from(l) | u16::from(c) << 3 | u16::from(r) << 6;
                 }
-                // The table only where a pixel of the window is set: 32 codes of 0 at a time
-                // are 32 zeros (the table's entry for 0), and the area opening leaves a sparse
-                // mask. Looking every code up, the bridge took 6.3–7.6 ms on the 8 Mpx mosaic,
+                // Runs of 32 empty windows skip the table (the area opening leaves a sparse
+                // mask). Looking every code up, the bridge took 6.3–7.6 ms on the 8 Mpx mosaic,
                 // against 4.7–5.7 ms (six traces of 10 pipelines, the two in turn, 2026-12-20).
-                for (o, c) in out_row.chunks_mut(32).zip(codes.chunks(32)) {
-                    if c.iter().fold(0, |any, &c| any | c) == 0 {
-                        o.fill(0);
-                    } else {
-                        for (o, &code) in o.iter_mut().zip(c) {
-                            *o = u8::from(lut[usize::from(code) & 511]);
-                        }
-                    }
-                }
+                look_up_codes(&codes, out_row, 32, 0, |code| {
+                    u8::from(lut[usize::from(code) & 511])
+                });
             }
         },
     );

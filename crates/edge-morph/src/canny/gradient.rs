@@ -9,7 +9,7 @@
 
 use crate::float_image::FloatImage;
 use crate::gaussian::replicate_ends;
-use crate::mask::MaskView;
+use crate::mask::{MaskView, look_up_codes};
 
 /// Rows of an image, produced on demand (top to bottom; a row may be asked for again).
 pub(crate) trait RowSource {
@@ -102,18 +102,12 @@ impl<'a> SmoothedMask<'a> {
                 };
             }
         }
-        // Runs of 16 windows with no set pixel are 16 zeros (the table's entry for 0 is +0.0)
-        // without a lookup each: the Otsu binary is mostly background. Looking every code up
-        // took 8.3–12.7 ms per 8 Mpx against 7.3–8.1 (minima of 21, three rounds in turn).
-        for (o, codes) in out.chunks_mut(16).zip(self.codes.chunks(16)) {
-            if codes.iter().fold(0, |any, &c| any | c) == 0 {
-                o.fill(0.0);
-            } else {
-                for (o, &code) in o.iter_mut().zip(codes) {
-                    *o = self.sums[usize::from(code)];
-                }
-            }
-        }
+        // Runs of 16 empty windows skip the table (its entry for 0 is +0.0). Looking every
+        // code up took 8.3–12.7 ms per 8 Mpx against 7.3–8.1 (minima of 21, three rounds in
+        // turn, 2026-12-20).
+        look_up_codes(&self.codes, out, 16, 0.0, |code| {
+            self.sums[usize::from(code)]
+        });
     }
 }
 

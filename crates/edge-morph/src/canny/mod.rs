@@ -119,8 +119,8 @@ pub struct CannyOutput {
     pub edges: Mask,
     /// The pixel count of each 8-connected component of `edges`, ascending: what
     /// `Components::of(edges).areas()` would give, counted by the hysteresis's floods
-    /// instead (labelling the edges again took 9.8 ms of the 8 Mpx mosaic's 150 ms
-    /// pipeline). [`CannyOutput::components_below`] is the improved Otsu's N_x.
+    /// instead (labelling the edges again took 9.8 ms on the 8 Mpx mosaic, the minimum of 15
+    /// runs). [`CannyOutput::components_below`] is the improved Otsu's N_x.
     pub component_areas: Vec<u64>,
     /// Low threshold used.
     pub low: f64,

@@ -11,6 +11,30 @@ pub(crate) const WEAK: u8 = 1;
 /// ones, so that row bands can suppress in parallel into disjoint rows and strong pixels
 /// cost no memory of their own.
 pub(crate) const STRONG: u8 = 3;
+/// A suppression candidate, marked in the band's bytes until the maximum is known.
+const CANDIDATE: u8 = 4;
+/// Marks the hysteresis has made: a pixel of a group that holds a strong one.
+const KEPT: u8 = 2;
+/// A pixel of an edge that touches a band border, once counted ([`hysteresis`]).
+const COUNTED: u8 = 8;
+
+/// The marks' bits, which the passes test instead of comparing each mark: the candidates of
+/// the hysteresis ([`WEAK`], [`STRONG`]) are the odd marks; no other mark has [`CANDIDATE`]'s
+/// bit ([`Pending::resolve`] finds the candidates by it); and when the kept pixels are
+/// counted, no strong pixel is left (each was a seed), so [`KEPT`] is the only mark left with
+/// its bit.
+const ODD: u8 = 1;
+const _: () = {
+    let marks = [WEAK, STRONG, CANDIDATE, KEPT, COUNTED];
+    let mut i = 0;
+    while i < marks.len() {
+        let m = marks[i];
+        assert!((m & ODD == 1) == (m == WEAK || m == STRONG));
+        assert!((m & CANDIDATE != 0) == (m == CANDIDATE));
+        assert!((m & KEPT != 0) == (m == KEPT || m == STRONG));
+        i += 1;
+    }
+};
 
 /// One row of the gradient: the derivatives and the screening magnitude the suppression
 /// compares (`sqrt(dx² + dy²)`, unnormalised; see [`Screen`]).
@@ -27,16 +51,6 @@ pub(crate) struct Neighbourhood<'a> {
     pub row: GradientRow<'a>,
     pub down: GradientRow<'a>,
 }
-
-/// A suppression candidate, marked in the band's bytes until the maximum is known. No other
-/// mark has its bit ([`Pending::resolve`] finds the candidates by it).
-const CANDIDATE: u8 = 4;
-const _: () = assert!(
-    WEAK & CANDIDATE == 0
-        && STRONG & CANDIDATE == 0
-        && KEPT & CANDIDATE == 0
-        && COUNTED & CANDIDATE == 0
-);
 
 /// How the suppression of one pass decides before the magnitude's maximum is known.
 ///
@@ -452,12 +466,6 @@ fn local_maximum(m: &[[f64; 3]; 3], (ix, iy): (f64, f64), margin: f64) -> (bool,
     (within & first & (centre >= g2), within & close)
 }
 
-/// Marks the hysteresis has made: a pixel of a group that holds a strong one.
-const KEPT: u8 = 2;
-
-/// A pixel of an edge that touches a band border, once counted ([`hysteresis`]).
-const COUNTED: u8 = 8;
-
 /// The edges that [`hysteresis`] keeps, and the pixel count of each of their 8-connected
 /// components, ascending.
 pub(crate) struct Kept {
@@ -604,19 +612,6 @@ fn flood(bytes: &mut [u8], w: usize, seed: usize, stack: &mut Vec<usize>, follow
     }
     group
 }
-
-/// The candidates' marks are the odd ones: [`WEAK`] and [`STRONG`], not 0, [`KEPT`] or
-/// [`COUNTED`]. When the kept pixels are counted no strong pixel is left (each was a seed),
-/// and of the marks left only [`KEPT`] has [`KEPT`]'s bit.
-const ODD: u8 = 1;
-const _: () = assert!(
-    WEAK & ODD == 1
-        && STRONG & ODD == 1
-        && KEPT & ODD == 0
-        && COUNTED & ODD == 0
-        && WEAK & KEPT == 0
-        && COUNTED & KEPT == 0
-);
 
 #[cfg(test)]
 mod tests {
