@@ -117,10 +117,12 @@ impl Default for CannyParams {
 pub struct CannyOutput {
     /// Edge pixels.
     pub edges: Mask,
-    /// The pixel count of each 8-connected component of `edges`, ascending: what
-    /// `Components::of(edges).areas()` would give, counted by the hysteresis's floods
-    /// instead (labelling the edges again took 9.8 ms on the 8 Mpx mosaic, the minimum of 15
-    /// runs). [`CannyOutput::components_below`] is the improved Otsu's N_x.
+    /// The pixel count of each 8-connected component of `edges`, ascending: the areas of
+    /// [`regions`](crate::regions) of `edges` with [`Connectivity::Eight`], sorted. Without
+    /// thinning the hysteresis's floods count them (labelling the edges again took 9.8 ms on
+    /// the 8 Mpx mosaic, the minimum of 15 runs); thinning changes the components, so then
+    /// the thinned edges are labelled. [`CannyOutput::components_below`] is the improved
+    /// Otsu's N_x.
     pub component_areas: Vec<u64>,
     /// Low threshold used.
     pub low: f64,
