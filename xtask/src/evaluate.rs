@@ -233,7 +233,9 @@ pub fn evaluate(
             has_rule |= s.rule.is_some();
             let truth = Truth::Parts(input.parts.clone());
             let c = Counts::of(
-                &classify(&s.regions, &truth, |k| s.is_detection(k)),
+                &classify(&s.regions, &truth, |k| {
+                    s.stands_alone(k).then(|| s.is_detection(k))
+                }),
                 truth.parts(),
             );
             total.add(&c);
@@ -265,7 +267,7 @@ pub fn evaluate(
         ]);
     }
     summary.comment = format!(
-        "{} images, {} parts. Counting rule of spec §8: a centroid on a part is a real object (the first per part), a region that passes the landmark rule (at least 4·x pixels; x for recommended on fls) and is not rejected as clutter is detected as object; parts without a centroid are FN. \"rule fired\": images where the improved Otsu's N_x exceeded its limit, so that it refined Otsu's threshold.",
+        "{} images, {} parts. Counting rule of spec §8: a centroid on a part is a real object (the first per part), a region that passes the landmark rule (at least 4·x pixels; x for recommended on fls) and is not rejected as clutter is detected as object; a fragment merged into a stronger one of its echo is no centroid of its own; parts without a centroid are FN. \"rule fired\": images where the improved Otsu's N_x exceeded its limit, so that it refined Otsu's threshold.",
         inputs.len(),
         inputs.iter().map(|i| i.parts.len()).sum::<usize>()
     );

@@ -108,6 +108,13 @@ struct EvaluateArgs {
     /// of the method's own.
     #[arg(long)]
     landmark_factor: Option<u64>,
+    /// Merge the detections that one echo joins, grouping at this fraction of the way from the
+    /// seabed's level to the threshold, instead of the method's own (recommended: 0.6).
+    #[arg(long, conflicts_with = "no_merge")]
+    merge_fraction: Option<f64>,
+    /// Report every fragment of an echo, also with a method that merges them.
+    #[arg(long)]
+    no_merge: bool,
     /// A class id not to count as a part (repeat for several), e.g. a tank wall.
     #[arg(long)]
     ignore_class: Vec<u8>,
@@ -464,6 +471,11 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
             min_contrast: args.min_contrast,
             min_shadow: args.min_shadow.map(|k| (direction, k)),
             size_limits_m: None,
+            merge_fraction: if args.no_merge {
+                Some(None)
+            } else {
+                args.merge_fraction.map(Some)
+            },
         },
     };
     let scores = evaluate(&inputs, args.preset, settings, &methods)?;

@@ -259,10 +259,10 @@ pub fn reproduce(input: &Input) -> Result<InputReport, Box<dyn std::error::Error
     let rule = LandmarkRule::for_open_area(params.small_contour_size);
     let classified = [
         classify(&on_improved, &input.truth, |k| {
-            rule.accepts(&on_improved.regions[k])
+            Some(rule.accepts(&on_improved.regions[k]))
         }),
         classify(&on_max_entropy, &input.truth, |k| {
-            rule.accepts(&on_max_entropy.regions[k])
+            Some(rule.accepts(&on_max_entropy.regions[k]))
         }),
     ];
     let counts = [
@@ -298,19 +298,21 @@ pub struct Classified {
     pub detected: bool,
 }
 
-/// The counting rule of the module docs, region by region.
 /// The counting rule of the module docs, region by region; `detected(k)` says whether region
-/// `k` is detected as object (the landmark rule, or a detector's own decision).
+/// `k` is detected as object (the landmark rule, or a detector's own decision), or `None`
+/// when it is no centroid of its own (a fragment merged into another detection), which is
+/// left out.
 pub fn classify(
     out: &Algorithm2Output,
     truth: &Truth,
-    detected: impl Fn(usize) -> bool,
+    detected: impl Fn(usize) -> Option<bool>,
 ) -> Vec<Classified> {
     let mut part_taken = vec![false; truth.parts()];
     out.regions
         .iter()
         .enumerate()
-        .map(|(region, r)| {
+        .filter_map(|(region, r)| Some((region, r, detected(region)?)))
+        .map(|(region, r, detected)| {
             let (cx, cy) = r.centroid();
             let on = match truth {
                 Truth::Point(x, y) => {
@@ -328,7 +330,7 @@ pub fn classify(
             Classified {
                 region,
                 part,
-                detected: detected(region),
+                detected,
             }
         })
         .collect()

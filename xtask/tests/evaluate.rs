@@ -70,6 +70,32 @@ fn the_mannequin_tiles_scored_side_by_side() {
         let (before, after): (u32, u32) = (plain[4].parse().unwrap(), filtered[4].parse().unwrap());
         assert!(after * 2 < before, "{}: FP {before} → {after}", plain[0]);
     }
+    // The default merges the fragments of one echo: every target stays, and 2 of the 19 false
+    // alarms were fragments (docs/DETECTION.md, "One landmark per echo").
+    let recommended = ["recommended".parse().unwrap()];
+    let merged = evaluate(
+        &inputs,
+        "low-res-sss".parse().unwrap(),
+        Default::default(),
+        &recommended,
+    )
+    .unwrap();
+    let unmerged = xtask::evaluate::Settings {
+        overrides: sonar_detect::Overrides {
+            merge_fraction: Some(None),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let unmerged = evaluate(
+        &inputs,
+        "low-res-sss".parse().unwrap(),
+        unmerged,
+        &recommended,
+    )
+    .unwrap();
+    assert_eq!(merged.summary.rows[0][2..5], ["9", "1", "17"]);
+    assert_eq!(unmerged.summary.rows[0][2..5], ["9", "1", "19"]);
 }
 
 fn error_of(images: &Path, masks: &Path) -> String {

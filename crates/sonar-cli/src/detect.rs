@@ -16,10 +16,11 @@ pub struct DetectOptions {
     /// Segmentation method. The default, recommended, scored best on the real sonar the
     /// project has (docs/DETECTION.md), by preset: fls flattens the frame in range and bearing,
     /// thresholds with maximum entropy, opens at 240 pixels (--open-area) with every region
-    /// left a landmark, and rejects regions under 1.5 seabed spreads of local contrast;
+    /// left a landmark, and rejects regions under 1.25 seabed spreads of local contrast;
     /// low-res-sss thresholds with maximum entropy, high-res-sss with the size-free improved
     /// Otsu (600 per megapixel), both at the preset's x and rejecting regions under 1 spread
-    /// (--min-contrast changes it). improved-otsu is the paper's exact method.
+    /// (--min-contrast changes it). On every preset it reports one landmark per echo
+    /// (--merge-fraction). improved-otsu is the paper's exact method.
     #[arg(long, value_parser = choice::parser::<Method>(), default_value_t = Method::default())]
     pub method: Method,
     /// The paper's parameter preset (sets x for the area opening and the improved Otsu's limit
@@ -66,6 +67,15 @@ pub struct DetectOptions {
     /// method's own (the paper's 4; 1 for the default method on fls).
     #[arg(long)]
     pub landmark_factor: Option<u64>,
+    /// Beyond the paper: one landmark per echo. Detections that the pixels above seabed +
+    /// F × (threshold − seabed) join are fragments of one object, and only the one with the
+    /// most echo above the seabed is reported (the others get landmark = false). F in [0, 1];
+    /// the default method merges at 0.6, other methods only when this is given.
+    #[arg(long, conflicts_with = "no_merge")]
+    pub merge_fraction: Option<f64>,
+    /// Report every fragment of an echo, also with the default method.
+    #[arg(long)]
+    pub no_merge: bool,
     /// Beyond the paper: where the pixel size is known (XTF, ARIS), report only regions whose
     /// larger extent on the seabed is at least this many metres. Off by default.
     #[arg(long)]
@@ -170,6 +180,11 @@ impl DetectOptions {
             min_contrast: self.min_contrast,
             min_shadow: None,
             size_limits_m,
+            merge_fraction: if self.no_merge {
+                Some(None)
+            } else {
+                self.merge_fraction.map(Some)
+            },
         };
         Ok(Detector::new(self.method, preset)
             .with_params(params)
@@ -241,8 +256,9 @@ pub struct Row {
     /// Bounding box height, pixels.
     pub bbox_h: usize,
     /// Whether the region is reported as a detection: it passes the landmark rule (area ≥ 4·x;
-    /// ≥ x for the default method on fls), no rejection step took it for clutter, and (XTF) it
-    /// lies clear of the water column.
+    /// ≥ x for the default method on fls), no rejection step took it for clutter, it is not
+    /// a fragment merged into a stronger one of its echo (--merge-fraction), and (XTF) it lies
+    /// clear of the water column.
     pub landmark: bool,
     /// XTF: whether the region lies in or touches the water column.
     pub water_column: bool,

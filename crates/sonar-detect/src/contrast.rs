@@ -70,7 +70,7 @@ impl Rejection {
 
 /// Checks that `image`, `filled` and `regions` belong together: the same size, and every
 /// region inside the mask.
-fn check_inputs(image: &GrayImage, filled: &Mask, regions: &[Region]) -> Result<()> {
+pub(crate) fn check_inputs(image: &GrayImage, filled: &Mask, regions: &[Region]) -> Result<()> {
     let (w, h) = image.dimensions();
     if (w as usize, h as usize) != (filled.width(), filled.height()) {
         return Err(Error::Mismatch(format!(

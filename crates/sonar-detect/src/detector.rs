@@ -4,6 +4,7 @@ use crate::contrast::Rejection;
 use crate::error::{Error, Result};
 use crate::extent::Extent;
 use crate::flatten::{FanLayout, flatten_range_bearing};
+use crate::fragments::{check_fraction, merge_fragments};
 use crate::method::{Method, RuleDecision};
 use edge_morph::{Algorithm2Output, Algorithm2Params, Region, landmark_centroids};
 use image::GrayImage;
@@ -61,6 +62,9 @@ pub struct Overrides {
     /// Landmarks' smallest and largest size on the seabed, m
     /// ([`Detector::with_size_limits_m`]).
     pub size_limits_m: Option<(f64, f64)>,
+    /// Fragments of one echo merged at this fraction, or not (`Some(None)`)
+    /// ([`Detector::with_fragment_merging`]).
+    pub merge_fraction: Option<Option<f64>>,
 }
 
 /// A configured detector: a [`Method`], the preset's constants, Algorithm 2's area opening and
@@ -94,6 +98,8 @@ pub struct Detector {
     flatten: bool,
     /// Landmarks' largest extent on the seabed, m, when it is known: (smallest, largest).
     size_limits_m: Option<(f64, f64)>,
+    /// Detections that one echo joins are merged at this fraction ([`merge_fragments`]).
+    merge_fraction: Option<f64>,
 }
 
 impl Detector {
@@ -115,6 +121,7 @@ impl Detector {
             },
             flatten: recipe.flatten,
             size_limits_m: None,
+            merge_fraction: recipe.merge_fraction,
         }
     }
 
@@ -148,7 +155,34 @@ impl Detector {
         if let Some((min, max)) = overrides.size_limits_m {
             self = self.with_size_limits_m(min, max)?;
         }
+        if let Some(fraction) = overrides.merge_fraction {
+            self = self.with_fragment_merging(fraction)?;
+        }
         Ok(self)
+    }
+
+    /// The same detector reporting one landmark per echo: detections that the pixels above
+    /// `seabed + fraction · (level − seabed)` join are fragments of one object, and only the
+    /// one with the most echo above the seabed is reported ([`merge_fragments`]; `None` turns
+    /// it off). Beyond the paper; the default method merges at
+    /// [`RECOMMENDED_MERGE_FRACTION`](crate::RECOMMENDED_MERGE_FRACTION).
+    ///
+    /// ```
+    /// use sonar_detect::{Detector, Method, Preset};
+    /// let d = Detector::new(Method::MaxEntropy, Preset::Fls);
+    /// assert_eq!(d.merge_fraction(), None);
+    /// assert_eq!(d.with_fragment_merging(Some(0.5))?.merge_fraction(), Some(0.5));
+    /// assert!(d.with_fragment_merging(Some(2.0)).is_err());
+    /// # Ok::<(), sonar_detect::Error>(())
+    /// ```
+    pub fn with_fragment_merging(mut self, fraction: Option<f64>) -> Result<Self> {
+        self.merge_fraction = fraction.map(check_fraction).transpose()?;
+        Ok(self)
+    }
+
+    /// The fraction at which fragments of one echo are merged, if they are.
+    pub fn merge_fraction(&self) -> Option<f64> {
+        self.merge_fraction
     }
 
     /// The same detector with range–bearing flattening on or off: the image is thresholded
@@ -303,13 +337,14 @@ impl Detector {
         image: &GrayImage,
         layout: Option<FanLayout>,
     ) -> Result<Segmentation> {
-        let thresholded = if self.flatten {
+        let flat = self.flatten.then(|| {
             let layout = layout.unwrap_or_else(|| FanLayout::estimate(image));
-            let flat = flatten_range_bearing(image, layout);
-            self.method.threshold(&flat, self.preset, &self.params)?
-        } else {
-            self.method.threshold(image, self.preset, &self.params)?
-        };
+            flatten_range_bearing(image, layout)
+        });
+        let thresholded_image = flat.as_ref().unwrap_or(image);
+        let thresholded = self
+            .method
+            .threshold(thresholded_image, self.preset, &self.params)?;
         let algorithm2 = Algorithm2Params {
             threads: self.params.threads,
             ..Algorithm2Params::with_min_area(self.open_area())
@@ -318,12 +353,29 @@ impl Detector {
         let clutter = self
             .rejection
             .clutter(image, &regions.filled, &regions.regions)?;
+        let landmark_rule = self.landmark_rule();
+        let merged_into = match self.merge_fraction {
+            // Grouped on the image that was thresholded, whose scale the level is on.
+            Some(fraction) => merge_fragments(
+                thresholded_image,
+                &regions.filled,
+                &regions.regions,
+                thresholded.level,
+                fraction,
+                |k| {
+                    landmark_rule.accepts(&regions.regions[k])
+                        && !clutter.get(k).copied().unwrap_or(false)
+                },
+            )?,
+            None => Vec::new(),
+        };
         Ok(Segmentation {
             level: thresholded.level,
             rule: thresholded.rule,
             regions,
-            landmark_rule: self.landmark_rule(),
+            landmark_rule,
             clutter,
+            merged_into,
         })
     }
 }
@@ -342,6 +394,10 @@ pub struct Segmentation {
     /// Per region, whether an optional rejection step ([`Detector::with_min_contrast`],
     /// [`Detector::with_min_shadow`]) took it for clutter; empty when none is on.
     pub clutter: Vec<bool>,
+    /// Per region, the detection it is a fragment of ([`Detector::with_fragment_merging`]):
+    /// such a region is not reported, its echo's strongest fragment is. Empty when merging is
+    /// off.
+    pub merged_into: Vec<Option<usize>>,
 }
 
 impl Segmentation {
@@ -350,15 +406,25 @@ impl Segmentation {
         self.landmark_rule.accepts(region)
     }
 
-    /// Whether region `k` is reported as a detection: it passes the landmark rule and no
-    /// rejection step took it for clutter.
+    /// Whether region `k` is reported as a detection: it passes the landmark rule, no
+    /// rejection step took it for clutter, and it is not merged into another fragment of its
+    /// echo.
     pub fn is_detection(&self, k: usize) -> bool {
         let passes = self
             .regions
             .regions
             .get(k)
             .is_some_and(|r| self.is_landmark(r));
-        passes && !self.clutter.get(k).copied().unwrap_or(false)
+        passes
+            && !self.clutter.get(k).copied().unwrap_or(false)
+            && self.merged_into.get(k).copied().flatten().is_none()
+    }
+
+    /// Whether region `k` is a centroid of its own: every region but the fragments merged
+    /// into another ([`Segmentation::merged_into`]), which are part of that one's detection.
+    /// The counting rule of `xtask evaluate` counts these.
+    pub fn stands_alone(&self, k: usize) -> bool {
+        self.merged_into.get(k).copied().flatten().is_none()
     }
 }
 

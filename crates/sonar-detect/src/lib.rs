@@ -36,6 +36,7 @@ mod error;
 mod extent;
 mod file;
 mod flatten;
+mod fragments;
 mod georef;
 mod method;
 mod mosaic;
@@ -46,10 +47,11 @@ pub use error::{Error, Result};
 pub use extent::Extent;
 pub use file::{Channels, Detection, FileReport, ImageDetections, ReadOptions, Source};
 pub use flatten::{BEARING_SECTORS, FanLayout, flatten_range_bearing};
+pub use fragments::merge_fragments;
 pub use georef::{Geometry, Georef};
 pub use method::{
-    DEFAULT_MIN_CONTRAST, Method, RECOMMENDED_FLS_MIN_CONTRAST, RECOMMENDED_FLS_OPEN_AREA, Recipe,
-    RuleDecision, SIZE_FREE_LIMIT_PER_MEGAPIXEL, Thresholded,
+    DEFAULT_MIN_CONTRAST, Method, RECOMMENDED_FLS_MIN_CONTRAST, RECOMMENDED_FLS_OPEN_AREA,
+    RECOMMENDED_MERGE_FRACTION, Recipe, RuleDecision, SIZE_FREE_LIMIT_PER_MEGAPIXEL, Thresholded,
 };
 pub use mosaic::{Mosaic, mosaic};
 pub use seg_otsu::{ImprovedOtsuParams, Preset};

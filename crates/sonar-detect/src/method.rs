@@ -35,7 +35,8 @@ pub enum Method {
     /// [`RECOMMENDED_FLS_OPEN_AREA`] pixels that every landmark passes, local contrast ≥
     /// [`RECOMMENDED_FLS_MIN_CONTRAST`]. Side-scan: maximum entropy (`low-res-sss`) or the
     /// size-free improved Otsu (`high-res-sss`), the preset's `x`, local contrast ≥
-    /// [`DEFAULT_MIN_CONTRAST`].
+    /// [`DEFAULT_MIN_CONTRAST`]. On both, one landmark per echo: fragments merged at
+    /// [`RECOMMENDED_MERGE_FRACTION`].
     Recommended,
     /// scikit-image's isodata.
     Isodata,
@@ -119,12 +120,15 @@ impl Method {
     ///   and across the beams are what a global threshold cuts out instead of objects), maximum
     ///   entropy, an opening of [`RECOMMENDED_FLS_OPEN_AREA`] pixels, every region left a
     ///   landmark (so that no sub-landmark fragment is reported), local contrast ≥
-    ///   [`RECOMMENDED_FLS_MIN_CONTRAST`];
+    ///   [`RECOMMENDED_FLS_MIN_CONTRAST`], fragments of one echo merged at
+    ///   [`RECOMMENDED_MERGE_FRACTION`];
     /// - `low-res-sss` (the SDVDs tiles): maximum entropy, where it finds the most targets,
     ///   and local contrast ≥ [`DEFAULT_MIN_CONTRAST`];
     /// - `high-res-sss`: the size-free improved Otsu (on the Scotsman line maximum entropy
     ///   merges the wreck with the seabed into one region of most of the channel), and local
-    ///   contrast ≥ [`DEFAULT_MIN_CONTRAST`].
+    ///   contrast ≥ [`DEFAULT_MIN_CONTRAST`];
+    /// - on both side-scan presets, fragments of one echo merged at
+    ///   [`RECOMMENDED_MERGE_FRACTION`].
     ///
     /// ```
     /// use sonar_detect::{Method, Preset};
@@ -141,6 +145,7 @@ impl Method {
             open_area: None,
             landmark_factor: crate::LandmarkRule::PAPER_FACTOR,
             min_contrast: None,
+            merge_fraction: None,
         };
         match (self, preset) {
             (Method::Recommended, seg_otsu::Preset::Fls) => Recipe {
@@ -149,6 +154,7 @@ impl Method {
                 open_area: Some(RECOMMENDED_FLS_OPEN_AREA),
                 landmark_factor: 1,
                 min_contrast: Some(RECOMMENDED_FLS_MIN_CONTRAST),
+                merge_fraction: Some(RECOMMENDED_MERGE_FRACTION),
             },
             (Method::Recommended, side_scan) => Recipe {
                 threshold: if side_scan == seg_otsu::Preset::HighResSss {
@@ -157,6 +163,7 @@ impl Method {
                     Method::MaxEntropy
                 },
                 min_contrast: Some(DEFAULT_MIN_CONTRAST),
+                merge_fraction: Some(RECOMMENDED_MERGE_FRACTION),
                 ..own
             },
             _ => own,
@@ -175,7 +182,7 @@ impl Method {
             Method::Iterative => "DIPUM iterative threshold",
             Method::MaxEntropy => "Kapur maximum entropy",
             Method::Recommended => {
-                "the default: fls: range-bearing flattening, max-entropy, opening 240 px, contrast >= 1.5; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1"
+                "the default: fls: range-bearing flattening, max-entropy, opening 240 px, contrast >= 1.25; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1; one landmark per echo (fragments merged at 0.6)"
             }
             Method::Isodata => "scikit-image isodata",
             Method::Li => "Li minimum cross entropy",
@@ -293,9 +300,18 @@ pub const DEFAULT_MIN_CONTRAST: f64 = 1.0;
 pub const RECOMMENDED_FLS_OPEN_AREA: u64 = 240;
 
 /// The default method's local-contrast limit on forward-looking frames, in seabed spreads
-/// (docs/DETECTION.md, "The default"): 1 and 1.25 keep three more targets and 11 and 8 more
-/// false alarms of the 40 visible ARIS frames.
-pub const RECOMMENDED_FLS_MIN_CONTRAST: f64 = 1.5;
+/// (docs/DETECTION.md, "The default"): with fragments merged, the setting of the opening and
+/// this limit whose smaller margin over issue 19's targets is the largest on the 40 visible
+/// ARIS frames; 1.5 keeps two targets and six false alarms fewer.
+pub const RECOMMENDED_FLS_MIN_CONTRAST: f64 = 1.25;
+
+/// The default method's group level for merging the fragments of one echo, as a fraction of
+/// the way from the seabed's level up to the threshold ([`crate::merge_fragments`]). Chosen on
+/// the visible sets and the synthetic scenes (docs/DETECTION.md, "One landmark per echo"):
+/// from 0.4 to 0.7 every true hit of the ARIS frames and the SDVDs tiles stays, and the false
+/// alarms fall as the fraction does; at 0.5 the synthetic ship's bow and stern sections (two
+/// parts) merge in two of its eight renders, at 0.6 in none.
+pub const RECOMMENDED_MERGE_FRACTION: f64 = 0.6;
 
 /// What a [`Method`] does with a preset ([`Method::recipe`]): everything
 /// [`crate::Detector::new`] takes from it.
@@ -313,6 +329,9 @@ pub struct Recipe {
     /// Regions less contrasted than this against the seabed around them are clutter
     /// ([`crate::local_contrast`]).
     pub min_contrast: Option<f64>,
+    /// Detections that one echo joins are merged at this fraction
+    /// ([`crate::merge_fragments`]).
+    pub merge_fraction: Option<f64>,
 }
 
 impl Default for Method {
@@ -381,10 +400,12 @@ mod tests {
         ] {
             assert!(text.contains(&needle), "{needle:?} not in {text:?}");
         }
-        let side_scan = format!("contrast >= {DEFAULT_MIN_CONTRAST}");
+        let side_scan = format!("contrast >= {DEFAULT_MIN_CONTRAST};");
+        let merging = format!("(fragments merged at {RECOMMENDED_MERGE_FRACTION})");
+        assert!(text.contains(&side_scan), "{side_scan:?} not in {text:?}");
         assert!(
-            text.ends_with(&side_scan),
-            "{side_scan:?} not at the end of {text:?}"
+            text.ends_with(&merging),
+            "{merging:?} not at the end of {text:?}"
         );
     }
 
