@@ -132,37 +132,6 @@ pub fn regions(mask: MaskView<'_>, connectivity: Connectivity) -> Vec<Region> {
     regions_in(mask, connectivity, 1)
 }
 
-/// The region of the foreground holding each of `pixels` (`(x, y)`): its index in the order
-/// of [`regions`], or `None` for a background pixel or one outside the mask. No label image:
-/// O(runs) memory, and each pixel looks through the runs of its own row only.
-///
-/// ```
-/// use edge_morph::{Connectivity, Mask, regions_at};
-/// // Two regions, the left one 2 columns wide, the right one column 3.
-/// let mask = Mask::from_fn(4, 2, |x, _| x != 2);
-/// let at = regions_at(mask.view(), Connectivity::Eight, &[(1, 1), (3, 0), (2, 0), (9, 9)]);
-/// assert_eq!(at, vec![Some(0), Some(1), None, None]);
-/// ```
-pub fn regions_at(
-    mask: MaskView<'_>,
-    connectivity: Connectivity,
-    pixels: &[(usize, usize)],
-) -> Vec<Option<usize>> {
-    let components = Components::of(mask, true, connectivity);
-    pixels
-        .iter()
-        .map(|&(x, y)| {
-            if x >= mask.width() || y >= mask.height() {
-                return None;
-            }
-            components
-                .row_runs(y)
-                .find(|&(x0, x1, _)| (x0 as usize..x1 as usize).contains(&x))
-                .map(|(.., c)| c as usize)
-        })
-        .collect()
-}
-
 /// [`regions`] labelling in `bands` row bands ([`Components::in_bands`]).
 pub(crate) fn regions_in(
     mask: MaskView<'_>,

@@ -52,7 +52,7 @@ pub use components::Connectivity;
 pub use error::{Error, Result};
 pub use float_image::FloatImage;
 pub use gaussian::{filter_replicate, gaussian_kernel_2d};
-pub use label::{Labels, Region, label, region_sums, regions, regions_at};
+pub use label::{Labels, Region, label, region_sums, regions};
 pub use mask::{Mask, MaskView, neighbours_8};
 pub use morph::{
     area_open, bridge, count_small_components, count_small_components_on, dilate_square, fill_holes,

@@ -3,7 +3,7 @@
 
 use edge_morph::{
     Algorithm2Params, Connectivity, Mask, area_open, bridge, dilate_square, fill_holes, label,
-    landmark_centroids, regions_at,
+    landmark_centroids,
 };
 use proptest::prelude::*;
 use std::collections::VecDeque;
@@ -126,18 +126,6 @@ proptest! {
             prop_assert_eq!(r.max_y, pixels.iter().map(|p| p.1).max().unwrap());
             prop_assert_eq!(r.first_pixel_column_major, *pixels.iter().min().unwrap());
         }
-    }
-
-    #[test]
-    fn regions_at_every_pixel_are_the_oracle_labels(m in masks(), conn in connectivities()) {
-        let (w, h) = (m.width(), m.height());
-        // Every pixel, and one beyond each side.
-        let pixels: Vec<(usize, usize)> = (0..=h).flat_map(|y| (0..=w).map(move |x| (x, y))).collect();
-        let oracle = oracle_labels(&m, conn);
-        let expected: Vec<Option<usize>> = pixels.iter()
-            .map(|&(x, y)| (x < w && y < h && oracle[y * w + x] > 0).then(|| oracle[y * w + x] as usize - 1))
-            .collect();
-        prop_assert_eq!(regions_at(m.view(), conn, &pixels), expected);
     }
 
     #[test]

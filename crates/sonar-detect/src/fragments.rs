@@ -19,7 +19,7 @@
 
 use crate::contrast::check_inputs;
 use crate::error::{Error, Result};
-use edge_morph::{Connectivity, Mask, Region, region_sums, regions_at};
+use edge_morph::{Connectivity, Mask, Region, region_sums};
 use image::GrayImage;
 use seg_otsu::Histogram;
 
@@ -70,18 +70,6 @@ pub fn merge_fragments(
     let group_level = (seabed + fraction * (level - seabed))
         .floor()
         .clamp(0.0, 254.0) as u8;
-    let bright = Mask::above(image, group_level);
-    let joined: Vec<u8> = bright
-        .as_bytes()
-        .iter()
-        .zip(filled.as_bytes())
-        .map(|(&b, &f)| b | f)
-        .collect();
-    let joined = Mask::from_bytes(filled.width(), filled.height(), joined)?;
-    let firsts: Vec<(usize, usize)> = candidates
-        .iter()
-        .map(|&k| regions[k].first_pixel_column_major)
-        .collect();
     let sums = region_sums(filled.view(), Connectivity::Eight, image.as_raw())?;
     if sums.len() != regions.len() {
         return Err(Error::Mismatch(format!(
@@ -91,27 +79,183 @@ pub fn merge_fragments(
         )));
     }
     let echo = |k: usize| sums[k] as f64 - seabed * regions[k].area as f64;
-    // Every region's first pixel is in `filled`, so in `joined`: each candidate has a group.
-    let grouped: Vec<(usize, usize)> = candidates
-        .iter()
-        .zip(regions_at(joined.view(), Connectivity::Eight, &firsts))
-        .filter_map(|(&k, group)| Some((k, group?)))
-        .collect();
-    // The strongest candidate of each group; ties go to the first in region order.
-    let mut strongest: std::collections::HashMap<usize, usize> = Default::default();
-    for &(k, group) in &grouped {
-        let best = strongest.entry(group).or_insert(k);
-        if echo(k) > echo(*best) {
-            *best = k;
-        }
-    }
-    for (k, group) in grouped {
-        let best = strongest[&group];
-        if best != k {
+    let mut groups = Groups::new(image, filled, group_level);
+    let mut left = candidates;
+    while let Some((&seed, others)) = left.split_first() {
+        let (x, y) = regions[seed].first_pixel_column_major;
+        groups.flood(x, y);
+        // The other candidates whose first pixel the flood reached share the seed's group.
+        let (group, rest): (Vec<usize>, Vec<usize>) = others.iter().partition(|&&k| {
+            let (x, y) = regions[k].first_pixel_column_major;
+            groups.reached(x, y)
+        });
+        // The strongest of the group; ties go to the first in region order.
+        let best = group
+            .iter()
+            .copied()
+            .fold(seed, |best, k| if echo(k) > echo(best) { k } else { best });
+        for k in std::iter::once(seed).chain(group).filter(|&k| k != best) {
             merged[k] = Some(best);
         }
+        left = rest;
     }
     Ok(merged)
+}
+
+/// The groups: 8-connected components of the pixels above `level` or in `filled`, found by
+/// flooding from the candidates only, so that the work follows the groups' size, not the
+/// image's. Membership and "reached" are bit rows (two bits per pixel in all), so that the
+/// flood finds and marks runs a word at a time. Labelling every component of that mask
+/// instead took `detect` on the 40 Mpx ship mosaic from 274 to 369 MiB and from 0.87 to 1.32 s;
+/// this way the peak stays at 274 MiB and [`merge_fragments`] takes 71–73 ms there (five calls
+/// timed by a throwaway program; 3.6 % of the pixels are flooded).
+struct Groups {
+    /// Bit `x % 64` of word `y · words + x / 64`: pixel `(x, y)` is a member. Bits past the
+    /// width are 0, so runs stop there.
+    member: Vec<u64>,
+    /// The same layout: reached by a flood.
+    reached: Vec<u64>,
+    words: usize,
+    height: usize,
+    /// Runs found and marked whose neighbours are still to be searched: `(left, right, y)`.
+    stack: Vec<(usize, usize, usize)>,
+}
+
+impl Groups {
+    fn new(image: &GrayImage, filled: &Mask, level: u8) -> Self {
+        let (width, height) = (filled.width(), filled.height());
+        let words = width.div_ceil(64);
+        let mut member = vec![0u64; words * height];
+        let rows = image.as_raw().chunks_exact(width.max(1));
+        let filled_rows = filled.as_bytes().chunks_exact(width.max(1));
+        for ((bits, pixels), set) in member
+            .chunks_exact_mut(words.max(1))
+            .zip(rows)
+            .zip(filled_rows)
+        {
+            for ((word, pixels), set) in bits.iter_mut().zip(pixels.chunks(64)).zip(set.chunks(64))
+            {
+                // One 0/1 byte per pixel (a loop that vectorises), then eight bytes to a byte
+                // of bits at a time.
+                let mut bytes = [0u8; 64];
+                for ((b, &p), &f) in bytes.iter_mut().zip(pixels).zip(set) {
+                    *b = u8::from(p > level) | u8::from(f != 0);
+                }
+                *word = pack_bits(&bytes);
+            }
+        }
+        Self {
+            reached: vec![0; member.len()],
+            member,
+            words,
+            height,
+            stack: Vec::new(),
+        }
+    }
+
+    /// Word `k` of row `y`: its members not yet reached.
+    fn open(&self, y: usize, k: usize) -> u64 {
+        let i = y * self.words + k;
+        self.member[i] & !self.reached[i]
+    }
+
+    fn reached(&self, x: usize, y: usize) -> bool {
+        self.reached[y * self.words + x / 64] >> (x % 64) & 1 == 1
+    }
+
+    /// Marks the group of `(x, y)` as reached: a scanline flood. Each run of members is found
+    /// whole, marked when it is found (so that no run is found twice), and the rows above and
+    /// below are searched along it, one pixel wider at each end for the diagonals.
+    fn flood(&mut self, x: usize, y: usize) {
+        if let Some(run) = self.take_run(x, y) {
+            self.stack.push(run);
+        }
+        while let Some((left, right, y)) = self.stack.pop() {
+            let (from, to) = (left.saturating_sub(1), right + 1);
+            for ny in [y.checked_sub(1), (y + 1 < self.height).then_some(y + 1)]
+                .into_iter()
+                .flatten()
+            {
+                let mut at = from;
+                while let Some(x) = self.next_open(ny, at, to) {
+                    let run = self.take_run(x, ny).expect("an open pixel starts a run");
+                    at = run.1 + 2;
+                    self.stack.push(run);
+                }
+            }
+        }
+    }
+
+    /// The first open pixel of row `y` in `from..=to`, if any.
+    fn next_open(&self, y: usize, from: usize, to: usize) -> Option<usize> {
+        let mut k = from / 64;
+        if k >= self.words {
+            return None;
+        }
+        let mut open = self.open(y, k) & (u64::MAX << (from % 64));
+        loop {
+            if open != 0 {
+                let x = k * 64 + open.trailing_zeros() as usize;
+                return (x <= to).then_some(x);
+            }
+            k += 1;
+            if k >= self.words || k * 64 > to {
+                return None;
+            }
+            open = self.open(y, k);
+        }
+    }
+
+    /// The run of open pixels through `(x, y)`, marked reached, as `(left, right, y)`; `None`
+    /// when `(x, y)` is not open.
+    fn take_run(&mut self, x: usize, y: usize) -> Option<(usize, usize, usize)> {
+        let (k, bit) = (x / 64, x % 64);
+        if self.open(y, k) >> bit & 1 == 0 {
+            return None;
+        }
+        // Leftwards: the highest closed bit below `x`, word by word.
+        let (mut lk, mut closed) = (k, !self.open(y, k) & (u64::MAX >> (63 - bit)));
+        while closed == 0 && lk > 0 {
+            lk -= 1;
+            closed = !self.open(y, lk);
+        }
+        let left = if closed == 0 {
+            0
+        } else {
+            lk * 64 + 64 - closed.leading_zeros() as usize
+        };
+        // Rightwards: the lowest closed bit above `x` (bits past the width are closed), or the
+        // row's end when its width is a multiple of 64.
+        let (mut rk, mut closed) = (k, !self.open(y, k) & (u64::MAX << bit));
+        while closed == 0 && rk + 1 < self.words {
+            rk += 1;
+            closed = !self.open(y, rk);
+        }
+        let right = if closed == 0 {
+            self.words * 64 - 1
+        } else {
+            rk * 64 + closed.trailing_zeros() as usize - 1
+        };
+        for w in left / 64..=right / 64 {
+            let lo = if w == left / 64 { left % 64 } else { 0 };
+            let hi = if w == right / 64 { right % 64 } else { 63 };
+            self.reached[y * self.words + w] |= (u64::MAX >> (63 - hi)) & (u64::MAX << lo);
+        }
+        Some((left, right, y))
+    }
+}
+
+/// Bit `i` of the result is `bytes[i]`, for 64 bytes of 0 or 1. Each 8 bytes become a byte
+/// of bits by one multiplication: with `b_k` the byte at bits `8k`, the product's top byte
+/// holds `b_k` at bit `k` (its terms lie on distinct bits, so nothing carries).
+fn pack_bits(bytes: &[u8; 64]) -> u64 {
+    bytes
+        .chunks_exact(8)
+        .enumerate()
+        .fold(0, |word, (j, eight)| {
+            let eight = u64::from_le_bytes(eight.try_into().expect("chunks of 8"));
+            word | (eight.wrapping_mul(0x0102_0408_1020_4080) >> 56) << (8 * j)
+        })
 }
 
 /// The median of `image`'s non-zero pixels, or `None` when every pixel is zero.
@@ -147,6 +291,7 @@ pub(crate) fn check_fraction(fraction: f64) -> Result<f64> {
 mod tests {
     use super::*;
     use edge_morph::regions;
+    use proptest::strategy::{Just, Strategy};
 
     /// A 60 × 20 seabed of `seabed` with blobs of 200 at columns 2–9, 40–47 and 14–17 (regions
     /// 0, 1 and 2, in raster order of first pixel), and a strip of `bridge` joining 0 and 2.
@@ -210,6 +355,66 @@ mod tests {
         assert_eq!(merged.unwrap(), vec![None, Some(0)]);
     }
 
+    proptest::proptest! {
+        /// A flood reaches exactly the pixels of its component among the pixels above the
+        /// level or in the mask, as the crate's labelling (8-connected) finds them.
+        #[test]
+        fn a_flood_reaches_its_component_and_nothing_else(
+            (w, h, pixels, set) in (
+                proptest::prop_oneof![1usize..24, 60usize..70, 126usize..131],
+                1usize..24,
+            ).prop_flat_map(|(w, h)| (
+                Just(w),
+                Just(h),
+                proptest::collection::vec(0u8..=255, w * h),
+                proptest::collection::vec(proptest::bool::weighted(0.2), w * h),
+            )),
+            level in 100u8..200,
+            seed in 0usize..3200,
+        ) {
+            let image = GrayImage::from_raw(w as u32, h as u32, pixels).unwrap();
+            let filled = Mask::from_fn(w, h, |x, y| set[y * w + x]);
+            let members = Mask::from_fn(w, h, |x, y| {
+                image.get_pixel(x as u32, y as u32).0[0] > level || filled.get(x, y)
+            });
+            // The seed: some member pixel.
+            let all: Vec<(usize, usize)> = (0..h)
+                .flat_map(|y| (0..w).map(move |x| (x, y)))
+                .filter(|&(x, y)| members.get(x, y))
+                .collect();
+            let Some(&(x, y)) = all.get(seed % all.len().max(1)) else {
+                return Ok(());
+            };
+            let labels = edge_morph::label(members.view(), Connectivity::Eight).labels;
+            let mut groups = Groups::new(&image, &filled, level);
+            groups.flood(x, y);
+            for py in 0..h {
+                for px in 0..w {
+                    proptest::prop_assert_eq!(
+                        groups.reached(px, py),
+                        labels[py * w + px] == labels[y * w + x],
+                        "pixel ({}, {})", px, py
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn bytes_pack_to_their_bits() {
+        for seed in 0..200u64 {
+            let bytes: [u8; 64] = std::array::from_fn(|i| {
+                u8::from(
+                    (seed.wrapping_mul(0x9e37_79b9) >> (i % 61)) & 1 == 1 || i as u64 == seed % 64,
+                )
+            });
+            let expected = (0..64).fold(0u64, |w, i| w | u64::from(bytes[i]) << i);
+            assert_eq!(pack_bits(&bytes), expected, "seed {seed}");
+        }
+        assert_eq!(pack_bits(&[1; 64]), u64::MAX);
+        assert_eq!(pack_bits(&[0; 64]), 0);
+    }
+
     #[test]
     fn blank_constant_and_bad_inputs() {
         let (image, filled, regions) = scene(40, 120);
@@ -228,5 +433,9 @@ mod tests {
         assert!(e.to_string().contains("60 x 20"), "{e}");
         let e = merge_fragments(&image, &filled, &regions[..2], 150.0 / 255.0, 0.5, |_| true);
         assert!(e.unwrap_err().to_string().contains("2 regions given"));
+        // Regions that are not the mask's (here of an empty one) end, merging nothing.
+        let empty = Mask::new(60, 20);
+        let e = merge_fragments(&image, &empty, &regions, 150.0 / 255.0, 0.5, |_| true);
+        assert!(e.is_err(), "3 regions, none in the mask");
     }
 }
