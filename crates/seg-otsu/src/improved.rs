@@ -1,17 +1,5 @@
-//! The improved Otsu TSM of Yuan et al. (2016), as the spec (§4) decides it.
-//!
-//! 1. `T = Otsu(I)`; `b = I > T` as 0/1 in f64.
-//! 2. `b` smoothed by `fspecial('gaussian', [3 3], 0.5)` (replicate borders), then Canny with
-//!    `high = canny_high`, `low = 0.4 · high`, σ = √2 (MATLAB semantics, `edge-morph`).
-//! 3. `N_x` = 8-connected edge components with fewer than `x` pixels: the sludge-and-fish
-//!    specks that Algorithm 2's area opening would remove.
-//! 4. `N_x ≤ limit`: the Otsu segmentation stands (`T* = T`, binary `I > T`).
-//! 5. `N_x > limit`: `T` is judged too low. `J = round(255 · (I/255)^γ)` (γ = 1.415; γ = 1 turns
-//!    the power law off); `T*` = Otsu of the histogram of `J` over the upper class `I > T` (the
-//!    narrowed search range); binary `J > T*`; `T*` on the original scale is `(T*/255)^(1/γ)`.
-//!
-//! The paper states the rule but not these details; each choice here is the project's
-//! (spec DECISION), and each constant is a field of [`ImprovedOtsuParams`].
+//! The improved Otsu TSM of Yuan et al. (2016), as the spec (§4) decides it: the steps are
+//! on [`improved_otsu`].
 
 use crate::error::{Error, Result};
 use crate::histogram::Histogram;
@@ -209,7 +197,20 @@ pub struct ImprovedOtsuReport {
     pub binary: Mask,
 }
 
-/// Runs the improved Otsu (see the [module docs](self)).
+/// Runs the improved Otsu TSM of Yuan et al. (2016), as the spec (§4) decides it:
+///
+/// 1. `T = Otsu(I)`; `b = I > T` as 0/1 in f64.
+/// 2. `b` smoothed by `fspecial('gaussian', [3 3], 0.5)` (replicate borders), then Canny with
+///    `high = canny_high`, `low = 0.4 · high`, σ = √2 (MATLAB semantics, `edge-morph`).
+/// 3. `N_x` = 8-connected edge components with fewer than `x` pixels: the sludge-and-fish
+///    specks that Algorithm 2's area opening would remove.
+/// 4. `N_x ≤ limit`: the Otsu segmentation stands (`T* = T`, binary `I > T`).
+/// 5. `N_x > limit`: `T` is judged too low. `J = round(255 · (I/255)^γ)` (γ = 1.415; γ = 1 turns
+///    the power law off); `T*` = Otsu of the histogram of `J` over the upper class `I > T` (the
+///    narrowed search range); binary `J > T*`; `T*` on the original scale is `(T*/255)^(1/γ)`.
+///
+/// The paper states the rule but not these details; each choice here is the project's
+/// (spec DECISION), and each constant is a field of [`ImprovedOtsuParams`].
 ///
 /// ```
 /// use seg_otsu::{ImprovedOtsuParams, improved_otsu};

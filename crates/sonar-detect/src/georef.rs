@@ -83,7 +83,7 @@ impl Geometry {
     /// The extent of `region` in a waterfall `width` columns wide whose rows are `pings`:
     /// across track, the ground distance between its box's outer column edges on its
     /// centroid's ping; along track, the distance between its first and last pings' fixes
-    /// ([`track_distance`]), stretched by rows / (rows − 1) from ping centres to the box's
+    /// (`track_distance`), stretched by rows / (rows − 1) from ping centres to the box's
     /// edges. `None` when there are no pings.
     pub fn extent(
         &self,

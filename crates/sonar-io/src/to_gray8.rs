@@ -1,31 +1,32 @@
-//! Mapping wide samples (u16, f32) to 8-bit grey, exactly as the spec (§2) states.
-//!
-//! Every mapping is a linear window `[lo, hi]`:
-//!
-//! ```text
-//! u8 = clamp(floor((v − lo) · 255 / (hi − lo) + 0.5), 0, 255)      (evaluated in f64)
-//! ```
-//!
-//! It differs only in how the window is chosen:
-//!
-//! - [`Gray8Mapping::PercentileClip`] (the default, at 99.5): `lo = 0`, `hi = q`, where `q` is
-//!   the percentile of all samples by numpy's default `numpy.percentile(…, method="linear")`
-//!   (Hyndman & Fan type 7: sorted samples `x`, virtual index `h = (n − 1)·p/100`,
-//!   `q = x[⌊h⌋] + (h − ⌊h⌋)·(x[⌊h⌋+1] − x[⌊h⌋])`, with numpy's two-sided lerp). With `lo = 0`
-//!   the formula is the spec's `min(255, round(v·255/q))`; samples below 0 map to 0.
-//! - [`Gray8Mapping::MinMax`]: `lo = min`, `hi = max` of the samples.
-//! - [`Gray8Mapping::Window`]: the caller's `lo < hi`.
-//!
-//! The result is deterministic and monotone (a ≤ b ⇒ u8(a) ≤ u8(b)). An image without samples
-//! (a waterfall of zero-sample pings) is [`Error::NoSamples`]; non-finite f32 samples
-//! are rejected with [`Error::NonFiniteSample`]; a window computed from the data that is empty
-//! (constant image; percentile 0) is [`Error::DegenerateWindow`], never a division by zero.
+//! Mapping wide samples (u16, f32) to 8-bit grey, exactly as the spec (§2) states (the formula
+//! is on [`Gray8Mapping`]).
 
 use crate::error::{Error, Result};
 use crate::raster::{WideImage, WideSample};
 use image::GrayImage;
 
-/// How wide samples become 8-bit grey. See the [module docs](self) for the exact formula.
+/// How wide samples become 8-bit grey, exactly as the spec (§2) states.
+///
+/// Every mapping is a linear window `[lo, hi]`:
+///
+/// ```text
+/// u8 = clamp(floor((v − lo) · 255 / (hi − lo) + 0.5), 0, 255)      (evaluated in f64)
+/// ```
+///
+/// It differs only in how the window is chosen:
+///
+/// - [`Gray8Mapping::PercentileClip`] (the default, at 99.5): `lo = 0`, `hi = q`, where `q` is
+///   the percentile of all samples by numpy's default `numpy.percentile(…, method="linear")`
+///   (Hyndman & Fan type 7: sorted samples `x`, virtual index `h = (n − 1)·p/100`,
+///   `q = x[⌊h⌋] + (h − ⌊h⌋)·(x[⌊h⌋+1] − x[⌊h⌋])`, with numpy's two-sided lerp). With `lo = 0`
+///   the formula is the spec's `min(255, round(v·255/q))`; samples below 0 map to 0.
+/// - [`Gray8Mapping::MinMax`]: `lo = min`, `hi = max` of the samples.
+/// - [`Gray8Mapping::Window`]: the caller's `lo < hi`.
+///
+/// The result is deterministic and monotone (a ≤ b ⇒ u8(a) ≤ u8(b)). An image without samples
+/// (a waterfall of zero-sample pings) is [`Error::NoSamples`]; non-finite f32 samples
+/// are rejected with [`Error::NonFiniteSample`]; a window computed from the data that is empty
+/// (constant image; percentile 0) is [`Error::DegenerateWindow`], never a division by zero.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Gray8Mapping {
     /// `[0, q]` with `q` the given percentile (numpy "linear" definition) of all samples.
@@ -121,7 +122,7 @@ impl<T: WideSample> WideImage<T> {
         }
     }
 
-    /// Maps to 8-bit grey with `mapping` (see the [module docs](self)).
+    /// Maps to 8-bit grey with `mapping` (the formula is on [`Gray8Mapping`]).
     ///
     /// ```
     /// use sonar_io::{Gray8Mapping, WideImage};
