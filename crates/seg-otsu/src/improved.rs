@@ -125,13 +125,26 @@ impl ImprovedOtsuParams {
         }
     }
 
-    fn validate(&self) -> Result<()> {
+    /// Checks every constant (what [`improved_otsu`] checks before it reads a pixel): an
+    /// [`Error::InvalidParameter`] naming the first bad one.
+    ///
+    /// ```
+    /// use seg_otsu::{ImprovedOtsuParams, Preset};
+    /// let mut params = ImprovedOtsuParams::preset(Preset::Fls);
+    /// assert!(params.validate().is_ok());
+    /// params.gamma = -1.0;
+    /// assert!(params.validate().unwrap_err().to_string().contains("gamma"));
+    /// ```
+    pub fn validate(&self) -> Result<()> {
         let bad = |name, value, why| Err(Error::InvalidParameter { name, value, why });
         if !(self.gamma.is_finite() && self.gamma > 0.0) {
             return bad("gamma", self.gamma, "must be finite and > 0");
         }
         if self.small_contour_size == 0 {
             return bad("small_contour_size", 0.0, "must be >= 1");
+        }
+        if !(self.canny_high > 0.0 && self.canny_high < 1.0) {
+            return bad("canny_high", self.canny_high, "must be in (0, 1)");
         }
         if !(self.canny_low_ratio >= 0.0 && self.canny_low_ratio < 1.0) {
             return bad("canny_low_ratio", self.canny_low_ratio, "must be in [0, 1)");

@@ -143,11 +143,19 @@ fn bad_parameters_are_errors() {
             Err(Error::InvalidParameter { name: "gamma", .. })
         ));
     }
-    let p = ImprovedOtsuParams {
-        canny_high: 1.5,
-        ..Default::default()
-    };
-    assert!(matches!(improved_otsu(&img, &p), Err(Error::EdgeMorph(_))));
+    for canny_high in [0.0, 1.5, f64::NAN] {
+        let p = ImprovedOtsuParams {
+            canny_high,
+            ..Default::default()
+        };
+        assert!(matches!(
+            improved_otsu(&img, &p),
+            Err(Error::InvalidParameter {
+                name: "canny_high",
+                ..
+            })
+        ));
+    }
 }
 
 #[test]

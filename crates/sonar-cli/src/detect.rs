@@ -191,8 +191,20 @@ impl DetectOptions {
             .with_overrides(&overrides)?)
     }
 
+    /// Checks every setting once, before any input is read, for each kind of input: a bad
+    /// flag is one error, not the same failure for every input.
+    pub fn check(&self) -> Result<(), CliError> {
+        for kind in [InputKind::Image, InputKind::Xtf, InputKind::Aris] {
+            self.detector(kind)?
+                .params()
+                .validate()
+                .map_err(sonar_detect::Error::from)?;
+        }
+        Ok(())
+    }
+
     /// The detector's peak memory per pixel, for the batch's budget (the preset does not
-    /// change it; options that make no detector fail on every input anyway).
+    /// change it; options that make no detector fail in [`DetectOptions::check`] first).
     pub fn peak_bytes_per_pixel(&self) -> u64 {
         self.detector(InputKind::Image)
             .map_or(0, |d| d.peak_bytes_per_pixel())

@@ -282,6 +282,7 @@ fn detect(
             .or(std::thread::available_parallelism().ok());
     }
     let options = &options;
+    options.check()?;
     warnings.extend(options.warnings());
     for w in &warnings {
         eprintln!("sonar-landmarks: warning: {w}");

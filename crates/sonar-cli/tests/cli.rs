@@ -398,6 +398,25 @@ fn help_reads_like_a_manual() {
 }
 
 #[test]
+fn a_bad_setting_is_one_error_before_any_input_is_read() {
+    for (flag, value, says) in [
+        ("--merge-fraction", "1.5", "merge fraction"),
+        ("--landmark-factor", "0", "landmark factor"),
+        ("--min-contrast", "NaN", "minimum contrast"),
+        ("--canny-high", "2", "canny_high"),
+        ("--gamma", "0", "gamma"),
+    ] {
+        let tile = p("sdvds/tile.png");
+        let o = run(&["detect", flag, value, &tile, &tile, "/no/such/file.png"]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{flag}: {err}");
+        assert_eq!(err.lines().count(), 1, "{flag}: {err}");
+        assert!(err.contains(says), "{flag}: {err}");
+        assert!(stdout(&o).is_empty(), "{flag}: nothing is written");
+    }
+}
+
+#[test]
 fn bad_input_gets_one_line_each_and_the_others_are_still_processed() {
     let bad_dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-bad");
     std::fs::create_dir_all(&bad_dir).unwrap();
