@@ -24,5 +24,11 @@ fuzz_target!(|data: &[u8]| {
         for r in &s.regions.regions {
             assert!(r.area > 0 && r.max_x < grey.width() as usize && r.max_y < grey.height() as usize);
         }
+        // A merged fragment points at a reported detection (the default merges them).
+        for (k, into) in s.merged_into.iter().enumerate() {
+            if let Some(j) = *into {
+                assert!(j != k && s.is_detection(j));
+            }
+        }
     }
 });

@@ -473,6 +473,41 @@ mod tests {
     }
 
     #[test]
+    fn fragments_of_one_echo_give_one_detection() {
+        // A seabed of 40 and 60 in a checkerboard with a bright object (200) cut in two by a
+        // dip (110), and a second object apart: Otsu cuts above the dip, three regions.
+        let image = GrayImage::from_fn(120, 60, |x, y| {
+            let v = match (x, y) {
+                (10..=29, 20..=39) | (38..=57, 20..=39) | (85..=104, 20..=39) => 200,
+                (30..=37, 20..=39) => 110,
+                _ if (x + y) % 2 == 0 => 40,
+                _ => 60,
+            };
+            image::Luma([v])
+        });
+        let plain = Detector::new(Method::Otsu, Preset::LowResSss);
+        let s = plain.segment(&image).unwrap();
+        assert_eq!(s.regions.regions.len(), 3, "level {}", s.level * 255.0);
+        assert!((0..3).all(|k| s.is_detection(k)) && s.merged_into.is_empty());
+        let merging = plain.with_fragment_merging(Some(0.5)).unwrap();
+        let s = merging.segment(&image).unwrap();
+        let reported: Vec<usize> = (0..3).filter(|&k| s.is_detection(k)).collect();
+        assert_eq!(reported.len(), 2, "{:?}", s.merged_into);
+        // Every merged region points at a reported detection, never at itself.
+        for (k, into) in s.merged_into.iter().enumerate() {
+            if let Some(j) = *into {
+                assert!(j != k && s.is_detection(j) && !s.stands_alone(k));
+            }
+        }
+        // The recommended method merges on its own.
+        let recommended = Detector::new(Method::Recommended, Preset::LowResSss);
+        assert_eq!(
+            recommended.merge_fraction(),
+            Some(crate::RECOMMENDED_MERGE_FRACTION)
+        );
+    }
+
+    #[test]
     fn the_memory_bound_counts_local_surfaces() {
         let global = Detector::new(Method::ImprovedOtsu, Preset::Fls);
         let local = Detector::new(Method::Sauvola, Preset::Fls);
