@@ -14,8 +14,9 @@
 //! with the seabed's level the median of the image's non-zero pixels (zero is no data: outside
 //! a forward-looking fan, or a blanked water column). In each group the detection with the most
 //! echo above the seabed (`Σ (I − seabed)` over its pixels) is kept, its centroid still on its
-//! own pixels; the others are merged into it. Choosing by that sum rather than by area or by
-//! mean brightness alone kept every true hit on both visible sets, where either alone lost one.
+//! own pixels; the others are merged into it. Choosing by that sum kept every true hit on both
+//! visible sets, where the largest area lost an SDVDs mannequin and the brightest mean 1–4
+//! ARIS targets.
 
 use crate::contrast::check_inputs;
 use crate::error::{Error, Result};
@@ -27,7 +28,9 @@ use seg_otsu::Histogram;
 /// accepts, the region it is merged into (`Some(j)`, a stronger candidate of its group), or
 /// `None` when it is the strongest of its group; `None` for every other region too. `level`
 /// is the segmentation's threshold on `image`'s scale, in [0, 1]; `fraction` in [0, 1] places
-/// the group level between the seabed (0) and `level` (1).
+/// the group level between the seabed (0) and `level` (1). Nothing is merged when the image
+/// has no non-zero pixel or `level` is not above the seabed's. A `fraction` outside [0, 1], an
+/// image and mask of different sizes, or regions that are not the mask's are errors.
 ///
 /// ```
 /// use edge_morph::{Connectivity, Mask, regions};
