@@ -137,8 +137,11 @@ pub struct Detection {
     /// The region (area, box, centroid sums).
     pub region: Region,
     /// Whether it is reported as a detection: it passes the landmark rule and any rejection
-    /// step (local contrast, shadow, size in metres), and (XTF) lies clear of the water
+    /// step (local contrast, shadow, size in metres), is not a fragment merged into a stronger
+    /// one of its echo ([`Segmentation::merged_into`]), and (XTF) lies clear of the water
     /// column.
+    ///
+    /// [`Segmentation::merged_into`]: crate::Segmentation::merged_into
     pub landmark: bool,
     /// XTF: whether it touches nadir or lies wholly in the water column (nearer than the first
     /// bottom return), where the paper's rule would report the ring-down or the bottom line.
