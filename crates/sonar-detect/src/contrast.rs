@@ -68,9 +68,28 @@ impl Rejection {
     }
 }
 
+/// The sum of `image`'s grey levels over each of `regions`, checked to be `filled`'s regions
+/// ([`check_inputs`], and as many as the mask has).
+pub(crate) fn region_grey_sums(
+    image: &GrayImage,
+    filled: &Mask,
+    regions: &[Region],
+) -> Result<Vec<u64>> {
+    check_inputs(image, filled, regions)?;
+    let sums = region_sums(filled.view(), Connectivity::Eight, image.as_raw())?;
+    if sums.len() != regions.len() {
+        return Err(Error::Mismatch(format!(
+            "{} regions given, the mask has {}",
+            regions.len(),
+            sums.len()
+        )));
+    }
+    Ok(sums)
+}
+
 /// Checks that `image`, `filled` and `regions` belong together: the same size, and every
 /// region inside the mask.
-pub(crate) fn check_inputs(image: &GrayImage, filled: &Mask, regions: &[Region]) -> Result<()> {
+fn check_inputs(image: &GrayImage, filled: &Mask, regions: &[Region]) -> Result<()> {
     let (w, h) = image.dimensions();
     if (w as usize, h as usize) != (filled.width(), filled.height()) {
         return Err(Error::Mismatch(format!(
@@ -178,15 +197,7 @@ pub fn local_contrast(
     regions: &[Region],
     ring: usize,
 ) -> Result<Vec<f64>> {
-    check_inputs(image, filled, regions)?;
-    let sums = region_sums(filled.view(), Connectivity::Eight, image.as_raw())?;
-    if sums.len() != regions.len() {
-        return Err(Error::Mismatch(format!(
-            "{} regions given, the mask has {}",
-            regions.len(),
-            sums.len()
-        )));
-    }
+    let sums = region_grey_sums(image, filled, regions)?;
     Ok(regions
         .iter()
         .zip(sums)

@@ -353,30 +353,28 @@ impl Detector {
         let clutter = self
             .rejection
             .clutter(image, &regions.filled, &regions.regions)?;
-        let landmark_rule = self.landmark_rule();
-        let merged_into = match self.merge_fraction {
-            // Grouped on the image that was thresholded, whose scale the level is on.
-            Some(fraction) => merge_fragments(
-                thresholded_image,
-                &regions.filled,
-                &regions.regions,
-                thresholded.level,
-                fraction,
-                |k| {
-                    landmark_rule.accepts(&regions.regions[k])
-                        && !clutter.get(k).copied().unwrap_or(false)
-                },
-            )?,
-            None => Vec::new(),
-        };
-        Ok(Segmentation {
+        let mut segmentation = Segmentation {
             level: thresholded.level,
             rule: thresholded.rule,
             regions,
-            landmark_rule,
+            landmark_rule: self.landmark_rule(),
             clutter,
-            merged_into,
-        })
+            merged_into: Vec::new(),
+        };
+        if let Some(fraction) = self.merge_fraction {
+            // The detections so far, grouped on the image that was thresholded, whose scale
+            // the level is on.
+            let s = &segmentation;
+            segmentation.merged_into = merge_fragments(
+                thresholded_image,
+                &s.regions.filled,
+                &s.regions.regions,
+                s.level,
+                fraction,
+                |k| s.is_detection(k),
+            )?;
+        }
+        Ok(segmentation)
     }
 }
 
@@ -415,9 +413,7 @@ impl Segmentation {
             .regions
             .get(k)
             .is_some_and(|r| self.is_landmark(r));
-        passes
-            && !self.clutter.get(k).copied().unwrap_or(false)
-            && self.merged_into.get(k).copied().flatten().is_none()
+        passes && !self.clutter.get(k).copied().unwrap_or(false) && self.stands_alone(k)
     }
 
     /// Whether region `k` is a centroid of its own: every region but the fragments merged

@@ -18,9 +18,9 @@
 //! visible sets, where the largest area lost an SDVDs mannequin and the brightest mean 1–4
 //! ARIS targets.
 
-use crate::contrast::check_inputs;
+use crate::contrast::region_grey_sums;
 use crate::error::{Error, Result};
-use edge_morph::{Connectivity, Mask, Region, region_sums};
+use edge_morph::{Mask, Region};
 use image::GrayImage;
 use seg_otsu::Histogram;
 
@@ -60,27 +60,22 @@ pub fn merge_fragments(
     candidate: impl Fn(usize) -> bool,
 ) -> Result<Vec<Option<usize>>> {
     check_fraction(fraction)?;
-    check_inputs(image, filled, regions)?;
+    let sums = region_grey_sums(image, filled, regions)?;
     let mut merged = vec![None; regions.len()];
     let candidates: Vec<usize> = (0..regions.len()).filter(|&k| candidate(k)).collect();
+    if candidates.len() < 2 {
+        return Ok(merged);
+    }
     let Some(seabed) = seabed_level(image) else {
         return Ok(merged);
     };
     let level = 255.0 * level;
-    if candidates.len() < 2 || level.is_nan() || level <= seabed {
+    if level.is_nan() || level <= seabed {
         return Ok(merged);
     }
     let group_level = (seabed + fraction * (level - seabed))
         .floor()
         .clamp(0.0, 254.0) as u8;
-    let sums = region_sums(filled.view(), Connectivity::Eight, image.as_raw())?;
-    if sums.len() != regions.len() {
-        return Err(Error::Mismatch(format!(
-            "{} regions given for a mask of {} regions",
-            regions.len(),
-            sums.len()
-        )));
-    }
     let echo = |k: usize| sums[k] as f64 - seabed * regions[k].area as f64;
     let mut groups = Groups::new(image, filled, group_level);
     let mut left = candidates;
@@ -261,20 +256,13 @@ fn pack_bits(bytes: &[u8; 64]) -> u64 {
         })
 }
 
-/// The median of `image`'s non-zero pixels, or `None` when every pixel is zero.
+/// The median of `image`'s non-zero pixels (the lower middle level of an even count), or
+/// `None` when every pixel is zero.
 fn seabed_level(image: &GrayImage) -> Option<f64> {
-    let counts = Histogram::of(image).counts().to_owned();
-    let data: u64 = counts[1..].iter().sum();
-    if data == 0 {
-        return None;
-    }
-    let mut seen = 0;
-    (1..256)
-        .find(|&v| {
-            seen += counts[v];
-            2 * seen >= data
-        })
-        .map(|v| v as f64)
+    let mut counts = *Histogram::of(image).counts();
+    counts[0] = 0;
+    let (lower, _) = Histogram::from_counts(counts).middle_levels()?;
+    Some(f64::from(lower))
 }
 
 /// `fraction` in [0, 1], else an error naming it.
@@ -293,7 +281,7 @@ pub(crate) fn check_fraction(fraction: f64) -> Result<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use edge_morph::regions;
+    use edge_morph::{Connectivity, regions};
     use proptest::strategy::{Just, Strategy};
 
     /// A 60 × 20 seabed of `seabed` with blobs of 200 at columns 2–9, 40–47 and 14–17 (regions
@@ -436,7 +424,7 @@ mod tests {
         assert!(e.to_string().contains("60 x 20"), "{e}");
         let e = merge_fragments(&image, &filled, &regions[..2], 150.0 / 255.0, 0.5, |_| true);
         assert!(e.unwrap_err().to_string().contains("2 regions given"));
-        // Regions that are not the mask's (here of an empty one) end, merging nothing.
+        // Regions that are not the mask's (here of an empty one) are an error too.
         let empty = Mask::new(60, 20);
         let e = merge_fragments(&image, &empty, &regions, 150.0 / 255.0, 0.5, |_| true);
         assert!(e.is_err(), "3 regions, none in the mask");
