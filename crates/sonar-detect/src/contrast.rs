@@ -7,6 +7,7 @@
 use crate::error::{Error, Result};
 use edge_morph::{Connectivity, Mask, Region, region_sums};
 use image::GrayImage;
+use std::cell::OnceCell;
 
 /// Pixels of seabed around a region's box that it is compared with.
 pub const RING: usize = 8;
@@ -45,12 +46,19 @@ impl Rejection {
         filled: &Mask,
         regions: &[Region],
     ) -> Result<Vec<bool>> {
+        self.clutter_of(&GreySums::new(image, filled, regions))
+    }
+
+    /// [`Rejection::clutter`] on the regions and image of `sums`, which it labels only if the
+    /// local contrast is on and no other step has labelled them yet.
+    pub(crate) fn clutter_of(&self, sums: &GreySums<'_>) -> Result<Vec<bool>> {
         if *self == Rejection::default() {
             return Ok(Vec::new());
         }
+        let (image, filled, regions) = (sums.image, sums.filled, sums.regions);
         let contrast = self
             .min_contrast
-            .map(|min| local_contrast(image, filled, regions, RING).map(|s| (s, min)))
+            .map(|min| contrast_of(sums, RING).map(|s| (s, min)))
             .transpose()?;
         let shadow = self
             .min_shadow
@@ -68,13 +76,40 @@ impl Rejection {
     }
 }
 
+/// The sums of one image's grey levels over Algorithm 2's regions, labelled once, on first
+/// use, for every step that needs them: the local contrast and the fragment merging both do,
+/// on the same image unless it was flattened (a labelling pass: 17–26 ms on the 40 Mpx mosaic).
+pub(crate) struct GreySums<'a> {
+    pub(crate) image: &'a GrayImage,
+    pub(crate) filled: &'a Mask,
+    pub(crate) regions: &'a [Region],
+    sums: OnceCell<Vec<u64>>,
+}
+
+impl<'a> GreySums<'a> {
+    pub(crate) fn new(image: &'a GrayImage, filled: &'a Mask, regions: &'a [Region]) -> Self {
+        Self {
+            image,
+            filled,
+            regions,
+            sums: OnceCell::new(),
+        }
+    }
+
+    /// The sum over each region, in `regions`' order; an error when the image, mask and
+    /// regions do not belong together ([`region_grey_sums`]).
+    pub(crate) fn get(&self) -> Result<&[u64]> {
+        if let Some(sums) = self.sums.get() {
+            return Ok(sums);
+        }
+        let sums = region_grey_sums(self.image, self.filled, self.regions)?;
+        Ok(self.sums.get_or_init(|| sums))
+    }
+}
+
 /// The sum of `image`'s grey levels over each of `regions`, checked to be `filled`'s regions
 /// ([`check_inputs`], and as many as the mask has).
-pub(crate) fn region_grey_sums(
-    image: &GrayImage,
-    filled: &Mask,
-    regions: &[Region],
-) -> Result<Vec<u64>> {
+fn region_grey_sums(image: &GrayImage, filled: &Mask, regions: &[Region]) -> Result<Vec<u64>> {
     check_inputs(image, filled, regions)?;
     let sums = region_sums(filled.view(), Connectivity::Eight, image.as_raw())?;
     if sums.len() != regions.len() {
@@ -197,11 +232,17 @@ pub fn local_contrast(
     regions: &[Region],
     ring: usize,
 ) -> Result<Vec<f64>> {
-    let sums = region_grey_sums(image, filled, regions)?;
-    Ok(regions
+    contrast_of(&GreySums::new(image, filled, regions), ring)
+}
+
+/// [`local_contrast`] of the regions and image of `sums`.
+fn contrast_of(sums: &GreySums<'_>, ring: usize) -> Result<Vec<f64>> {
+    let (image, filled) = (sums.image, sums.filled);
+    Ok(sums
+        .regions
         .iter()
-        .zip(sums)
-        .map(|(r, sum)| {
+        .zip(sums.get()?)
+        .map(|(r, &sum)| {
             let seabed = Seabed::of(image, filled, ring_box(r, filled, ring));
             match seabed.mean_and_spread() {
                 Some((mean, spread)) if r.area > 0 => (sum as f64 / r.area as f64 - mean) / spread,

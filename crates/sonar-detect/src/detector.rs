@@ -1,10 +1,10 @@
 //! One image in, regions and landmarks out.
 
-use crate::contrast::Rejection;
+use crate::contrast::{GreySums, Rejection};
 use crate::error::{Error, Result};
 use crate::extent::Extent;
 use crate::flatten::{FanLayout, flatten_range_bearing};
-use crate::fragments::{check_fraction, merge_fragments};
+use crate::fragments::{check_fraction, merge_of};
 use crate::method::{Method, RuleDecision};
 use edge_morph::{Algorithm2Output, Algorithm2Params, Region, landmark_centroids};
 use image::GrayImage;
@@ -98,7 +98,7 @@ pub struct Detector {
     flatten: bool,
     /// Landmarks' largest extent on the seabed, m, when it is known: (smallest, largest).
     size_limits_m: Option<(f64, f64)>,
-    /// Detections that one echo joins are merged at this fraction ([`merge_fragments`]).
+    /// Detections that one echo joins are merged at this fraction ([`crate::merge_fragments`]).
     merge_fraction: Option<f64>,
 }
 
@@ -163,7 +163,7 @@ impl Detector {
 
     /// The same detector reporting one landmark per echo: detections that the pixels above
     /// `seabed + fraction · (level − seabed)` join are fragments of one object, and only the
-    /// one with the most echo above the seabed is reported ([`merge_fragments`]; `None` turns
+    /// one with the most echo above the seabed is reported ([`crate::merge_fragments`]; `None` turns
     /// it off). Beyond the paper; the default method merges at
     /// [`RECOMMENDED_MERGE_FRACTION`](crate::RECOMMENDED_MERGE_FRACTION).
     ///
@@ -349,26 +349,27 @@ impl Detector {
             threads: self.params.threads,
             ..Algorithm2Params::with_min_area(self.open_area())
         };
-        let regions = landmark_centroids(thresholded.binary.view(), &algorithm2)?;
-        let clutter = self
-            .rejection
-            .clutter(image, &regions.filled, &regions.regions)?;
         let mut segmentation = Segmentation {
             level: thresholded.level,
             rule: thresholded.rule,
-            regions,
+            regions: landmark_centroids(thresholded.binary.view(), &algorithm2)?,
             landmark_rule: self.landmark_rule(),
-            clutter,
+            clutter: Vec::new(),
             merged_into: Vec::new(),
         };
+        let (filled, regions) = (&segmentation.regions.filled, &segmentation.regions.regions);
+        // The region sums on each image, labelled at most once for both steps.
+        let on_image = GreySums::new(image, filled, regions);
+        let on_flat = flat
+            .as_ref()
+            .map(|flat| GreySums::new(flat, filled, regions));
+        segmentation.clutter = self.rejection.clutter_of(&on_image)?;
         if let Some(fraction) = self.merge_fraction {
             // The detections so far, grouped on the image that was thresholded, whose scale
             // the level is on.
             let s = &segmentation;
-            segmentation.merged_into = merge_fragments(
-                thresholded_image,
-                &s.regions.filled,
-                &s.regions.regions,
+            segmentation.merged_into = merge_of(
+                on_flat.as_ref().unwrap_or(&on_image),
                 s.level,
                 fraction,
                 |k| s.is_detection(k),

@@ -18,7 +18,7 @@
 //! visible sets, where the largest area lost an SDVDs mannequin and the brightest mean 1–4
 //! ARIS targets.
 
-use crate::contrast::region_grey_sums;
+use crate::contrast::GreySums;
 use crate::error::{Error, Result};
 use edge_morph::{Mask, Region};
 use image::GrayImage;
@@ -59,8 +59,22 @@ pub fn merge_fragments(
     fraction: f64,
     candidate: impl Fn(usize) -> bool,
 ) -> Result<Vec<Option<usize>>> {
+    let sums = GreySums::new(image, filled, regions);
+    // The inputs are checked whatever the candidates.
+    sums.get()?;
+    merge_of(&sums, level, fraction, candidate)
+}
+
+/// [`merge_fragments`] of the regions and image of `sums`, which it labels only when there are
+/// two candidates or more and no other step has labelled them yet.
+pub(crate) fn merge_of(
+    sums: &GreySums<'_>,
+    level: f64,
+    fraction: f64,
+    candidate: impl Fn(usize) -> bool,
+) -> Result<Vec<Option<usize>>> {
     check_fraction(fraction)?;
-    let sums = region_grey_sums(image, filled, regions)?;
+    let (image, filled, regions) = (sums.image, sums.filled, sums.regions);
     let mut merged = vec![None; regions.len()];
     let candidates: Vec<usize> = (0..regions.len()).filter(|&k| candidate(k)).collect();
     if candidates.len() < 2 {
@@ -76,6 +90,7 @@ pub fn merge_fragments(
     let group_level = (seabed + fraction * (level - seabed))
         .floor()
         .clamp(0.0, 254.0) as u8;
+    let sums = sums.get()?;
     let echo = |k: usize| sums[k] as f64 - seabed * regions[k].area as f64;
     let mut groups = Groups::new(image, filled, group_level);
     let mut left = candidates;
