@@ -24,7 +24,7 @@ pub struct DetectOptions {
     #[arg(long, value_parser = choice::parser::<Method>(), default_value_t = Method::default())]
     pub method: Method,
     /// The paper's parameter preset (sets x for the area opening and the improved Otsu's limit
-    /// and Canny threshold). Default: fls for ARIS recordings, high-res-sss otherwise.
+    /// and Canny threshold). Default: fls for ARIS and Oculus recordings, high-res-sss otherwise.
     #[arg(long, value_parser = choice::parser::<Preset>())]
     pub preset: Option<Preset>,
     /// Algorithm 2's area-opening size in pixels, overriding the preset's x (or the default
@@ -59,7 +59,7 @@ pub struct DetectOptions {
     /// Beyond the paper: flatten each image in range and bearing before thresholding (true)
     /// or not (false), instead of the method's own choice (the default method flattens on
     /// fls). A still image with a zero border is taken for a fan, its apex where the two
-    /// sides meet; other images, ARIS frames and XTF waterfalls are flattened by rows, then
+    /// sides meet; other images, ARIS frames, Oculus pings and XTF waterfalls are flattened by rows, then
     /// columns.
     #[arg(long)]
     pub flatten: Option<bool>,
@@ -76,12 +76,12 @@ pub struct DetectOptions {
     /// Report every fragment of an echo, also with the default method.
     #[arg(long)]
     pub no_merge: bool,
-    /// Beyond the paper: where the pixel size is known (XTF, ARIS), report only regions whose
-    /// larger extent on the seabed is at least this many metres. Off by default.
+    /// Beyond the paper: where the pixel size is known (XTF, ARIS, Oculus), report only regions
+    /// whose larger extent on the seabed is at least this many metres. Off by default.
     #[arg(long)]
     pub min_size_m: Option<f64>,
-    /// Beyond the paper: where the pixel size is known (XTF, ARIS), report only regions whose
-    /// larger extent on the seabed is at most this many metres. Off by default.
+    /// Beyond the paper: where the pixel size is known (XTF, ARIS, Oculus), report only regions
+    /// whose larger extent on the seabed is at most this many metres. Off by default.
     #[arg(long)]
     pub max_size_m: Option<f64>,
     /// Threads for one input: an XTF window's two channels side by side, and row bands of an
@@ -109,7 +109,7 @@ pub struct DetectOptions {
     /// as landmarks; by default they never are.
     #[arg(long)]
     pub keep_water_column: bool,
-    /// ARIS: one frame (0-based) instead of all.
+    /// ARIS, Oculus: one frame or ping (0-based) instead of all.
     #[arg(long)]
     pub frame: Option<usize>,
     /// Write a PNG overlay of boxes and centroids per image into this directory (created if
@@ -194,7 +194,7 @@ impl DetectOptions {
     /// Checks every setting once, before any input is read, for each kind of input: a bad
     /// flag is one error, not the same failure for every input.
     pub fn check(&self) -> Result<(), CliError> {
-        for kind in [InputKind::Image, InputKind::Xtf, InputKind::Aris] {
+        for kind in InputKind::ALL {
             self.detector(kind)?
                 .params()
                 .validate()
@@ -305,9 +305,9 @@ pub struct Row {
     pub latitude: Option<f64>,
     /// XTF: centroid longitude, degrees.
     pub longitude: Option<f64>,
-    /// XTF and ARIS: extent along the range direction, m (side-scan: across track).
+    /// XTF, ARIS and Oculus: extent along the range direction, m (side-scan: across track).
     pub range_extent_m: Option<f64>,
-    /// XTF and ARIS: extent across it, m (side-scan: along track, from the navigation).
+    /// XTF, ARIS and Oculus: extent across it, m (side-scan: along track, from the navigation).
     pub cross_range_extent_m: Option<f64>,
 }
 
@@ -399,7 +399,7 @@ pub struct Detected {
     pub warnings: Vec<String>,
     /// Images segmented.
     pub images: usize,
-    /// XTF pings or ARIS frames read.
+    /// XTF pings, ARIS frames or Oculus pings read.
     pub records: usize,
 }
 

@@ -2,6 +2,7 @@
 
 use crate::error::CliError;
 use sonar_io::aris::{ArisReader, FanGeometry, beams_for_ping_mode, fan_image};
+use sonar_io::oculus::OculusReader;
 use sonar_io::xtf::{
     ChannelKind, Packet, SampleOrder, SonarPing, XtfReader, XtfTime, read_waterfalls,
 };
@@ -26,6 +27,7 @@ pub fn inspect(path: &Path) -> Result<String, CliError> {
     match InputKind::of(path) {
         InputKind::Xtf => inspect_xtf(path, &mut text)?,
         InputKind::Aris => inspect_aris(path, &mut text)?,
+        InputKind::Oculus => inspect_oculus(path, &mut text)?,
         InputKind::Image => {
             let raster = sonar_io::load_raster(path)?;
             let (width, height) = raster.dimensions();
@@ -164,30 +166,99 @@ fn inspect_aris(path: &Path, text: &mut Text) -> Result<(), CliError> {
     Ok(())
 }
 
+fn inspect_oculus(path: &Path, text: &mut Text) -> Result<(), CliError> {
+    let mut reader = OculusReader::open(path)?;
+    let mut pings = Vec::new();
+    let mut broken = None;
+    while let Some(p) = reader.next_ping() {
+        match p {
+            Ok(p) => pings.push(p),
+            Err(e) if pings.is_empty() => return Err(e.into()),
+            Err(e) => broken = Some(e.to_string()),
+        }
+    }
+    text.line(format_args!("Format: Oculus simple ping results"));
+    text.line(format_args!("Pings: {}", pings.len()));
+    if let (Some(first), Some(last)) = (pings.first(), pings.last()) {
+        text.line(format_args!(
+            "Ping ids: {} to {}",
+            first.ping_id, last.ping_id
+        ));
+        let bearings = |p: &sonar_io::oculus::OculusPing| {
+            let first = p.bearings_deg.first().copied().unwrap_or(0.0);
+            (first, p.bearings_deg.last().copied().unwrap_or(first))
+        };
+        let (from, to) = bearings(first);
+        text.line(format_args!(
+            "Beams × ranges: {} × {}, bearings {from:.2}° to {to:.2}°",
+            first.samples.width(),
+            first.samples.height()
+        ));
+        text.line(format_args!(
+            "Range {} {} (mode {}), resolution {:.5} m, frequency {:.0} Hz, sound speed {:.1} m/s, gain {}%",
+            first.range,
+            if first.range_in_metres() { "m" } else { "%" },
+            first.master_mode,
+            first.range_resolution_m,
+            first.frequency_hz,
+            first.speed_of_sound,
+            first.gain_percent
+        ));
+    }
+    if let Some(e) = broken {
+        text.line(format_args!("Stopped early: {e}"));
+    }
+    Ok(())
+}
+
 /// The 8-bit picture of a recording: an XTF waterfall (port | starboard, nadir in the middle,
-/// as stored) or an ARIS frame as a fan; an image is mapped to 8 bits.
+/// as stored), an ARIS frame as a fan, or an Oculus ping as its samples (beams across, range
+/// down from the sonar); an image is mapped to 8 bits.
 pub fn waterfall(path: &Path, frame: usize) -> Result<image::GrayImage, CliError> {
     match InputKind::of(path) {
         InputKind::Xtf => xtf_waterfall(path),
         InputKind::Aris => {
             let mut reader = ArisReader::open(path)?;
-            let mut index = 0;
-            while let Some(f) = reader.next_frame() {
-                let f = f?;
-                if index == frame {
-                    return Ok(fan_image(&f, &FanGeometry::for_beams(f.beams)));
-                }
-                index += 1;
-            }
-            Err(sonar_detect::Error::FrameOutOfRange {
-                file: path.to_path_buf(),
-                requested: frame,
-                frames: index,
-            }
-            .into())
+            let frames = std::iter::from_fn(|| reader.next_frame());
+            nth_frame(path, frames, frame, |f| {
+                fan_image(&f, &FanGeometry::for_beams(f.beams))
+            })
+        }
+        InputKind::Oculus => {
+            let mut reader = OculusReader::open(path)?;
+            nth_frame(
+                path,
+                std::iter::from_fn(|| reader.next_ping()),
+                frame,
+                |p| p.samples,
+            )
         }
         InputKind::Image => Ok(sonar_io::load_gray8(path, &Gray8Mapping::default())?),
     }
+}
+
+/// The picture of frame `n` of a forward-looking recording, or the error that stopped the
+/// reading before it.
+fn nth_frame<T>(
+    path: &Path,
+    frames: impl Iterator<Item = sonar_io::Result<T>>,
+    n: usize,
+    picture: impl FnOnce(T) -> image::GrayImage,
+) -> Result<image::GrayImage, CliError> {
+    let mut index = 0;
+    for f in frames {
+        let f = f?;
+        if index == n {
+            return Ok(picture(f));
+        }
+        index += 1;
+    }
+    Err(sonar_detect::Error::FrameOutOfRange {
+        file: path.to_path_buf(),
+        requested: n,
+        frames: index,
+    }
+    .into())
 }
 
 /// Port and starboard 8-bit waterfalls side by side.

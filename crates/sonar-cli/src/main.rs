@@ -20,8 +20,8 @@ use std::process::ExitCode;
 
 /// Detect landmarks (object centroids) in side-scan and forward-looking sonar data.
 ///
-/// Reads XTF side-scan recordings, Sound Metrics ARIS recordings and images (PNG, JPEG, TIFF,
-/// PGM; 8, 16 or 32-bit float). Segments them with the improved Otsu of Yuan et al. (2016) or
+/// Reads XTF side-scan recordings, Sound Metrics ARIS recordings, Blueprint Oculus pings as
+/// the sonar sends them (.raw) and images (PNG, JPEG, TIFF, PGM; 8, 16 or 32-bit float). Segments them with the improved Otsu of Yuan et al. (2016) or
 /// any other method of the workspace, cleans the binary with the paper's morphology
 /// (Algorithm 2) and reports every region with its centroid and box.
 #[derive(Parser)]
@@ -49,7 +49,8 @@ processed, 2 for usage errors.";
 
 /// What each output column means (`detect --help`).
 const COLUMNS: &str = "Columns (CSV header; the same fields in JSON):
-  file, source         the input, and which image of it (image, port, starboard, frame N)
+  file, source         the input, and which image of it (image, port, starboard, frame N:
+                       an ARIS frame or an Oculus ping)
   area                 region area, pixels
   centroid_x/_y        centroid, 0-based pixels (XTF: sample and ping index)
   bbox_x/_y/_w/_h      bounding box: left, top, width, height
@@ -70,10 +71,11 @@ const COLUMNS: &str = "Columns (CSV header; the same fields in JSON):
   ping                 XTF: ping number of the centroid's row
   across_track_m       XTF: ground distance from nadir, m (port negative; flat seafloor)
   latitude, longitude  XTF: centroid position, degrees (flat seafloor, after the layback)
-  range_extent_m       XTF, ARIS: size along the range direction, m (side-scan: across
-                       track, flat seafloor; ARIS: along the beams)
-  cross_range_extent_m XTF, ARIS: size across it, m (side-scan: along track, from the
-                       pings' navigation; ARIS: across the beams at the region's range)
+  range_extent_m       XTF, ARIS, Oculus: size along the range direction, m (side-scan:
+                       across track, flat seafloor; forward-looking: along the beams)
+  cross_range_extent_m XTF, ARIS, Oculus: size across it, m (side-scan: along track, from
+                       the pings' navigation; forward-looking: across the beams at the
+                       region's range)
 The improved-Otsu columns are empty for other methods.";
 
 #[derive(Subcommand)]
@@ -103,15 +105,15 @@ enum Command {
         /// The file.
         input: PathBuf,
     },
-    /// Write the 8-bit picture of a recording: an XTF waterfall (port | starboard) or an ARIS
-    /// frame as a fan.
+    /// Write the 8-bit picture of a recording: an XTF waterfall (port | starboard), an ARIS
+    /// frame as a fan, or an Oculus ping's samples (beams across, range down).
     Waterfall {
         /// The file.
         input: PathBuf,
         /// Output picture; the format follows the extension (.png, .jpg, .tif, .pgm).
         #[arg(short, long, alias = "out")]
         output: PathBuf,
-        /// ARIS: frame to draw.
+        /// ARIS, Oculus: frame (ping) to draw.
         #[arg(long, default_value_t = 0)]
         frame: usize,
         /// XTF: a north-up mosaic of the line on the Earth (flat-seafloor ground range placed

@@ -114,6 +114,11 @@ fn cases() -> Vec<Case> {
     let mut nan_sound_speed = aris.clone();
     nan_sound_speed[1024 + 464..1024 + 468].copy_from_slice(&f32::NAN.to_le_bytes());
     let nan_sound_speed = write("nan-sound-speed.aris", &nan_sound_speed);
+    let oculus = bytes("oculus/one_ping_8bit.raw");
+    let two_pings = [oculus.clone(), oculus.clone()].concat();
+    let truncated_oculus = write("truncated.raw", &two_pings[..two_pings.len() - 5000]);
+    let cut_first_ping = write("cut-first-ping.raw", &oculus[..50_000]);
+    let not_oculus = write("echosounder.raw", b"CON0 an EK60 configuration datagram");
     let jpeg = bytes("nksid/cylinder_183.jpg");
     let truncated_jpeg = write("truncated.jpg", &jpeg[..1000]);
     let tile = bytes("sdvds/tile.png");
@@ -196,6 +201,27 @@ fn cases() -> Vec<Case> {
             &["detect", &truncated_aris, "--preset", "fls"],
             0,
             &[&truncated_aris, "complete frames before byte"],
+        ),
+        case(
+            "Oculus: truncated, used up to the damage",
+            &["detect", &truncated_oculus],
+            0,
+            &[
+                &truncated_oculus,
+                "used the 1 complete pings before byte 182016",
+            ],
+        ),
+        case(
+            "Oculus: the first ping cut short",
+            &["detect", &cut_first_ping],
+            1,
+            &[&cut_first_ping, "payload needs 182000 bytes, 49984 remain"],
+        ),
+        case(
+            "Oculus: a .raw file of another kind",
+            &["detect", &not_oculus],
+            1,
+            &[&not_oculus, "not an Oculus message stream"],
         ),
         case(
             "ARIS: NaN sound speed",

@@ -255,6 +255,59 @@ fn detect_aris_frames_and_every_method_runs() {
     );
 }
 
+/// An Oculus ping: read as a forward-looking frame with the `fls` preset by default, its
+/// regions sized from the ping's range resolution and bearings, described and drawn.
+#[test]
+fn oculus_pings_are_detected_sized_described_and_drawn() {
+    let pings = p("oculus/one_ping_8bit.raw");
+    let o = run(&["detect", &pings, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = json_rows(&o);
+    assert!(!rows.is_empty());
+    assert!(
+        rows.iter()
+            .all(|r| r["source"] == "frame 0" && r["preset"] == "fls")
+    );
+    // 0.0028422 m a row; 256 beams over 60°.
+    let (step, beam) = (0.002_842_188_971_079_431_5, 60f64.to_radians() / 255.0);
+    let sized = json_rows(&run(&[
+        "detect",
+        &pings,
+        "--method",
+        "max-entropy",
+        "--json",
+    ]));
+    assert!(!sized.is_empty());
+    for r in &sized {
+        let f = |key: &str| r[key].as_f64().unwrap();
+        let range = f("bbox_h") * step;
+        assert!((f("range_extent_m") - range).abs() < 1e-9 * range, "{r}");
+        let across = f("bbox_w") * beam * f("centroid_y") * step;
+        assert!(
+            (f("cross_range_extent_m") - across).abs() < 1e-9 * across,
+            "{r}"
+        );
+    }
+    let text = stdout(&run(&["inspect", &pings]));
+    for needle in [
+        "Format: Oculus",
+        "Pings: 1",
+        "Ping ids: 415323 to 415323",
+        "256 × 703, bearings -30.00° to 30.00°",
+        "Range 2 m (mode 2)",
+        "sound speed 1490.7 m/s",
+    ] {
+        assert!(text.contains(needle), "missing {needle:?} in\n{text}");
+    }
+    let picture = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("oculus_ping.png");
+    let o = run(&["waterfall", &pings, "-o", picture.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sonar_io::Raster::Gray8(img) = sonar_io::load_raster(&picture).unwrap() else {
+        panic!()
+    };
+    assert_eq!(img.dimensions(), (256, 703), "beams across, ranges down");
+}
+
 #[test]
 fn inspect_describes_recordings() {
     let o = run(&["inspect", &p("xtf/scotsman-iver2.xtf")]);

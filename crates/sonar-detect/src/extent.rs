@@ -1,10 +1,9 @@
 //! A detection's size on the seabed, in metres, where the image's pixel size is known (beyond
 //! the paper, whose sizes are pixels): XTF waterfalls (the slant range or the ground-range
-//! spacing across track, the pings' navigation along it) and ARIS frames (the sample period
-//! along range, the beam spacing across the beams). Still images carry no pixel size.
+//! spacing across track, the pings' navigation along it) and forward-looking frames, ARIS
+//! and Oculus (the sample spacing along range, the beam spacing across the beams). Still images carry no pixel size.
 
 use edge_morph::Region;
-use sonar_io::aris::{ArisFrameHeader, FanGeometry};
 
 /// How large a detection is on the seabed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,22 +38,21 @@ impl Extent {
     }
 }
 
-/// The extent of `region` in an ARIS frame of `beams` beams (rows are samples, columns beams):
-/// its rows times the sample spacing, and its columns times the beam spacing (the field of view
-/// of [`FanGeometry::for_beams`] over the beams) at the range of its centroid.
-pub(crate) fn of_aris_frame(
+/// The extent of `region` in a forward-looking frame whose rows are range samples, `first_m`
+/// out and `step_m` apart, and whose columns are beams `beam_step_rad` apart: its rows times
+/// the sample spacing, and its columns times the beam spacing at the range of its centroid.
+pub(crate) fn of_fan_frame(
     region: &Region,
-    header: &ArisFrameHeader,
-    beams: u32,
+    first_m: f64,
+    step_m: f64,
+    beam_step_rad: f64,
 ) -> Option<Extent> {
-    let step = header.sample_range(1.0) - header.sample_range(0.0);
-    let beam_step = FanGeometry::for_beams(beams).field_of_view_deg.to_radians() / f64::from(beams);
     let rows = (region.max_y - region.min_y + 1) as f64;
     let columns = (region.max_x - region.min_x + 1) as f64;
-    let range = header.sample_range(region.centroid().1);
+    let range = first_m + step_m * region.centroid().1;
     Extent {
-        range_m: rows * step,
-        cross_range_m: Some(columns * beam_step * range),
+        range_m: rows * step_m,
+        cross_range_m: Some(columns * beam_step_rad * range),
     }
     .checked()
 }

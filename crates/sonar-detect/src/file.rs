@@ -1,4 +1,4 @@
-//! Whole input files: every image an XTF, ARIS or image file holds, segmented in turn.
+//! Whole input files: every image an XTF, ARIS, Oculus or image file holds, segmented in turn.
 
 use crate::detector::{Detector, Segmentation};
 use crate::error::{Error, Result};
@@ -8,6 +8,7 @@ use crate::georef::{Geometry, Georef};
 use edge_morph::Region;
 use image::GrayImage;
 use seg_otsu::ImprovedOtsuParams;
+use sonar_io::aris::FanGeometry;
 use sonar_io::xtf::{
     ChannelKind, ChannelWaterfall, FileHeader, PingHeader, PingWindows, SampleOrder, WindowSpec,
 };
@@ -23,7 +24,7 @@ pub enum Source {
     Port,
     /// An XTF starboard side-scan waterfall.
     Starboard,
-    /// An ARIS frame (0-based).
+    /// A frame of a forward-looking recording (0-based): an ARIS frame or an Oculus ping.
     Frame(usize),
 }
 
@@ -100,7 +101,7 @@ pub struct ReadOptions {
     pub channels: Channels,
     /// XTF: resample to flat-seafloor ground range before segmenting.
     pub slant_correct: bool,
-    /// ARIS: one frame (0-based) instead of all.
+    /// ARIS, Oculus: one frame or ping (0-based) instead of all.
     pub frame: Option<usize>,
     /// A truncated or corrupt recording is an error ([`Error::Damaged`]) instead of being used
     /// up to its damage.
@@ -122,13 +123,25 @@ pub struct ReadOptions {
 pub struct FileReport {
     /// Images segmented (waterfalls, frames or 1).
     pub images: usize,
-    /// XTF pings or ARIS frames read (0 for a still image).
+    /// XTF pings, ARIS frames or Oculus pings read (0 for a still image).
     pub records: usize,
     /// Where the recording stopped being readable; `records` counts what came before.
     pub damage: Option<Damage>,
     /// XTF with slant-range correction: pings left without ground-range data because their
     /// altitude lies beyond their slant range (absurd or corrupt), in the worst channel.
     pub pings_without_ground_range: usize,
+}
+
+/// A forward-looking frame (an ARIS frame, an Oculus ping): its samples, rows along range and
+/// columns across the beams, and the spacing that sizes its regions on the seabed.
+struct FanFrame {
+    samples: GrayImage,
+    /// Range of row 0, m.
+    first_range_m: f64,
+    /// Range between rows, m.
+    range_step_m: f64,
+    /// Angle between beams, radians.
+    beam_step_rad: f64,
 }
 
 /// One region of one image, with what the detector decided about it.
@@ -148,7 +161,7 @@ pub struct Detection {
     pub in_water_column: bool,
     /// XTF: its ping and position.
     pub georef: Option<Georef>,
-    /// XTF and ARIS: its size on the seabed, where the pixel size is known.
+    /// XTF, ARIS and Oculus: its size on the seabed, where the pixel size is known.
     pub extent: Option<Extent>,
 }
 
@@ -204,6 +217,7 @@ impl Detector {
                 &mut each,
             )?,
             InputKind::Aris => self.detect_aris(path, options, &mut each)?,
+            InputKind::Oculus => self.detect_oculus(path, options, &mut each)?,
             InputKind::Image => {
                 let load = LoadOptions {
                     max_pixels: options
@@ -328,12 +342,56 @@ impl Detector {
         each: &mut impl FnMut(ImageDetections) -> Result<(), E>,
     ) -> Result<FileReport, E> {
         let mut reader = sonar_io::aris::ArisReader::open(path).map_err(Error::from)?;
-        let mut report = FileReport::default();
-        loop {
+        let frames = std::iter::from_fn(|| {
             let at = reader.offset();
-            let Some(frame) = reader.next_frame() else {
-                break;
-            };
+            let frame = reader.next_frame()?.map(|frame| {
+                let (header, beams) = (frame.header, frame.beams);
+                let field = FanGeometry::for_beams(beams).field_of_view_deg.to_radians();
+                FanFrame {
+                    samples: frame.samples,
+                    first_range_m: header.sample_range(0.0),
+                    range_step_m: header.sample_range(1.0) - header.sample_range(0.0),
+                    beam_step_rad: field / f64::from(beams),
+                }
+            });
+            Some((at, frame))
+        });
+        self.detect_fan_frames(path, options, frames, each)
+    }
+
+    /// Every ping of an Oculus recording (or the one asked for), up to any damage.
+    fn detect_oculus<E: From<Error>>(
+        &self,
+        path: &Path,
+        options: &ReadOptions,
+        each: &mut impl FnMut(ImageDetections) -> Result<(), E>,
+    ) -> Result<FileReport, E> {
+        let mut reader = sonar_io::oculus::OculusReader::open(path).map_err(Error::from)?;
+        let pings = std::iter::from_fn(|| {
+            let at = reader.offset();
+            let ping = reader.next_ping()?.map(|ping| FanFrame {
+                first_range_m: ping.row_range(0.0),
+                range_step_m: ping.row_range(1.0) - ping.row_range(0.0),
+                beam_step_rad: ping.beam_spacing_rad(),
+                samples: ping.samples,
+            });
+            Some((at, ping))
+        });
+        self.detect_fan_frames(path, options, pings, each)
+    }
+
+    /// The frames of a forward-looking recording, each with the byte offset it starts at, up to
+    /// the first that cannot be read: segmented (all, or the one of [`ReadOptions::frame`]),
+    /// each detection sized on the seabed.
+    fn detect_fan_frames<E: From<Error>>(
+        &self,
+        path: &Path,
+        options: &ReadOptions,
+        frames: impl Iterator<Item = (u64, sonar_io::Result<FanFrame>)>,
+        each: &mut impl FnMut(ImageDetections) -> Result<(), E>,
+    ) -> Result<FileReport, E> {
+        let mut report = FileReport::default();
+        for (at, frame) in frames {
             let frame = match frame {
                 Ok(frame) => frame,
                 Err(e) if report.records == 0 => return Err(Error::from(e).into()),
@@ -347,11 +405,15 @@ impl Detector {
                 }
             };
             if options.frame.is_none_or(|f| f == report.records) {
-                let (header, beams) = (frame.header, frame.beams);
                 let mut found =
                     self.detect_image(path, Source::Frame(report.records), frame.samples)?;
                 for d in &mut found.detections {
-                    d.extent = crate::extent::of_aris_frame(&d.region, &header, beams);
+                    d.extent = crate::extent::of_fan_frame(
+                        &d.region,
+                        frame.first_range_m,
+                        frame.range_step_m,
+                        frame.beam_step_rad,
+                    );
                     d.landmark &= self.fits_size(d.extent);
                 }
                 each(found)?;

@@ -60,11 +60,11 @@ pub use seg_otsu::{ImprovedOtsuParams, Preset};
 pub use sonar_io::InputKind;
 pub use sonar_io::xtf::WindowSpec;
 
-/// The preset for a kind of input when none is chosen: forward-looking sonar for ARIS
+/// The preset for a kind of input when none is chosen: forward-looking sonar for ARIS and Oculus
 /// recordings, high-resolution side-scan for XTF recordings and images.
 pub fn default_preset(kind: InputKind) -> Preset {
     match kind {
-        InputKind::Aris => Preset::Fls,
+        InputKind::Aris | InputKind::Oculus => Preset::Fls,
         InputKind::Xtf | InputKind::Image => Preset::HighResSss,
     }
 }

@@ -7,7 +7,7 @@
 //! the frame count from the file size, as the maker recommends, not from the header.
 
 use crate::error::{Error, Result};
-use crate::fields::Fields;
+use crate::fields::{Fields, read_up_to};
 use image::GrayImage;
 use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
@@ -185,9 +185,7 @@ impl<R: Read> ArisReader<R> {
             return None;
         }
         let result = self.read_frame();
-        if !matches!(result, Ok(Some(_))) {
-            self.finished = true;
-        }
+        self.finished = !matches!(result, Ok(Some(_)));
         result.transpose()
     }
 
@@ -255,19 +253,6 @@ impl<R: Read> ArisReader<R> {
             samples,
         }))
     }
-}
-
-/// Reads at most `len` bytes (fewer at the end of the data) without allocating past them.
-fn read_up_to(source: &mut impl Read, len: usize, origin: &Path) -> Result<Vec<u8>> {
-    let mut bytes = Vec::new();
-    source
-        .take(len as u64)
-        .read_to_end(&mut bytes)
-        .map_err(|source| Error::Io {
-            path: origin.into(),
-            source,
-        })?;
-    Ok(bytes)
 }
 
 /// How [`fan_image`] lays beams out in angle.

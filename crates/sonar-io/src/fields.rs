@@ -1,5 +1,22 @@
-//! Little-endian field reads for the binary sonar formats (XTF, ARIS) that never go past the
-//! slice: a field beyond its end reads as `None`.
+//! Little-endian field reads for the binary sonar formats (XTF, ARIS, Oculus) that never go
+//! past the slice: a field beyond its end reads as `None`; and the bounded read of a record.
+
+use crate::error::{Error, Result};
+use std::io::Read;
+use std::path::Path;
+
+/// Reads at most `len` bytes (fewer at the end of the data) without allocating past them.
+pub(crate) fn read_up_to(source: &mut impl Read, len: usize, origin: &Path) -> Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    source
+        .take(len as u64)
+        .read_to_end(&mut bytes)
+        .map_err(|source| Error::Io {
+            path: origin.into(),
+            source,
+        })?;
+    Ok(bytes)
+}
 
 /// A cursor-free view of a record's bytes with bounds-checked little-endian getters.
 #[derive(Clone, Copy)]

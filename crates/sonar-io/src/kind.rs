@@ -2,25 +2,30 @@
 
 use std::path::Path;
 
-/// The three kinds of input the workspace reads.
+/// The kinds of input the workspace reads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum InputKind {
     /// An XTF side-scan recording ([`crate::xtf`]).
     Xtf,
     /// A Sound Metrics ARIS forward-looking sonar recording ([`crate::aris`]).
     Aris,
+    /// Blueprint Oculus pings as the sonar sends them (`.raw`, [`crate::oculus`]).
+    Oculus,
     /// A still image ([`crate::load_raster`]); its format is sniffed from its bytes.
     Image,
 }
 
 /// Extensions of the files a directory listing picks up, lower case, without the dot.
 pub const SUPPORTED_EXTENSIONS: &[&str] = &[
-    "xtf", "aris", "png", "jpg", "jpeg", "tif", "tiff", "pgm", "pnm", "ppm",
+    "xtf", "aris", "raw", "png", "jpg", "jpeg", "tif", "tiff", "pgm", "pnm", "ppm",
 ];
 
 impl InputKind {
-    /// The kind of `path` by its extension (case-insensitive). Anything that is not `.xtf` or
-    /// `.aris` is taken as an image: the image loader recognises formats by their signature,
+    /// Every kind.
+    pub const ALL: [InputKind; 4] = [Self::Xtf, Self::Aris, Self::Oculus, Self::Image];
+
+    /// The kind of `path` by its extension (case-insensitive). Anything that is not `.xtf`,
+    /// `.aris` or `.raw` is taken as an image: the image loader recognises formats by their signature,
     /// so a misnamed image still loads and a non-image is a clear
     /// [`crate::Error::UnsupportedFormat`].
     ///
@@ -28,12 +33,14 @@ impl InputKind {
     /// use sonar_io::InputKind;
     /// assert_eq!(InputKind::of("line7.XTF"), InputKind::Xtf);
     /// assert_eq!(InputKind::of("tank/frame.aris"), InputKind::Aris);
+    /// assert_eq!(InputKind::of("rov/pings.raw"), InputKind::Oculus);
     /// assert_eq!(InputKind::of("tile.png"), InputKind::Image);
     /// ```
     pub fn of(path: impl AsRef<Path>) -> Self {
         match extension(path.as_ref()).as_deref() {
             Some("xtf") => Self::Xtf,
             Some("aris") => Self::Aris,
+            Some("raw") => Self::Oculus,
             _ => Self::Image,
         }
     }

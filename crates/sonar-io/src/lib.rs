@@ -7,7 +7,8 @@
 //!   (default: linear, clipped at the 99.5th percentile, spec §2), because every threshold in
 //!   the workspace is a level on 256 grey values.
 //! - [`xtf`] streams XTF side-scan recordings and builds per-channel waterfalls; [`aris`]
-//!   streams Sound Metrics ARIS forward-looking sonar frames and draws them as fans.
+//!   streams Sound Metrics ARIS forward-looking sonar frames and draws them as fans; [`oculus`]
+//!   streams Blueprint Oculus pings as the sonar sends them.
 //! - [`InputKind::of`] tells which of these a path holds.
 //! - [`save_gray_png`] and [`draw_overlay`] write what people look at.
 //!
@@ -27,6 +28,7 @@ mod fields;
 mod jpeg;
 mod kind;
 mod load;
+pub mod oculus;
 mod raster;
 mod to_gray8;
 mod write;
