@@ -10,10 +10,11 @@
 //! resolution, the range and beam counts, the image's offset and size, and the message size;
 //! the beams' bearings follow (`i16`, hundredths of a degree), and the image lies at its
 //! offset from the message's start: one row per range (nearest first) of one byte per beam,
-//! each row led by a 4-byte gain when flag bit 2 is set. The field offsets were checked against
-//! `liboculus`'s test pings (`fixtures/oculus/`): the values its documentation and tests give
-//! (ping 415323, 703 ranges × 256 beams, 2 m range, 1490.7 m/s) are read back in this
-//! module's tests. Other messages in the stream (status, user configuration) are skipped.
+//! each row led by a 4-byte gain when flag bit 2 is set. The field offsets were checked on
+//! `liboculus`'s test pings (`fixtures/oculus/`): this module's tests read back the values an
+//! independent reading of them gives (ping 415323, 703 ranges × 256 beams, 2 m range, 1490.7
+//! m/s, bearings ±30°) and those liboculus's own tests assert (message 35, a 182 000-byte
+//! payload). Other messages in the stream (status, user configuration) are skipped.
 
 use crate::error::{Error, Result};
 use crate::fields::{Fields, read_up_to};
@@ -66,8 +67,9 @@ impl OculusPing {
         self.flags & 1 != 0
     }
 
-    /// Range of row `i` (fractional rows allowed), metres: `i · range_resolution`, the first
-    /// row being at the transducer.
+    /// Range of row `i` (fractional rows allowed), metres: `i · range_resolution`. The ping
+    /// gives no start range, so row 0 is taken to be at the transducer; the last row then lies
+    /// at the range asked for (702 × 2.842 mm = 1.995 m on the fixture's 2 m ping).
     pub fn row_range(&self, i: f64) -> f64 {
         i * self.range_resolution_m
     }
