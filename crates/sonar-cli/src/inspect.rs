@@ -2,7 +2,7 @@
 
 use crate::error::CliError;
 use sonar_io::aris::{ArisReader, FanGeometry, beams_for_ping_mode, fan_image};
-use sonar_io::oculus::OculusReader;
+use sonar_io::oculus::{OculusReader, fan_picture};
 use sonar_io::xtf::{
     ChannelKind, Packet, SampleOrder, SonarPing, XtfReader, XtfTime, read_waterfalls,
 };
@@ -211,9 +211,13 @@ fn inspect_oculus(path: &Path, text: &mut Text) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Width of the Oculus fans `waterfall` draws, pixels: that of ARIS's
+/// ([`FanGeometry::for_beams`]).
+const FAN_WIDTH: u32 = 600;
+
 /// The 8-bit picture of a recording: an XTF waterfall (port | starboard, nadir in the middle,
-/// as stored), an ARIS frame as a fan, or an Oculus ping as its samples (beams across, range
-/// down from the sonar); an image is mapped to 8 bits.
+/// as stored), or an ARIS frame or Oculus ping as a fan, as wide as an ARIS fan; an image is
+/// mapped to 8 bits.
 pub fn waterfall(path: &Path, frame: usize) -> Result<image::GrayImage, CliError> {
     match InputKind::of(path) {
         InputKind::Xtf => xtf_waterfall(path),
@@ -226,12 +230,8 @@ pub fn waterfall(path: &Path, frame: usize) -> Result<image::GrayImage, CliError
         }
         InputKind::Oculus => {
             let mut reader = OculusReader::open(path)?;
-            nth_frame(
-                path,
-                std::iter::from_fn(|| reader.next_ping()),
-                frame,
-                |p| p.samples,
-            )
+            let pings = std::iter::from_fn(|| reader.next_ping());
+            nth_frame(path, pings, frame, |p| fan_picture(&p, FAN_WIDTH))
         }
         InputKind::Image => Ok(sonar_io::load_gray8(path, &Gray8Mapping::default())?),
     }

@@ -105,8 +105,8 @@ enum Command {
         /// The file.
         input: PathBuf,
     },
-    /// Write the 8-bit picture of a recording: an XTF waterfall (port | starboard), an ARIS
-    /// frame as a fan, or an Oculus ping's samples (beams across, range down).
+    /// Write the 8-bit picture of a recording: an XTF waterfall (port | starboard), or an ARIS
+    /// frame or Oculus ping as a fan.
     Waterfall {
         /// The file.
         input: PathBuf,

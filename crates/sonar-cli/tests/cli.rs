@@ -305,7 +305,7 @@ fn oculus_pings_are_detected_sized_described_and_drawn() {
     let sonar_io::Raster::Gray8(img) = sonar_io::load_raster(&picture).unwrap() else {
         panic!()
     };
-    assert_eq!(img.dimensions(), (256, 703), "beams across, ranges down");
+    assert_eq!(img.dimensions(), (600, 597), "a fan of ±30° over 2 m");
 }
 
 #[test]

@@ -85,6 +85,60 @@ impl OculusPing {
     }
 }
 
+/// The ping drawn as a Cartesian fan for people to look at, `width` pixels wide (at least 2):
+/// the transducer at the bottom centre, range upward, each pixel the nearest sample of the
+/// beam whose bearing is nearest its own; pixels outside the fan are 0. Bearings are positive
+/// to starboard, drawn to the right.
+///
+/// ```
+/// let path = test_fixtures::path("oculus/one_ping_8bit.raw");
+/// let ping = sonar_io::oculus::OculusReader::open(&path)?.next_ping().expect("a ping")?;
+/// let fan = sonar_io::oculus::fan_picture(&ping, 600);
+/// // ±30° and half a beam over 2 m: 600 pixels across, 597 up.
+/// assert_eq!(fan.dimensions(), (600, 597));
+/// # Ok::<(), sonar_io::Error>(())
+/// ```
+pub fn fan_picture(ping: &OculusPing, width: u32) -> GrayImage {
+    let (beams, ranges) = ping.samples.dimensions();
+    let bearings = &ping.bearings_deg;
+    let (lowest, highest) = bearings
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &b| {
+            (lo.min(b), hi.max(b))
+        });
+    let half_beam = ping.beam_spacing_rad().to_degrees() / 2.0;
+    let (from, to) = (lowest - half_beam, highest + half_beam);
+    let widest = from.abs().max(to.abs()).clamp(1e-3, 89.0).to_radians();
+    let far = ping.row_range(f64::from(ranges) - 1.0).max(f64::EPSILON);
+    let width = width.max(2);
+    let scale = 2.0 * far * widest.sin() / f64::from(width - 1);
+    let height = ((far / scale).ceil() as u32).clamp(2, 20_000);
+    // Beams in order of bearing, for the nearest-bearing search.
+    let mut by_bearing: Vec<(f64, u32)> = bearings.iter().copied().zip(0..beams).collect();
+    by_bearing.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let nearest_beam = |angle: f64| {
+        let i = by_bearing.partition_point(|&(b, _)| b < angle);
+        let below = i.checked_sub(1).map(|j| by_bearing[j]);
+        let above = by_bearing.get(i).copied();
+        match (below, above) {
+            (Some(b), Some(a)) if angle - b.0 <= a.0 - angle => b.1,
+            (_, Some(a)) => a.1,
+            (Some(b), None) => b.1,
+            (None, None) => 0,
+        }
+    };
+    GrayImage::from_fn(width, height, |px, py| {
+        let x = f64::from(px) * scale - far * widest.sin();
+        let y = far - f64::from(py) * scale;
+        let (r, angle) = ((x * x + y * y).sqrt(), x.atan2(y).to_degrees());
+        if r > far || angle < from || angle > to {
+            return image::Luma([0]);
+        }
+        let row = ((r / ping.range_resolution_m).round() as u32).min(ranges - 1);
+        *ping.samples.get_pixel(nearest_beam(angle), row)
+    })
+}
+
 /// Streams the pings of a recorded Oculus message stream.
 ///
 /// ```
@@ -337,6 +391,36 @@ mod tests {
         assert!((ping.row_range(702.0) - 2.0).abs() < 0.01);
         // The image is the message's last 179 968 bytes, unchanged.
         assert_eq!(ping.samples.as_raw()[..], fixture()[2048..]);
+    }
+
+    #[test]
+    fn the_fan_picture_takes_each_pixel_from_its_range_and_bearing() {
+        let ping = pings(&fixture()).remove(0).unwrap();
+        let fan = fan_picture(&ping, 600);
+        let (w, h) = fan.dimensions();
+        assert_eq!((w, h), (600, 597));
+        // The far corners lie beyond ±30°: no data.
+        assert_eq!((fan.get_pixel(0, 0)[0], fan.get_pixel(w - 1, 0)[0]), (0, 0));
+        // Just right of the middle (x = half a pixel, bearing just above 0°): beam 128 (+0.11°;
+        // beam 127 is at −0.11°), the sample nearest the pixel's range. The fan is as wide as
+        // the outer beams' edges, 30° and half a beam spacing each side.
+        let far = ping.row_range(702.0);
+        let widest = 30f64.to_radians() + ping.beam_spacing_rad() / 2.0;
+        let scale = 2.0 * far * widest.sin() / 599.0;
+        for py in [10, 100, 200, 400] {
+            let (x, y) = (0.5 * scale, far - f64::from(py) * scale);
+            let row = ((x * x + y * y).sqrt() / ping.range_resolution_m).round() as u32;
+            assert_eq!(
+                fan.get_pixel(300, py),
+                ping.samples.get_pixel(128, row),
+                "row {py}"
+            );
+            assert_eq!(
+                fan.get_pixel(299, py),
+                ping.samples.get_pixel(127, row),
+                "row {py}"
+            );
+        }
     }
 
     #[test]
