@@ -168,31 +168,31 @@ fn inspect_aris(path: &Path, text: &mut Text) -> Result<(), CliError> {
 
 fn inspect_oculus(path: &Path, text: &mut Text) -> Result<(), CliError> {
     let mut reader = OculusReader::open(path)?;
-    let mut pings = Vec::new();
-    let mut broken = None;
+    // The first ping describes the recording; of the others only the count and the last id
+    // are kept, so that memory does not grow with the recording.
+    let (mut first, mut pings, mut last_id, mut broken) = (None, 0, 0, None);
     while let Some(p) = reader.next_ping() {
         match p {
-            Ok(p) => pings.push(p),
-            Err(e) if pings.is_empty() => return Err(e.into()),
+            Ok(p) => {
+                pings += 1;
+                last_id = p.ping_id;
+                first.get_or_insert(p);
+            }
+            Err(e) if pings == 0 => return Err(e.into()),
             Err(e) => broken = Some(e.to_string()),
         }
     }
     text.line(format_args!("Format: Oculus simple ping results"));
-    text.line(format_args!("Pings: {}", pings.len()));
-    if let (Some(first), Some(last)) = (pings.first(), pings.last()) {
+    text.line(format_args!("Pings: {pings}"));
+    if let Some(first) = first {
+        text.line(format_args!("Ping ids: {} to {last_id}", first.ping_id));
+        let bearing = |b: Option<&f64>| b.copied().unwrap_or(0.0);
         text.line(format_args!(
-            "Ping ids: {} to {}",
-            first.ping_id, last.ping_id
-        ));
-        let bearings = |p: &sonar_io::oculus::OculusPing| {
-            let first = p.bearings_deg.first().copied().unwrap_or(0.0);
-            (first, p.bearings_deg.last().copied().unwrap_or(first))
-        };
-        let (from, to) = bearings(first);
-        text.line(format_args!(
-            "Beams × ranges: {} × {}, bearings {from:.2}° to {to:.2}°",
+            "Beams × ranges: {} × {}, bearings {:.2}° to {:.2}°",
             first.samples.width(),
-            first.samples.height()
+            first.samples.height(),
+            bearing(first.bearings_deg.first()),
+            bearing(first.bearings_deg.last())
         ));
         text.line(format_args!(
             "Range {} {} (mode {}), resolution {:.5} m, frequency {:.0} Hz, sound speed {:.1} m/s, gain {}%",
