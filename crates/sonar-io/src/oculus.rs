@@ -30,6 +30,10 @@ pub const SIMPLE_PING_RESULT: u16 = 35;
 const MESSAGE_HEADER_LEN: usize = 16;
 /// Bytes of a version-1 simple ping result before its bearings, the message header included.
 const PING_FIELDS_LEN: usize = 122;
+/// The largest ping payload read, 128 MiB: 512 beams (the most an Oculus forms) × 65 535
+/// ranges (the count's limit) of 2-byte samples, each row with its 4-byte gain, is 64.3 MiB.
+/// A larger size is corrupt, refused before its bytes are read.
+const MAX_PING_LEN: usize = 1 << 27;
 /// Flag bit 2 of the fire message: each image row is led by a 4-byte gain.
 const GAIN_PER_ROW: u8 = 0x04;
 
@@ -244,6 +248,32 @@ impl<R: Read> OculusReader<R> {
             }
             let (msg_id, version) = (f.u16(6).unwrap_or(0), f.u16(8).unwrap_or(0));
             let payload_len = f.u32(10).unwrap_or(0) as usize;
+            let index = self.messages;
+            if msg_id != SIMPLE_PING_RESULT {
+                // Another kind of message: passed over without holding its bytes.
+                let skipped = std::io::copy(
+                    &mut (&mut self.source).take(payload_len as u64),
+                    &mut std::io::sink(),
+                )
+                .map_err(|e| Error::io(&self.origin, e))?;
+                if skipped < payload_len as u64 {
+                    return Err(truncated(format!(
+                        "the message's payload needs {payload_len} bytes, {skipped} remain"
+                    )));
+                }
+                self.offset += (MESSAGE_HEADER_LEN + payload_len) as u64;
+                self.messages += 1;
+                continue;
+            }
+            if payload_len > MAX_PING_LEN {
+                return Err(Error::Corrupt {
+                    path: self.origin.clone(),
+                    detail: format!(
+                        "ping message at byte {start}: a {payload_len}-byte payload, more than \
+                         any ping holds ({MAX_PING_LEN} bytes)"
+                    ),
+                });
+            }
             let payload = read_up_to(&mut self.source, payload_len, &self.origin)?;
             if payload.len() < payload_len {
                 return Err(truncated(format!(
@@ -252,13 +282,10 @@ impl<R: Read> OculusReader<R> {
                 )));
             }
             self.offset += (MESSAGE_HEADER_LEN + payload_len) as u64;
-            let index = self.messages;
             self.messages += 1;
-            if msg_id == SIMPLE_PING_RESULT {
-                let mut message = header;
-                message.extend_from_slice(&payload);
-                return self.parse_ping(&message, version, index, start).map(Some);
-            }
+            let mut message = header;
+            message.extend_from_slice(&payload);
+            return self.parse_ping(&message, version, index, start).map(Some);
         }
     }
 
@@ -477,6 +504,9 @@ mod tests {
         let mut bad = ping.clone();
         bad[98..106].copy_from_slice(&f64::NAN.to_le_bytes());
         assert!(message(&bad).contains("range resolution"));
+        let mut bad = ping.clone();
+        bad[10..14].copy_from_slice(&u32::MAX.to_le_bytes());
+        assert!(message(&bad).contains("more than any ping holds"));
         // A second message without the id: the first ping is kept, then the damage.
         let stream = [ping.clone(), vec![0; 16]].concat();
         let found = pings(&stream);
