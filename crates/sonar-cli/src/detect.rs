@@ -59,8 +59,8 @@ pub struct DetectOptions {
     /// Beyond the paper: flatten each image in range and bearing before thresholding (true)
     /// or not (false), instead of the method's own choice (the default method flattens on
     /// fls). A still image with a zero border is taken for a fan, its apex where the two
-    /// sides meet; other images, ARIS frames, Oculus pings and XTF waterfalls are flattened by rows, then
-    /// columns.
+    /// sides meet; other images, ARIS frames, Oculus pings and XTF waterfalls are flattened by
+    /// rows, then columns.
     #[arg(long)]
     pub flatten: Option<bool>,
     /// Landmarks are regions of at least this many times the area opening, instead of the

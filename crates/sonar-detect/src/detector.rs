@@ -163,8 +163,8 @@ impl Detector {
 
     /// The same detector reporting one landmark per echo: detections that the pixels above
     /// `seabed + fraction · (level − seabed)` join are fragments of one object, and only the
-    /// one with the most echo above the seabed is reported ([`crate::merge_fragments`]; `None` turns
-    /// it off). Beyond the paper; the default method merges at
+    /// one with the most echo above the seabed is reported ([`crate::merge_fragments`];
+    /// `None` turns it off). Beyond the paper; the default method merges at
     /// [`RECOMMENDED_MERGE_FRACTION`](crate::RECOMMENDED_MERGE_FRACTION).
     ///
     /// ```

@@ -1,7 +1,8 @@
 //! A detection's size on the seabed, in metres, where the image's pixel size is known (beyond
 //! the paper, whose sizes are pixels): XTF waterfalls (the slant range or the ground-range
 //! spacing across track, the pings' navigation along it) and forward-looking frames, ARIS
-//! and Oculus (the sample spacing along range, the beam spacing across the beams). Still images carry no pixel size.
+//! and Oculus (the sample spacing along range, the beam spacing across the beams). Still
+//! images carry no pixel size.
 
 use edge_morph::Region;
 
