@@ -21,9 +21,10 @@ use std::process::ExitCode;
 /// Detect landmarks (object centroids) in side-scan and forward-looking sonar data.
 ///
 /// Reads XTF side-scan recordings, Sound Metrics ARIS recordings, Blueprint Oculus pings as
-/// the sonar sends them (.raw) and images (PNG, JPEG, TIFF, PGM; 8, 16 or 32-bit float). Segments them with the improved Otsu of Yuan et al. (2016) or
-/// any other method of the workspace, cleans the binary with the paper's morphology
-/// (Algorithm 2) and reports every region with its centroid and box.
+/// the sonar sends them (.raw) and images (PNG, JPEG, TIFF, PGM; 8, 16 or 32-bit float).
+/// Segments them with the improved Otsu of Yuan et al. (2016) or any other method of the
+/// workspace, cleans the binary with the paper's morphology (Algorithm 2) and reports every
+/// region with its centroid and box.
 #[derive(Parser)]
 #[command(name = "sonar-landmarks", version, about, long_about, after_help = EXAMPLES)]
 struct Cli {

@@ -261,6 +261,11 @@ impl Groups {
 /// Bit `i` of the result is `bytes[i]`, for 64 bytes of 0 or 1. Each 8 bytes become a byte
 /// of bits by one multiplication: with `b_k` the byte at bits `8k`, the product's top byte
 /// holds `b_k` at bit `k` (its terms lie on distinct bits, so nothing carries).
+///
+/// edge-morph packs its labelling's rows the same way, but for any non-zero byte and a whole
+/// row at a time; calling that instead (exported for it, in a throwaway trial, by the row and
+/// by the word) took `merge_fragments` on the 40 Mpx mosaic from 62–78 to 79–89 ms (medians of
+/// 7 calls, six rounds with each build in turn), so the 0/1 packing stays here.
 fn pack_bits(bytes: &[u8; 64]) -> u64 {
     bytes
         .chunks_exact(8)

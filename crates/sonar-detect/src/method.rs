@@ -308,9 +308,10 @@ pub const RECOMMENDED_FLS_MIN_CONTRAST: f64 = 1.25;
 /// The default method's group level for merging the fragments of one echo, as a fraction of
 /// the way from the seabed's level up to the threshold ([`crate::merge_fragments`]). Chosen on
 /// the visible sets and the synthetic scenes (docs/DETECTION.md, "One landmark per echo"):
-/// from 0.4 to 0.7 every true hit of the ARIS frames and the SDVDs tiles stays, and the false
-/// alarms fall as the fraction does; at 0.5 the synthetic ship's bow and stern sections (two
-/// parts) merge in two of its eight renders, at 0.6 in none.
+/// from 0.4 to 0.7 the SDVDs tiles keep every true hit and the ARIS frames all but at most one
+/// (67 or 68 of the 68 found unmerged), and the false alarms fall as the fraction does; at 0.5
+/// the synthetic ship's bow and stern sections (two parts) merge in two of its eight renders,
+/// at 0.6 in none.
 pub const RECOMMENDED_MERGE_FRACTION: f64 = 0.6;
 
 /// What a [`Method`] does with a preset ([`Method::recipe`]): everything
