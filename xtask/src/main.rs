@@ -471,11 +471,7 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
             min_contrast: args.min_contrast,
             min_shadow: args.min_shadow.map(|k| (direction, k)),
             size_limits_m: None,
-            merge_fraction: if args.no_merge {
-                Some(None)
-            } else {
-                args.merge_fraction.map(Some)
-            },
+            merge_fraction: sonar_detect::Overrides::merging(args.no_merge, args.merge_fraction),
         },
     };
     let scores = evaluate(&inputs, args.preset, settings, &methods)?;

@@ -43,13 +43,16 @@ fn the_mannequin_tiles_scored_side_by_side() {
         "one mannequin per tile"
     );
     let methods = ["improved-otsu", "max-entropy", "otsu"].map(|m| m.parse().unwrap());
-    let scores = evaluate(
-        &inputs,
-        "low-res-sss".parse().unwrap(),
-        Default::default(),
-        &methods,
-    )
-    .unwrap();
+    // Every run scores the tiles with the low-resolution preset, the method's settings
+    // replaced by `overrides`.
+    let score = |overrides, methods: &[sonar_detect::Method]| {
+        let settings = xtask::evaluate::Settings {
+            overrides,
+            ..Default::default()
+        };
+        evaluate(&inputs, "low-res-sss".parse().unwrap(), settings, methods).unwrap()
+    };
+    let scores = score(Default::default(), &methods);
     // The same counts as reproduce-paper's "all 10 mannequin tiles" rows (docs/reproduction.md).
     assert_eq!(scores.summary.rows[0][2..6], ["7", "3", "41", "23"]);
     assert_eq!(scores.summary.rows[1][2..6], ["9", "1", "45", "17"]);
@@ -57,14 +60,13 @@ fn the_mannequin_tiles_scored_side_by_side() {
     insta::assert_snapshot!("evaluation_sdvds", scores.summary.markdown());
     // Rejecting regions with a local contrast below 1 keeps every true positive and drops
     // more than half the false ones (docs/DETECTION.md's ablation).
-    let settings = xtask::evaluate::Settings {
-        overrides: sonar_detect::Overrides {
+    let contrasted = score(
+        sonar_detect::Overrides {
             min_contrast: Some(1.0),
             ..Default::default()
         },
-        ..Default::default()
-    };
-    let contrasted = evaluate(&inputs, "low-res-sss".parse().unwrap(), settings, &methods).unwrap();
+        &methods,
+    );
     for (plain, filtered) in scores.summary.rows.iter().zip(&contrasted.summary.rows) {
         assert_eq!(plain[2], filtered[2], "{}: true positives kept", plain[0]);
         let (before, after): (u32, u32) = (plain[4].parse().unwrap(), filtered[4].parse().unwrap());
@@ -73,27 +75,14 @@ fn the_mannequin_tiles_scored_side_by_side() {
     // The default merges the fragments of one echo: every target stays, and 2 of the 19 false
     // alarms were fragments (docs/DETECTION.md, "One landmark per echo").
     let recommended = ["recommended".parse().unwrap()];
-    let merged = evaluate(
-        &inputs,
-        "low-res-sss".parse().unwrap(),
-        Default::default(),
-        &recommended,
-    )
-    .unwrap();
-    let unmerged = xtask::evaluate::Settings {
-        overrides: sonar_detect::Overrides {
+    let merged = score(Default::default(), &recommended);
+    let unmerged = score(
+        sonar_detect::Overrides {
             merge_fraction: Some(None),
             ..Default::default()
         },
-        ..Default::default()
-    };
-    let unmerged = evaluate(
-        &inputs,
-        "low-res-sss".parse().unwrap(),
-        unmerged,
         &recommended,
-    )
-    .unwrap();
+    );
     assert_eq!(merged.summary.rows[0][2..5], ["9", "1", "17"]);
     assert_eq!(unmerged.summary.rows[0][2..5], ["9", "1", "19"]);
 }

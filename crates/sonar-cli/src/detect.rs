@@ -180,11 +180,7 @@ impl DetectOptions {
             min_contrast: self.min_contrast,
             min_shadow: None,
             size_limits_m,
-            merge_fraction: if self.no_merge {
-                Some(None)
-            } else {
-                self.merge_fraction.map(Some)
-            },
+            merge_fraction: Overrides::merging(self.no_merge, self.merge_fraction),
         };
         Ok(Detector::new(self.method, preset)
             .with_params(params)

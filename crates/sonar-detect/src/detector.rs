@@ -67,6 +67,25 @@ pub struct Overrides {
     pub merge_fraction: Option<Option<f64>>,
 }
 
+impl Overrides {
+    /// [`Overrides::merge_fraction`] from the two flags that set it: `--no-merge` turns merging
+    /// off, `--merge-fraction F` sets it, neither keeps the method's own.
+    ///
+    /// ```
+    /// use sonar_detect::Overrides;
+    /// assert_eq!(Overrides::merging(true, None), Some(None));
+    /// assert_eq!(Overrides::merging(false, Some(0.4)), Some(Some(0.4)));
+    /// assert_eq!(Overrides::merging(false, None), None);
+    /// ```
+    pub fn merging(no_merge: bool, fraction: Option<f64>) -> Option<Option<f64>> {
+        if no_merge {
+            Some(None)
+        } else {
+            fraction.map(Some)
+        }
+    }
+}
+
 /// A configured detector: a [`Method`], the preset's constants, Algorithm 2's area opening and
 /// landmark rule, and the steps beyond the paper (flattening, rejection).
 ///

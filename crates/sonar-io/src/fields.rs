@@ -8,14 +8,24 @@ use std::path::Path;
 /// Reads at most `len` bytes (fewer at the end of the data) without allocating past them.
 pub(crate) fn read_up_to(source: &mut impl Read, len: usize, origin: &Path) -> Result<Vec<u8>> {
     let mut bytes = Vec::new();
+    append_up_to(source, len, origin, &mut bytes)?;
+    Ok(bytes)
+}
+
+/// [`read_up_to`] onto the end of `bytes`; how many bytes were read.
+pub(crate) fn append_up_to(
+    source: &mut impl Read,
+    len: usize,
+    origin: &Path,
+    bytes: &mut Vec<u8>,
+) -> Result<usize> {
     source
         .take(len as u64)
-        .read_to_end(&mut bytes)
+        .read_to_end(bytes)
         .map_err(|source| Error::Io {
             path: origin.into(),
             source,
-        })?;
-    Ok(bytes)
+        })
 }
 
 /// A cursor-free view of a record's bytes with bounds-checked little-endian getters.

@@ -17,7 +17,7 @@
 //! payload). Other messages in the stream (status, user configuration) are skipped.
 
 use crate::error::{Error, Result};
-use crate::fields::{Fields, read_up_to};
+use crate::fields::{Fields, append_up_to, read_up_to};
 use image::GrayImage;
 use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
@@ -274,17 +274,16 @@ impl<R: Read> OculusReader<R> {
                     ),
                 });
             }
-            let payload = read_up_to(&mut self.source, payload_len, &self.origin)?;
-            if payload.len() < payload_len {
+            // The payload read onto the header: the whole message in one buffer.
+            let mut message = header;
+            let read = append_up_to(&mut self.source, payload_len, &self.origin, &mut message)?;
+            if read < payload_len {
                 return Err(truncated(format!(
-                    "the message's payload needs {payload_len} bytes, {} remain",
-                    payload.len()
+                    "the message's payload needs {payload_len} bytes, {read} remain"
                 )));
             }
             self.offset += (MESSAGE_HEADER_LEN + payload_len) as u64;
             self.messages += 1;
-            let mut message = header;
-            message.extend_from_slice(&payload);
             return self.parse_ping(&message, version, index, start).map(Some);
         }
     }
@@ -489,24 +488,22 @@ mod tests {
             "{cut}"
         );
         assert!(message(&ping[..10]).contains("message header needs 16"));
-        let mut bad = ping.clone();
-        bad[106..108].copy_from_slice(&0u16.to_le_bytes());
-        assert!(message(&bad).contains("0 ranges"));
-        let mut bad = ping.clone();
-        bad[110..114].copy_from_slice(&u32::MAX.to_le_bytes());
-        assert!(message(&bad).contains("does not fit"));
-        let mut bad = ping.clone();
-        bad[97] = 1;
-        assert!(message(&bad).contains("only 8-bit"));
-        let mut bad = ping.clone();
-        bad[8..10].copy_from_slice(&2u16.to_le_bytes());
-        assert!(message(&bad).contains("version 2"));
-        let mut bad = ping.clone();
-        bad[98..106].copy_from_slice(&f64::NAN.to_le_bytes());
-        assert!(message(&bad).contains("range resolution"));
-        let mut bad = ping.clone();
-        bad[10..14].copy_from_slice(&u32::MAX.to_le_bytes());
-        assert!(message(&bad).contains("more than any ping holds"));
+        // One field of the ping changed at a time: (offset, new bytes, what the error says).
+        let nan = f64::NAN.to_le_bytes();
+        let damaged: [(usize, &[u8], &str); 6] = [
+            (106, &0u16.to_le_bytes(), "0 ranges"),
+            (110, &u32::MAX.to_le_bytes(), "does not fit"),
+            (97, &[1], "only 8-bit"),
+            (8, &2u16.to_le_bytes(), "version 2"),
+            (98, &nan, "range resolution"),
+            (10, &u32::MAX.to_le_bytes(), "more than any ping holds"),
+        ];
+        for (at, bytes, says) in damaged {
+            let mut bad = ping.clone();
+            bad[at..at + bytes.len()].copy_from_slice(bytes);
+            let said = message(&bad);
+            assert!(said.contains(says), "byte {at}: {said}");
+        }
         // A second message without the id: the first ping is kept, then the damage.
         let stream = [ping.clone(), vec![0; 16]].concat();
         let found = pings(&stream);
