@@ -100,6 +100,10 @@ struct EvaluateArgs {
     /// method's own choice.
     #[arg(long)]
     flatten: Option<bool>,
+    /// Segment only the rectangle of each image's non-zero pixels (true) or the whole image
+    /// (false), instead of the method's own choice.
+    #[arg(long)]
+    crop_padding: Option<bool>,
     /// Algorithm 2's area opening, pixels (landmarks are regions of at least 4 × it), instead
     /// of the method's own.
     #[arg(long)]
@@ -468,6 +472,7 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
             open_area: args.open_area,
             landmark_factor: args.landmark_factor,
             flatten: args.flatten,
+            crop_padding: args.crop_padding,
             min_contrast: args.min_contrast,
             min_shadow: args.min_shadow.map(|k| (direction, k)),
             size_limits_m: None,

@@ -73,18 +73,22 @@ fn the_mannequin_tiles_scored_side_by_side() {
         assert!(after * 2 < before, "{}: FP {before} → {after}", plain[0]);
     }
     // The default merges the fragments of one echo: every target stays, and 2 of the 19 false
-    // alarms were fragments (docs/DETECTION.md, "One landmark per echo").
+    // alarms were fragments (docs/DETECTION.md, "One landmark per echo"). It segments each
+    // tile's data without its padding: on the whole tiles, the one that is 244 rows of
+    // padding under 12 of data loses its mannequin ("No-data padding").
     let recommended = ["recommended".parse().unwrap()];
-    let merged = score(Default::default(), &recommended);
-    let unmerged = score(
-        sonar_detect::Overrides {
-            merge_fraction: Some(None),
-            ..Default::default()
-        },
-        &recommended,
-    );
-    assert_eq!(merged.summary.rows[0][2..5], ["9", "1", "17"]);
-    assert_eq!(unmerged.summary.rows[0][2..5], ["9", "1", "19"]);
+    let counts = |overrides| score(overrides, &recommended).summary.rows[0][2..5].to_vec();
+    assert_eq!(counts(Default::default()), ["10", "0", "17"]);
+    let unmerged = sonar_detect::Overrides {
+        merge_fraction: Some(None),
+        ..Default::default()
+    };
+    assert_eq!(counts(unmerged), ["10", "0", "19"]);
+    let whole = sonar_detect::Overrides {
+        crop_padding: Some(false),
+        ..Default::default()
+    };
+    assert_eq!(counts(whole), ["9", "1", "17"]);
 }
 
 fn error_of(images: &Path, masks: &Path) -> String {

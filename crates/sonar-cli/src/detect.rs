@@ -19,8 +19,9 @@ pub struct DetectOptions {
     /// left a landmark, and rejects regions under 1.25 seabed spreads of local contrast;
     /// low-res-sss thresholds with maximum entropy, high-res-sss with the size-free improved
     /// Otsu (600 per megapixel), both at the preset's x and rejecting regions under 1 spread
-    /// (--min-contrast changes it). On every preset it reports one landmark per echo
-    /// (--merge-fraction). improved-otsu is the paper's exact method.
+    /// (--min-contrast changes it) and segmenting a tile without its zero padding
+    /// (--crop-padding). On every preset it reports one landmark per echo (--merge-fraction).
+    /// improved-otsu is the paper's exact method.
     #[arg(long, value_parser = choice::parser::<Method>(), default_value_t = Method::default())]
     pub method: Method,
     /// The paper's parameter preset (sets x for the area opening and the improved Otsu's limit
@@ -63,6 +64,11 @@ pub struct DetectOptions {
     /// rows, then columns.
     #[arg(long)]
     pub flatten: Option<bool>,
+    /// Beyond the paper: segment only the rectangle of an image's non-zero pixels (true), its
+    /// padding of whole zero rows and columns at the edges left out, or the whole image
+    /// (false), instead of the method's own choice (the default method crops on side-scan).
+    #[arg(long)]
+    pub crop_padding: Option<bool>,
     /// Landmarks are regions of at least this many times the area opening, instead of the
     /// method's own (the paper's 4; 1 for the default method on fls).
     #[arg(long)]
@@ -177,6 +183,7 @@ impl DetectOptions {
             open_area: self.open_area.or(self.min_area),
             landmark_factor: self.landmark_factor,
             flatten: self.flatten,
+            crop_padding: self.crop_padding,
             min_contrast: self.min_contrast,
             min_shadow: None,
             size_limits_m,

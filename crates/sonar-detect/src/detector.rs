@@ -6,6 +6,7 @@ use crate::extent::Extent;
 use crate::flatten::{FanLayout, flatten_range_bearing};
 use crate::fragments::{check_fraction, merge_of};
 use crate::method::{Method, RuleDecision};
+use crate::padding::DataWindow;
 use edge_morph::{Algorithm2Output, Algorithm2Params, Region, landmark_centroids};
 use image::GrayImage;
 use seg_otsu::{ImprovedOtsuParams, Preset};
@@ -55,6 +56,8 @@ pub struct Overrides {
     pub landmark_factor: Option<u64>,
     /// Range–bearing flattening on or off ([`Detector::with_flattening`]).
     pub flatten: Option<bool>,
+    /// No-data padding cropped before segmenting, or not ([`Detector::with_padding_cropped`]).
+    pub crop_padding: Option<bool>,
     /// Local-contrast rejection ([`Detector::with_min_contrast`]).
     pub min_contrast: Option<f64>,
     /// Highlight–shadow pairing ([`Detector::with_min_shadow`]).
@@ -115,6 +118,8 @@ pub struct Detector {
     rejection: Rejection,
     /// Whether the image is flattened in range and bearing before it is thresholded.
     flatten: bool,
+    /// Whether only the window of the image's non-zero pixels is segmented.
+    crop_padding: bool,
     /// Landmarks' largest extent on the seabed, m, when it is known: (smallest, largest).
     size_limits_m: Option<(f64, f64)>,
     /// Detections that one echo joins are merged at this fraction ([`crate::merge_fragments`]).
@@ -139,6 +144,7 @@ impl Detector {
                 ..Rejection::default()
             },
             flatten: recipe.flatten,
+            crop_padding: recipe.crop_padding,
             size_limits_m: None,
             merge_fraction: recipe.merge_fraction,
         }
@@ -164,6 +170,9 @@ impl Detector {
         }
         if let Some(flatten) = overrides.flatten {
             self = self.with_flattening(flatten);
+        }
+        if let Some(crop) = overrides.crop_padding {
+            self = self.with_padding_cropped(crop);
         }
         if let Some(min) = overrides.min_contrast {
             self = self.with_min_contrast(min)?;
@@ -212,6 +221,45 @@ impl Detector {
     pub fn with_flattening(mut self, flatten: bool) -> Self {
         self.flatten = flatten;
         self
+    }
+
+    /// The same detector segmenting only the [`DataWindow`] of an image, the rectangle of its
+    /// non-zero pixels, when there is padding around it (whole rows or columns of 0 at the
+    /// edges, as a tiler leaves past the end of a survey line), or the whole image (`false`).
+    /// The regions and masks are the whole image's either way. Beyond the paper; the default
+    /// method crops on side-scan.
+    ///
+    /// ```
+    /// use sonar_detect::{Detector, Method, Preset};
+    /// // A 256 × 256 tile holding 16 rows of seabed, a bright object in them, and padding.
+    /// let tile = image::GrayImage::from_fn(256, 256, |x, y| {
+    ///     let object = (100..120).contains(&x) && (4..12).contains(&y);
+    ///     image::Luma([if y >= 16 { 0 } else if object { 200 } else { 40 + ((x * 7 + y * 13) % 11) as u8 }])
+    /// });
+    /// let d = Detector::new(Method::Otsu, Preset::LowResSss);
+    /// // On the whole tile the padding is the background and all 16 rows are one region.
+    /// let whole = d.with_padding_cropped(false).segment(&tile)?;
+    /// assert_eq!(whole.regions.regions.len(), 1);
+    /// assert!(whole.regions.regions[0].area >= 256 * 16);
+    /// // On the data's window the object is found, placed back in the tile's pixels.
+    /// let cropped = d.with_padding_cropped(true).segment(&tile)?;
+    /// assert_eq!(cropped.regions.regions.len(), 1);
+    /// let (x, y) = cropped.regions.centroids()[0];
+    /// assert!((x - 109.5).abs() < 1.0 && (y - 7.5).abs() < 1.0, "{x}, {y}");
+    /// assert_eq!(cropped.regions.filled.height(), 256);
+    /// # Ok::<(), sonar_detect::Error>(())
+    /// ```
+    ///
+    /// [`DataWindow`]: crate::DataWindow
+    pub fn with_padding_cropped(mut self, crop: bool) -> Self {
+        self.crop_padding = crop;
+        self
+    }
+
+    /// Whether only the window of an image's data is segmented
+    /// ([`Detector::with_padding_cropped`]).
+    pub fn crops_padding(&self) -> bool {
+        self.crop_padding
     }
 
     /// The same detector with landmarks of at least `factor` times the area opening, instead
@@ -304,13 +352,16 @@ impl Detector {
     /// (rejection included: it needs no label image), 28 for the local ones (their summed-area
     /// tables and level surface). Rounded up here. Flattening needs 5 bytes per pixel beside
     /// the image while it runs and keeps 1 (its output) while the image is thresholded, all
-    /// freed before Algorithm 2's planes exist, so it stays within this.
+    /// freed before Algorithm 2's planes exist, so it stays within this. Cropping the padding
+    /// ([`Detector::with_padding_cropped`]) copies the data's window while it is segmented:
+    /// one byte per pixel more.
     pub fn peak_bytes_per_pixel(&self) -> u64 {
-        if self.method.recipe(self.preset).threshold.is_local() {
+        let segmenting = if self.method.recipe(self.preset).threshold.is_local() {
             30
         } else {
             12
-        }
+        };
+        segmenting + u64::from(self.crop_padding)
     }
 
     /// The segmentation method.
@@ -356,6 +407,20 @@ impl Detector {
         image: &GrayImage,
         layout: Option<FanLayout>,
     ) -> Result<Segmentation> {
+        if self.crop_padding
+            && let Some(window) = DataWindow::of(image).filter(|w| !w.covers(image))
+        {
+            let within = {
+                let data = window.crop(image);
+                self.segment_whole(&data, layout.map(|l| window.layout_within(l)))?
+            };
+            return window.place(within, image.dimensions());
+        }
+        self.segment_whole(image, layout)
+    }
+
+    /// [`Detector::segment_laid_out`] on every pixel of `image`.
+    fn segment_whole(&self, image: &GrayImage, layout: Option<FanLayout>) -> Result<Segmentation> {
         let flat = self.flatten.then(|| {
             let layout = layout.unwrap_or_else(|| FanLayout::estimate(image));
             flatten_range_bearing(image, layout)
@@ -532,6 +597,13 @@ mod tests {
         assert_eq!(
             default.peak_bytes_per_pixel(),
             global.peak_bytes_per_pixel()
+        );
+        // On side-scan it copies the data's window.
+        let cropping = Detector::new(Method::default(), Preset::LowResSss);
+        assert!(cropping.crops_padding());
+        assert_eq!(
+            cropping.peak_bytes_per_pixel(),
+            global.peak_bytes_per_pixel() + 1
         );
     }
 

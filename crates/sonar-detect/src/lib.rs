@@ -42,6 +42,7 @@ mod fragments;
 mod georef;
 mod method;
 mod mosaic;
+mod padding;
 
 pub use contrast::{Rejection, ShadowDirection, local_contrast, shadow_contrast};
 pub use detector::{Detector, LandmarkRule, Overrides, Segmentation};
@@ -56,6 +57,7 @@ pub use method::{
     RECOMMENDED_MERGE_FRACTION, Recipe, RuleDecision, SIZE_FREE_LIMIT_PER_MEGAPIXEL, Thresholded,
 };
 pub use mosaic::{Mosaic, mosaic};
+pub use padding::DataWindow;
 pub use seg_otsu::{ImprovedOtsuParams, Preset};
 pub use sonar_io::InputKind;
 pub use sonar_io::xtf::WindowSpec;

@@ -128,7 +128,9 @@ impl Method {
     ///   merges the wreck with the seabed into one region of most of the channel), and local
     ///   contrast ≥ [`DEFAULT_MIN_CONTRAST`];
     /// - on both side-scan presets, fragments of one echo merged at
-    ///   [`RECOMMENDED_MERGE_FRACTION`].
+    ///   [`RECOMMENDED_MERGE_FRACTION`], and only the [`crate::DataWindow`] of a tile
+    ///   segmented (a tile past the end of a line is padded with 0, which a threshold takes for
+    ///   the seabed).
     ///
     /// ```
     /// use sonar_detect::{Method, Preset};
@@ -136,12 +138,14 @@ impl Method {
     /// assert_eq!((fls.threshold, fls.flatten, fls.landmark_factor), (Method::MaxEntropy, true, 1));
     /// let sss = Method::Recommended.recipe(Preset::HighResSss);
     /// assert_eq!((sss.threshold, sss.open_area, sss.min_contrast), (Method::SizeFreeOtsu, None, Some(1.0)));
+    /// assert!(sss.crop_padding && !fls.crop_padding);
     /// assert_eq!(Method::Otsu.recipe(Preset::Fls).threshold, Method::Otsu);
     /// ```
     pub fn recipe(self, preset: seg_otsu::Preset) -> Recipe {
         let own = Recipe {
             threshold: self,
             flatten: false,
+            crop_padding: false,
             open_area: None,
             landmark_factor: crate::LandmarkRule::PAPER_FACTOR,
             min_contrast: None,
@@ -151,6 +155,7 @@ impl Method {
             (Method::Recommended, seg_otsu::Preset::Fls) => Recipe {
                 threshold: Method::MaxEntropy,
                 flatten: true,
+                crop_padding: false,
                 open_area: Some(RECOMMENDED_FLS_OPEN_AREA),
                 landmark_factor: 1,
                 min_contrast: Some(RECOMMENDED_FLS_MIN_CONTRAST),
@@ -162,6 +167,7 @@ impl Method {
                 } else {
                     Method::MaxEntropy
                 },
+                crop_padding: true,
                 min_contrast: Some(DEFAULT_MIN_CONTRAST),
                 merge_fraction: Some(RECOMMENDED_MERGE_FRACTION),
                 ..own
@@ -182,7 +188,7 @@ impl Method {
             Method::Iterative => "DIPUM iterative threshold",
             Method::MaxEntropy => "Kapur maximum entropy",
             Method::Recommended => {
-                "the default: fls: range-bearing flattening, max-entropy, opening 240 px, contrast >= 1.25; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1; one landmark per echo (fragments merged at 0.6)"
+                "the default: fls: range-bearing flattening, max-entropy, opening 240 px, contrast >= 1.25; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1, zero padding cropped; one landmark per echo (fragments merged at 0.6)"
             }
             Method::Isodata => "scikit-image isodata",
             Method::Li => "Li minimum cross entropy",
@@ -323,6 +329,9 @@ pub struct Recipe {
     /// Whether the image is flattened in range and bearing before thresholding
     /// ([`crate::flatten_range_bearing`]).
     pub flatten: bool,
+    /// Whether only the window of an image's non-zero pixels is segmented, its no-data
+    /// padding left out ([`crate::DataWindow`]).
+    pub crop_padding: bool,
     /// Algorithm 2's area opening, pixels, when it is not the preset's `x`.
     pub open_area: Option<u64>,
     /// Landmarks are regions of at least this many times the opening (the paper's 4).
@@ -401,7 +410,7 @@ mod tests {
         ] {
             assert!(text.contains(&needle), "{needle:?} not in {text:?}");
         }
-        let side_scan = format!("contrast >= {DEFAULT_MIN_CONTRAST};");
+        let side_scan = format!("contrast >= {DEFAULT_MIN_CONTRAST}, zero padding cropped;");
         let merging = format!("(fragments merged at {RECOMMENDED_MERGE_FRACTION})");
         assert!(text.contains(&side_scan), "{side_scan:?} not in {text:?}");
         assert!(
