@@ -176,6 +176,25 @@ mod tests {
         assert_eq!(window.layout_within(FanLayout::Polar), FanLayout::Polar);
     }
 
+    #[test]
+    fn a_sliver_of_data_is_segmented_without_a_panic() {
+        // One pixel, one row and one column of data in padding: every method segments them.
+        let slivers: [&dyn Fn(u32, u32) -> bool; 3] =
+            [&|x, y| (x, y) == (7, 5), &|_, y| y == 3, &|x, _| x == 0];
+        for data in slivers {
+            let image = GrayImage::from_fn(16, 12, |x, y| Luma([if data(x, y) { 90 } else { 0 }]));
+            for method in Method::ALL {
+                for preset in [Preset::LowResSss, Preset::HighResSss, Preset::Fls] {
+                    let d = Detector::new(method, preset).with_padding_cropped(true);
+                    let s = d.segment(&image).unwrap();
+                    let found = &s.regions;
+                    assert_eq!(found.filled.width(), 16, "{method} {preset}");
+                    assert!(found.regions.iter().all(|r| r.max_x < 16 && r.max_y < 12));
+                }
+            }
+        }
+    }
+
     proptest! {
         /// Padding changes nothing but where the regions lie: the default on a padded image
         /// finds the regions, clutter and merges it finds on the data alone, moved by the
