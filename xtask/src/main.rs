@@ -119,6 +119,10 @@ struct EvaluateArgs {
     /// Report every fragment of an echo, also with a method that merges them.
     #[arg(long)]
     no_merge: bool,
+    /// When fragments are merged: how far each region reaches into the seabed around it,
+    /// pixels, instead of the default 2.
+    #[arg(long)]
+    merge_reach: Option<usize>,
     /// A class id not to count as a part (repeat for several), e.g. a tank wall.
     #[arg(long)]
     ignore_class: Vec<u8>,
@@ -477,6 +481,7 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
             min_shadow: args.min_shadow.map(|k| (direction, k)),
             size_limits_m: None,
             merge_fraction: sonar_detect::Overrides::merging(args.no_merge, args.merge_fraction),
+            merge_reach: args.merge_reach,
         },
     };
     let scores = evaluate(&inputs, args.preset, settings, &methods)?;

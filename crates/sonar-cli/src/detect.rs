@@ -82,6 +82,10 @@ pub struct DetectOptions {
     /// Report every fragment of an echo, also with the default method.
     #[arg(long)]
     pub no_merge: bool,
+    /// When fragments are merged: each region reaches this many pixels into the seabed around
+    /// it, so that fragments up to twice this apart join [default: 2; at most 32].
+    #[arg(long)]
+    pub merge_reach: Option<usize>,
     /// Beyond the paper: where the pixel size is known (XTF, ARIS, Oculus), report only regions
     /// whose larger extent on the seabed is at least this many metres. Off by default.
     #[arg(long)]
@@ -188,6 +192,7 @@ impl DetectOptions {
             min_shadow: None,
             size_limits_m,
             merge_fraction: Overrides::merging(self.no_merge, self.merge_fraction),
+            merge_reach: self.merge_reach,
         };
         Ok(Detector::new(self.method, preset)
             .with_params(params)

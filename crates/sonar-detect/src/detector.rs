@@ -4,8 +4,8 @@ use crate::contrast::{GreySums, Rejection};
 use crate::error::{Error, Result};
 use crate::extent::Extent;
 use crate::flatten::{FanLayout, flatten_range_bearing};
-use crate::fragments::{check_fraction, merge_of};
-use crate::method::{Method, RuleDecision};
+use crate::fragments::{check_fraction, check_reach, merge_of};
+use crate::method::{DEFAULT_MERGE_REACH, Method, RuleDecision};
 use crate::padding::DataWindow;
 use edge_morph::{Algorithm2Output, Algorithm2Params, Region, landmark_centroids};
 use image::GrayImage;
@@ -68,6 +68,9 @@ pub struct Overrides {
     /// Fragments of one echo merged at this fraction, or not (`Some(None)`)
     /// ([`Detector::with_fragment_merging`]).
     pub merge_fraction: Option<Option<f64>>,
+    /// How far a region reaches when fragments are grouped, pixels
+    /// ([`Detector::with_merge_reach`]).
+    pub merge_reach: Option<usize>,
 }
 
 impl Overrides {
@@ -124,6 +127,8 @@ pub struct Detector {
     size_limits_m: Option<(f64, f64)>,
     /// Detections that one echo joins are merged at this fraction ([`crate::merge_fragments`]).
     merge_fraction: Option<f64>,
+    /// How far each region reaches into the seabed when they are grouped, pixels.
+    merge_reach: usize,
 }
 
 impl Detector {
@@ -147,6 +152,7 @@ impl Detector {
             crop_padding: recipe.crop_padding,
             size_limits_m: None,
             merge_fraction: recipe.merge_fraction,
+            merge_reach: DEFAULT_MERGE_REACH,
         }
     }
 
@@ -186,6 +192,9 @@ impl Detector {
         if let Some(fraction) = overrides.merge_fraction {
             self = self.with_fragment_merging(fraction)?;
         }
+        if let Some(reach) = overrides.merge_reach {
+            self = self.with_merge_reach(reach)?;
+        }
         Ok(self)
     }
 
@@ -211,6 +220,29 @@ impl Detector {
     /// The fraction at which fragments of one echo are merged, if they are.
     pub fn merge_fraction(&self) -> Option<f64> {
         self.merge_fraction
+    }
+
+    /// The same detector grouping fragments with each region reaching `reach` pixels into the
+    /// seabed around it, so that fragments up to `2 · reach` pixels apart join whatever lies
+    /// between them ([`crate::merge_fragments`]); [`DEFAULT_MERGE_REACH`] unless set, at most
+    /// [`MAX_REACH`](crate::MAX_REACH). It matters only when fragments are merged.
+    ///
+    /// ```
+    /// use sonar_detect::{DEFAULT_MERGE_REACH, Detector, Method, Preset};
+    /// let d = Detector::new(Method::Recommended, Preset::Fls);
+    /// assert_eq!(d.merge_reach(), DEFAULT_MERGE_REACH);
+    /// assert_eq!(d.with_merge_reach(0)?.merge_reach(), 0);
+    /// assert!(d.with_merge_reach(100).is_err());
+    /// # Ok::<(), sonar_detect::Error>(())
+    /// ```
+    pub fn with_merge_reach(mut self, reach: usize) -> Result<Self> {
+        self.merge_reach = check_reach(reach)?;
+        Ok(self)
+    }
+
+    /// How far each region reaches when fragments are grouped, pixels.
+    pub fn merge_reach(&self) -> usize {
+        self.merge_reach
     }
 
     /// The same detector with range–bearing flattening on or off: the image is thresholded
@@ -456,6 +488,7 @@ impl Detector {
                 on_flat.as_ref().unwrap_or(&on_image),
                 s.level,
                 fraction,
+                self.merge_reach,
                 |k| s.is_detection(k),
             )?;
         }

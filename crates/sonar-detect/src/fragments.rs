@@ -17,6 +17,10 @@
 //! own pixels; the others are merged into it. Choosing by that sum kept every true hit on both
 //! visible sets, where the largest area lost an SDVDs mannequin and the brightest mean 1–4
 //! ARIS targets.
+//!
+//! Speckle also drops a pixel or two out of an echo, below any group level: the regions'
+//! pixels therefore *reach* a few pixels into the seabed around them when groups are formed,
+//! so that two fragments with up to `2 · reach` pixels between them join.
 
 use crate::contrast::GreySums;
 use crate::error::{Error, Result};
@@ -28,8 +32,10 @@ use seg_otsu::Histogram;
 /// accepts, the region it is merged into (`Some(j)`, a stronger candidate of its group), or
 /// `None` when it is the strongest of its group; `None` for every other region too. `level`
 /// is the segmentation's threshold on `image`'s scale, in [0, 1]; `fraction` in [0, 1] places
-/// the group level between the seabed (0) and `level` (1). Nothing is merged when the image
-/// has no non-zero pixel or `level` is not above the seabed's. A `fraction` outside [0, 1], an
+/// the group level between the seabed (0) and `level` (1); the groups are the 8-connected
+/// components of the pixels above the group level or within `reach` pixels (a square's
+/// half-side) of a region. Nothing is merged when the image has no non-zero pixel or `level`
+/// is not above the seabed's. A `fraction` outside [0, 1], a `reach` above [`MAX_REACH`], an
 /// image and mask of different sizes, or regions that are not the mask's are errors.
 ///
 /// ```
@@ -45,10 +51,14 @@ use seg_otsu::Histogram;
 /// });
 /// let filled = Mask::above(&image, 150);
 /// let regions = regions(filled.view(), Connectivity::Eight);
-/// let merged = sonar_detect::merge_fragments(&image, &filled, &regions, 150.0 / 255.0, 0.5, |_| true)?;
+/// let merged = sonar_detect::merge_fragments(&image, &filled, &regions, 150.0 / 255.0, 0.5, 0, |_| true)?;
 /// // Regions in raster order of first pixel: the left blob, the far one, the small one. The
 /// // small blob is merged into the left one; the far blob stays on its own.
 /// assert_eq!(merged, vec![None, None, Some(0)]);
+/// // The far blob is 14 pixels from the small one: a reach of 7 joins them, 6 does not.
+/// let reaching = |reach| sonar_detect::merge_fragments(&image, &filled, &regions, 150.0 / 255.0, 0.5, reach, |_| true);
+/// assert_eq!(reaching(6)?, vec![None, None, Some(0)]);
+/// assert_eq!(reaching(7)?, vec![None, Some(0), Some(0)]);
 /// # Ok::<(), sonar_detect::Error>(())
 /// ```
 pub fn merge_fragments(
@@ -57,13 +67,19 @@ pub fn merge_fragments(
     regions: &[Region],
     level: f64,
     fraction: f64,
+    reach: usize,
     candidate: impl Fn(usize) -> bool,
 ) -> Result<Vec<Option<usize>>> {
     let sums = GreySums::new(image, filled, regions);
     // The inputs are checked whatever the candidates.
     sums.get()?;
-    merge_of(&sums, level, fraction, candidate)
+    merge_of(&sums, level, fraction, reach, candidate)
 }
+
+/// The largest reach [`merge_fragments`] takes, pixels: fragments further apart than twice it
+/// are not one echo at any sonar resolution the project has seen, and a reach stays within
+/// one 64-pixel word of the groups' bit rows.
+pub const MAX_REACH: usize = 32;
 
 /// [`merge_fragments`] of the regions and image of `sums`, which it labels only when there are
 /// two candidates or more and no other step has labelled them yet.
@@ -71,9 +87,11 @@ pub(crate) fn merge_of(
     sums: &GreySums<'_>,
     level: f64,
     fraction: f64,
+    reach: usize,
     candidate: impl Fn(usize) -> bool,
 ) -> Result<Vec<Option<usize>>> {
     check_fraction(fraction)?;
+    check_reach(reach)?;
     let (image, filled, regions) = (sums.image, sums.filled, sums.regions);
     let mut merged = vec![None; regions.len()];
     let candidates: Vec<usize> = (0..regions.len()).filter(|&k| candidate(k)).collect();
@@ -92,7 +110,7 @@ pub(crate) fn merge_of(
         .clamp(0.0, 254.0) as u8;
     let sums = sums.get()?;
     let echo = |k: usize| sums[k] as f64 - seabed * regions[k].area as f64;
-    let mut groups = Groups::new(image, filled, group_level);
+    let mut groups = Groups::new(image, filled, group_level, reach);
     let mut left = candidates;
     while let Some((&seed, others)) = left.split_first() {
         let (x, y) = regions[seed].first_pixel_column_major;
@@ -115,7 +133,8 @@ pub(crate) fn merge_of(
     Ok(merged)
 }
 
-/// The groups: 8-connected components of the pixels above `level` or in `filled`, found by
+/// The groups: 8-connected components of the pixels above `level` or within `reach` pixels of
+/// `filled`, found by
 /// flooding from the candidates only, so that the work follows the groups' size, not the
 /// image's. Membership and "reached" are bit rows (two bits per pixel in all), so that the
 /// flood finds and marks runs a word at a time. Labelling every component of that mask
@@ -135,28 +154,31 @@ struct Groups {
 }
 
 impl Groups {
-    fn new(image: &GrayImage, filled: &Mask, level: u8) -> Self {
+    fn new(image: &GrayImage, filled: &Mask, level: u8, reach: usize) -> Self {
         let (width, height) = (filled.width(), filled.height());
         let words = width.div_ceil(64);
-        let mut member = vec![0u64; words * height];
-        let rows = image.as_raw().chunks_exact(width.max(1));
-        let filled_rows = filled.as_bytes().chunks_exact(width.max(1));
-        for ((bits, pixels), set) in member
-            .chunks_exact_mut(words.max(1))
-            .zip(rows)
-            .zip(filled_rows)
-        {
-            for ((word, pixels), set) in bits.iter_mut().zip(pixels.chunks(64)).zip(set.chunks(64))
+        let pack = |member: &mut Vec<u64>, rows: &[u8], keep: &dyn Fn(u8) -> bool| {
+            for (bits, row) in member
+                .chunks_exact_mut(words.max(1))
+                .zip(rows.chunks_exact(width.max(1)))
             {
-                // One 0/1 byte per pixel (a loop that vectorises), then eight bytes to a byte
-                // of bits at a time.
-                let mut bytes = [0u8; 64];
-                for ((b, &p), &f) in bytes.iter_mut().zip(pixels).zip(set) {
-                    *b = u8::from(p > level) | u8::from(f != 0);
+                for (word, row) in bits.iter_mut().zip(row.chunks(64)) {
+                    // One 0/1 byte per pixel (a loop that vectorises), then eight bytes to a
+                    // byte of bits at a time.
+                    let mut bytes = [0u8; 64];
+                    for (b, &p) in bytes.iter_mut().zip(row) {
+                        *b = u8::from(keep(p));
+                    }
+                    *word |= pack_bits(&bytes);
                 }
-                *word = pack_bits(&bytes);
             }
+        };
+        let mut member = vec![0u64; words * height];
+        pack(&mut member, filled.as_bytes(), &|f| f != 0);
+        if reach > 0 {
+            member = dilate_bits(&member, words, width, reach);
         }
+        pack(&mut member, image.as_raw(), &|p| p > level);
         Self {
             reached: vec![0; member.len()],
             member,
@@ -258,6 +280,49 @@ impl Groups {
     }
 }
 
+/// `bits` (rows of `words` words, `width` pixels each) dilated by a square of half-side `reach`
+/// (at most [`MAX_REACH`]): each row's words spread `reach` bits either way, then each row ORs
+/// the rows within `reach` of it. Bits past the width stay 0.
+fn dilate_bits(bits: &[u64], words: usize, width: usize, reach: usize) -> Vec<u64> {
+    let last_word = match width % 64 {
+        0 => u64::MAX,
+        used => u64::MAX >> (64 - used),
+    };
+    let mut wide = vec![0u64; bits.len()];
+    for (out, row) in wide
+        .chunks_exact_mut(words.max(1))
+        .zip(bits.chunks_exact(words.max(1)))
+    {
+        for k in 0..row.len() {
+            let (before, word, after) = (
+                k.checked_sub(1).map_or(0, |j| row[j]),
+                row[k],
+                row.get(k + 1).copied().unwrap_or(0),
+            );
+            let mut spread = word;
+            for s in 1..=reach as u32 {
+                // Bit x of a row is bit x % 64 of word x / 64: towards larger x is a left shift.
+                spread |= word << s | before >> (64 - s) | word >> s | after << (64 - s);
+            }
+            out[k] = spread;
+        }
+        if let Some(end) = out.last_mut() {
+            *end &= last_word;
+        }
+    }
+    let height = bits.len() / words.max(1);
+    let mut tall = vec![0u64; bits.len()];
+    for y in 0..height {
+        let out = &mut tall[y * words..(y + 1) * words];
+        for from in y.saturating_sub(reach)..=(y + reach).min(height - 1) {
+            for (o, &w) in out.iter_mut().zip(&wide[from * words..(from + 1) * words]) {
+                *o |= w;
+            }
+        }
+    }
+    tall
+}
+
 /// Bit `i` of the result is `bytes[i]`, for 64 bytes of 0 or 1. Each 8 bytes become a byte
 /// of bits by one multiplication: with `b_k` the byte at bits `8k`, the product's top byte
 /// holds `b_k` at bit `k` (its terms lie on distinct bits, so nothing carries).
@@ -283,6 +348,19 @@ fn seabed_level(image: &GrayImage) -> Option<f64> {
     counts[0] = 0;
     let (lower, _) = Histogram::from_counts(counts).middle_levels()?;
     Some(f64::from(lower))
+}
+
+/// `reach` at most [`MAX_REACH`], else an error naming it.
+pub(crate) fn check_reach(reach: usize) -> Result<usize> {
+    if reach <= MAX_REACH {
+        Ok(reach)
+    } else {
+        Err(Error::InvalidParameter {
+            name: "merge reach",
+            value: reach as f64,
+            why: "must be at most 32 pixels",
+        })
+    }
 }
 
 /// `fraction` in [0, 1], else an error naming it.
@@ -324,7 +402,7 @@ mod tests {
     #[test]
     fn a_bright_bridge_merges_the_weaker_fragment_into_the_stronger() {
         let (image, filled, regions) = scene(40, 120);
-        let merged = merge_fragments(&image, &filled, &regions, 150.0 / 255.0, 0.5, |_| true);
+        let merged = merge_fragments(&image, &filled, &regions, 150.0 / 255.0, 0.5, 0, |_| true);
         assert_eq!(merged.unwrap(), vec![None, None, Some(0)]);
     }
 
@@ -332,18 +410,32 @@ mod tests {
     fn a_bridge_below_the_group_level_merges_nothing() {
         // Group level 40 + 0.5 · (150 − 40) = 95: a bridge of 90 is seabed.
         let (image, filled, regions) = scene(40, 90);
-        let merged = merge_fragments(&image, &filled, &regions, 150.0 / 255.0, 0.5, |_| true);
+        let merged = merge_fragments(&image, &filled, &regions, 150.0 / 255.0, 0.5, 0, |_| true);
         assert_eq!(merged.unwrap(), vec![None; 3]);
         // At a group level of 40 + 0.4 · 110 = 84 it joins them.
-        let merged = merge_fragments(&image, &filled, &regions, 150.0 / 255.0, 0.4, |_| true);
+        let merged = merge_fragments(&image, &filled, &regions, 150.0 / 255.0, 0.4, 0, |_| true);
         assert_eq!(merged.unwrap(), vec![None, None, Some(0)]);
+    }
+
+    #[test]
+    fn fragments_within_twice_the_reach_join_across_the_seabed() {
+        // Without the bridge, regions 0 and 2 are 4 pixels apart (columns 10–13).
+        let (image, filled, regions) = scene(40, 40);
+        let merged = |reach| {
+            merge_fragments(&image, &filled, &regions, 150.0 / 255.0, 0.5, reach, |_| {
+                true
+            })
+            .unwrap()
+        };
+        assert_eq!(merged(1), vec![None; 3]);
+        assert_eq!(merged(2), vec![None, None, Some(0)]);
     }
 
     #[test]
     fn only_candidates_are_grouped() {
         let (image, filled, regions) = scene(40, 120);
         // The big fragment is not a detection: the small one stands alone.
-        let merged = merge_fragments(&image, &filled, &regions, 150.0 / 255.0, 0.5, |k| k != 0);
+        let merged = merge_fragments(&image, &filled, &regions, 150.0 / 255.0, 0.5, 0, |k| k != 0);
         assert_eq!(merged.unwrap(), vec![None; 3]);
     }
 
@@ -362,13 +454,14 @@ mod tests {
         let filled = Mask::above(&image, 150);
         let regions = regions(filled.view(), Connectivity::Eight);
         // Echo above the seabed: 144 · 120 = 17 280 against 36 · 210 = 7 560, so the large one.
-        let merged = merge_fragments(&image, &filled, &regions, 150.0 / 255.0, 0.5, |_| true);
+        let merged = merge_fragments(&image, &filled, &regions, 150.0 / 255.0, 0.5, 0, |_| true);
         assert_eq!(merged.unwrap(), vec![None, Some(0)]);
     }
 
     proptest::proptest! {
         /// A flood reaches exactly the pixels of its component among the pixels above the
-        /// level or in the mask, as the crate's labelling (8-connected) finds them.
+        /// level or within `reach` of the mask (edge-morph's square dilation), as the crate's
+        /// labelling (8-connected) finds them.
         #[test]
         fn a_flood_reaches_its_component_and_nothing_else(
             (w, h, pixels, set) in (
@@ -382,11 +475,13 @@ mod tests {
             )),
             level in 100u8..200,
             seed in 0usize..3200,
+            reach in proptest::prop_oneof![Just(0usize), 1usize..4, Just(MAX_REACH)],
         ) {
             let image = GrayImage::from_raw(w as u32, h as u32, pixels).unwrap();
             let filled = Mask::from_fn(w, h, |x, y| set[y * w + x]);
+            let near = edge_morph::dilate_square(filled.view(), 2 * reach + 1).unwrap();
             let members = Mask::from_fn(w, h, |x, y| {
-                image.get_pixel(x as u32, y as u32).0[0] > level || filled.get(x, y)
+                image.get_pixel(x as u32, y as u32).0[0] > level || near.get(x, y)
             });
             // The seed: some member pixel.
             let all: Vec<(usize, usize)> = (0..h)
@@ -397,7 +492,7 @@ mod tests {
                 return Ok(());
             };
             let labels = edge_morph::label(members.view(), Connectivity::Eight).labels;
-            let mut groups = Groups::new(&image, &filled, level);
+            let mut groups = Groups::new(&image, &filled, level, reach);
             groups.flood(x, y);
             for py in 0..h {
                 for px in 0..w {
@@ -430,23 +525,33 @@ mod tests {
     fn blank_constant_and_bad_inputs() {
         let (image, filled, regions) = scene(40, 120);
         let blank = GrayImage::new(60, 20);
-        let merged = merge_fragments(&blank, &filled, &regions, 0.5, 0.5, |_| true).unwrap();
+        let merged = merge_fragments(&blank, &filled, &regions, 0.5, 0.5, 0, |_| true).unwrap();
         assert_eq!(merged, vec![None; 3], "no data: nothing to group on");
         // A level at or below the seabed's has nothing between them.
-        let merged = merge_fragments(&image, &filled, &regions, 30.0 / 255.0, 0.5, |_| true);
+        let merged = merge_fragments(&image, &filled, &regions, 30.0 / 255.0, 0.5, 0, |_| true);
         assert_eq!(merged.unwrap(), vec![None; 3]);
         for bad in [-0.1, 1.5, f64::NAN] {
-            let e = merge_fragments(&image, &filled, &regions, 0.5, bad, |_| true).unwrap_err();
+            let e = merge_fragments(&image, &filled, &regions, 0.5, bad, 0, |_| true).unwrap_err();
             assert!(e.to_string().contains("merge fraction"), "{e}");
         }
+        let e = merge_fragments(&image, &filled, &regions, 0.5, 0.5, MAX_REACH + 1, |_| true);
+        assert!(e.unwrap_err().to_string().contains("merge reach"));
         let small = Mask::new(10, 10);
-        let e = merge_fragments(&image, &small, &[], 0.5, 0.5, |_| true).unwrap_err();
+        let e = merge_fragments(&image, &small, &[], 0.5, 0.5, 0, |_| true).unwrap_err();
         assert!(e.to_string().contains("60 x 20"), "{e}");
-        let e = merge_fragments(&image, &filled, &regions[..2], 150.0 / 255.0, 0.5, |_| true);
+        let e = merge_fragments(
+            &image,
+            &filled,
+            &regions[..2],
+            150.0 / 255.0,
+            0.5,
+            0,
+            |_| true,
+        );
         assert!(e.unwrap_err().to_string().contains("2 regions given"));
         // Regions that are not the mask's (here of an empty one) are an error too.
         let empty = Mask::new(60, 20);
-        let e = merge_fragments(&image, &empty, &regions, 150.0 / 255.0, 0.5, |_| true);
+        let e = merge_fragments(&image, &empty, &regions, 150.0 / 255.0, 0.5, 0, |_| true);
         assert!(e.is_err(), "3 regions, none in the mask");
     }
 }

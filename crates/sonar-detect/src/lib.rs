@@ -50,11 +50,12 @@ pub use error::{Error, Result};
 pub use extent::Extent;
 pub use file::{Channels, Detection, FileReport, ImageDetections, ReadOptions, Source};
 pub use flatten::{BEARING_SECTORS, FanLayout, flatten_range_bearing};
-pub use fragments::merge_fragments;
+pub use fragments::{MAX_REACH, merge_fragments};
 pub use georef::{Geometry, Georef};
 pub use method::{
-    DEFAULT_MIN_CONTRAST, Method, RECOMMENDED_FLS_MIN_CONTRAST, RECOMMENDED_FLS_OPEN_AREA,
-    RECOMMENDED_MERGE_FRACTION, Recipe, RuleDecision, SIZE_FREE_LIMIT_PER_MEGAPIXEL, Thresholded,
+    DEFAULT_MERGE_REACH, DEFAULT_MIN_CONTRAST, Method, RECOMMENDED_FLS_MIN_CONTRAST,
+    RECOMMENDED_FLS_OPEN_AREA, RECOMMENDED_MERGE_FRACTION, Recipe, RuleDecision,
+    SIZE_FREE_LIMIT_PER_MEGAPIXEL, Thresholded,
 };
 pub use mosaic::{Mosaic, mosaic};
 pub use padding::DataWindow;
