@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 pub struct DetectOptions {
     /// Segmentation method. The default, recommended, scored best on the real sonar the
     /// project has (docs/DETECTION.md), by preset: fls flattens the frame in range and bearing,
-    /// thresholds with maximum entropy, opens at 240 pixels (--open-area) with every region
+    /// thresholds with maximum entropy, opens at 200 pixels (--open-area) with every region
     /// left a landmark, and rejects regions under 1.25 seabed spreads of local contrast;
     /// low-res-sss thresholds with maximum entropy, high-res-sss with the size-free improved
     /// Otsu (600 per megapixel), both at the preset's x and rejecting regions under 1 spread
@@ -29,7 +29,7 @@ pub struct DetectOptions {
     #[arg(long, value_parser = choice::parser::<Preset>())]
     pub preset: Option<Preset>,
     /// Algorithm 2's area-opening size in pixels, overriding the preset's x (or the default
-    /// method's 240 on fls): smaller regions are removed, and regions of at least 4 × this
+    /// method's 200 on fls): smaller regions are removed, and regions of at least 4 × this
     /// (1 × for the default method on fls) are landmarks.
     #[arg(long)]
     pub open_area: Option<u64>,

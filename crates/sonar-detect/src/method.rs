@@ -188,7 +188,7 @@ impl Method {
             Method::Iterative => "DIPUM iterative threshold",
             Method::MaxEntropy => "Kapur maximum entropy",
             Method::Recommended => {
-                "the default: fls: range-bearing flattening, max-entropy, opening 240 px, contrast >= 1.25; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1, zero padding cropped; one landmark per echo (fragments merged at 0.6)"
+                "the default: fls: range-bearing flattening, max-entropy, opening 200 px, contrast >= 1.25; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1, zero padding cropped; one landmark per echo (fragments merged at 0.6)"
             }
             Method::Isodata => "scikit-image isodata",
             Method::Li => "Li minimum cross entropy",
@@ -301,14 +301,16 @@ fn improved(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<Thresholde
 pub const DEFAULT_MIN_CONTRAST: f64 = 1.0;
 
 /// The default method's area opening on forward-looking frames, pixels; every region it leaves
-/// is a landmark. Chosen on the 40 visible ARIS frames (docs/DETECTION.md, "The default"):
-/// 160 and 200 keep more targets but more false alarms, 280 loses targets.
-pub const RECOMMENDED_FLS_OPEN_AREA: u64 = 240;
+/// is a landmark. Chosen with [`RECOMMENDED_FLS_MIN_CONTRAST`] on the 40 visible ARIS frames
+/// (docs/DETECTION.md, "With the reach, the opening and the contrast again"): 160 keeps more
+/// targets with more false alarms, 240 and 280 lose targets.
+pub const RECOMMENDED_FLS_OPEN_AREA: u64 = 200;
 
 /// The default method's local-contrast limit on forward-looking frames, in seabed spreads
-/// (docs/DETECTION.md, "The default"): with fragments merged, the setting of the opening and
-/// this limit whose smaller margin over issue 19's targets is the largest on the 40 visible
-/// ARIS frames; 1.5 keeps two targets and six false alarms fewer.
+/// (docs/DETECTION.md, "With the reach, the opening and the contrast again"): the setting of
+/// the opening and this limit whose smaller margin over issue 19's targets on the 40 visible
+/// ARIS frames stays largest when either is moved one step of the grid; 1.5 has the larger
+/// margin itself, but at 1.75 the recall falls to 0.711.
 pub const RECOMMENDED_FLS_MIN_CONTRAST: f64 = 1.25;
 
 /// The default method's group level for merging the fragments of one echo, as a fraction of
