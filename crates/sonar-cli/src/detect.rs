@@ -20,8 +20,8 @@ pub struct DetectOptions {
     /// low-res-sss thresholds with maximum entropy, high-res-sss with the size-free improved
     /// Otsu (600 per megapixel), both at the preset's x and rejecting regions under 1 spread
     /// (--min-contrast changes it) and segmenting a tile without its zero padding
-    /// (--crop-padding). On every preset it reports one landmark per echo (--merge-fraction).
-    /// improved-otsu is the paper's exact method.
+    /// (--crop-padding). On every preset it reports one landmark per echo (--merge-fraction,
+    /// --merge-reach). improved-otsu is the paper's exact method.
     #[arg(long, value_parser = choice::parser::<Method>(), default_value_t = Method::default())]
     pub method: Method,
     /// The paper's parameter preset (sets x for the area opening and the improved Otsu's limit

@@ -157,28 +157,12 @@ impl Groups {
     fn new(image: &GrayImage, filled: &Mask, level: u8, reach: usize) -> Self {
         let (width, height) = (filled.width(), filled.height());
         let words = width.div_ceil(64);
-        let pack = |member: &mut Vec<u64>, rows: &[u8], keep: &dyn Fn(u8) -> bool| {
-            for (bits, row) in member
-                .chunks_exact_mut(words.max(1))
-                .zip(rows.chunks_exact(width.max(1)))
-            {
-                for (word, row) in bits.iter_mut().zip(row.chunks(64)) {
-                    // One 0/1 byte per pixel (a loop that vectorises), then eight bytes to a
-                    // byte of bits at a time.
-                    let mut bytes = [0u8; 64];
-                    for (b, &p) in bytes.iter_mut().zip(row) {
-                        *b = u8::from(keep(p));
-                    }
-                    *word |= pack_bits(&bytes);
-                }
-            }
-        };
         let mut member = vec![0u64; words * height];
-        pack(&mut member, filled.as_bytes(), &|f| f != 0);
+        or_packed(&mut member, filled.as_bytes(), width, |f| f != 0);
         if reach > 0 {
             member = dilate_bits(&member, words, width, reach);
         }
-        pack(&mut member, image.as_raw(), &|p| p > level);
+        or_packed(&mut member, image.as_raw(), width, |p| p > level);
         Self {
             reached: vec![0; member.len()],
             member,
@@ -277,6 +261,26 @@ impl Groups {
             self.reached[y * self.words + w] |= (u64::MAX >> (63 - hi)) & (u64::MAX << lo);
         }
         Some((left, right, y))
+    }
+}
+
+/// ORs into `bits` (rows of `width.div_ceil(64)` words) the pixels of `rows` (`width` bytes
+/// each) that `keep` accepts.
+fn or_packed(bits: &mut [u64], rows: &[u8], width: usize, keep: impl Fn(u8) -> bool) {
+    let words = width.div_ceil(64);
+    for (bits, row) in bits
+        .chunks_exact_mut(words.max(1))
+        .zip(rows.chunks_exact(width.max(1)))
+    {
+        for (word, row) in bits.iter_mut().zip(row.chunks(64)) {
+            // One 0/1 byte per pixel (a loop that vectorises), then eight bytes to a byte of
+            // bits at a time.
+            let mut bytes = [0u8; 64];
+            for (b, &p) in bytes.iter_mut().zip(row) {
+                *b = u8::from(keep(p));
+            }
+            *word |= pack_bits(&bytes);
+        }
     }
 }
 

@@ -188,7 +188,7 @@ impl Method {
             Method::Iterative => "DIPUM iterative threshold",
             Method::MaxEntropy => "Kapur maximum entropy",
             Method::Recommended => {
-                "the default: fls: range-bearing flattening, max-entropy, opening 200 px, contrast >= 1.25; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1, zero padding cropped; one landmark per echo (fragments merged at 0.6)"
+                "the default: fls: range-bearing flattening, max-entropy, opening 200 px, contrast >= 1.25; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1, zero padding cropped; one landmark per echo (fragments merged at 0.6, reach 2 px)"
             }
             Method::Isodata => "scikit-image isodata",
             Method::Li => "Li minimum cross entropy",
@@ -421,7 +421,9 @@ mod tests {
             assert!(text.contains(&needle), "{needle:?} not in {text:?}");
         }
         let side_scan = format!("contrast >= {DEFAULT_MIN_CONTRAST}, zero padding cropped;");
-        let merging = format!("(fragments merged at {RECOMMENDED_MERGE_FRACTION})");
+        let merging = format!(
+            "(fragments merged at {RECOMMENDED_MERGE_FRACTION}, reach {DEFAULT_MERGE_REACH} px)"
+        );
         assert!(text.contains(&side_scan), "{side_scan:?} not in {text:?}");
         assert!(
             text.ends_with(&merging),
