@@ -76,9 +76,9 @@ pub fn merge_fragments(
     merge_of(&sums, level, fraction, reach, candidate)
 }
 
-/// The largest reach [`merge_fragments`] takes, pixels: fragments further apart than twice it
-/// are not one echo at any sonar resolution the project has seen, and a reach stays within
-/// one 64-pixel word of the groups' bit rows.
+/// The largest reach [`merge_fragments`] takes, pixels: a spread of at most 32 bits reaches no
+/// further than the neighbouring 64-pixel word of the groups' bit rows. The default method's
+/// is [`DEFAULT_MERGE_REACH`](crate::DEFAULT_MERGE_REACH).
 pub const MAX_REACH: usize = 32;
 
 /// [`merge_fragments`] of the regions and image of `sums`, which it labels only when there are
@@ -134,13 +134,13 @@ pub(crate) fn merge_of(
 }
 
 /// The groups: 8-connected components of the pixels above `level` or within `reach` pixels of
-/// `filled`, found by
-/// flooding from the candidates only, so that the work follows the groups' size, not the
-/// image's. Membership and "reached" are bit rows (two bits per pixel in all), so that the
-/// flood finds and marks runs a word at a time. Labelling every component of that mask
-/// instead took `detect` on the 40 Mpx ship mosaic from 274 to 369 MiB and from 0.87 to 1.32 s;
-/// this way the peak stays at 274 MiB and [`merge_fragments`] takes 71–73 ms there (five calls
-/// timed by a throwaway program; 3.6 % of the pixels are flooded).
+/// `filled`, found by flooding from the candidates only, so that the work follows the groups'
+/// size, not the image's. Membership and "reached" are bit rows (two bits per pixel in all,
+/// and two more while a reach dilates the mask), so that the flood finds and marks runs a word
+/// at a time. Labelling every component of that mask instead took `detect` on the 40 Mpx ship
+/// mosaic from 274 to 369 MiB and from 0.87 to 1.32 s; this way the peak stays at 274 MiB and
+/// [`merge_fragments`] takes 56–58 ms there (docs/PERFORMANCE.md; 3.6 % of the pixels are
+/// flooded).
 struct Groups {
     /// Bit `x % 64` of word `y · words + x / 64`: pixel `(x, y)` is a member. Bits past the
     /// width are 0, so runs stop there.
