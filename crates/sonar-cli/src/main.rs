@@ -149,6 +149,29 @@ enum Command {
 /// Files named by `inputs`: files as given, directories by their sonar and image files
 /// (sorted), glob patterns expanded; with a warning for each directory or pattern that names
 /// nothing. A plain name that does not exist stays, to be reported as missing.
+/// The warning for a directory `input` (at `path`) that holds no supported file, pointing at
+/// its subdirectories when it has some: a dataset sorted into class folders holds its images
+/// one level down, and directories are not searched recursively.
+fn no_files_in(input: &str, path: &Path) -> String {
+    let subdirectories = std::fs::read_dir(path)
+        .into_iter()
+        .flatten()
+        .filter(|e| e.as_ref().is_ok_and(|e| e.path().is_dir()))
+        .count();
+    let hint = |which: &str| {
+        format!("; {which} not searched (a pattern such as `{input}/*/*` names their files)")
+    };
+    let searched = match subdirectories {
+        0 => String::new(),
+        1 => hint("its subdirectory is"),
+        n => hint(&format!("its {n} subdirectories are")),
+    };
+    format!(
+        "{input}: no supported files in this directory (.{}){searched}",
+        sonar_io::SUPPORTED_EXTENSIONS.join(", .")
+    )
+}
+
 fn expand(inputs: &[String]) -> (Vec<PathBuf>, Vec<String>) {
     let (mut out, mut warnings) = (Vec::new(), Vec::new());
     for input in inputs {
@@ -161,10 +184,7 @@ fn expand(inputs: &[String]) -> (Vec<PathBuf>, Vec<String>) {
                 .filter(|p| p.is_file() && sonar_io::InputKind::is_supported(p))
                 .collect();
             if files.is_empty() {
-                warnings.push(format!(
-                    "{input}: no supported files in this directory (.{})",
-                    sonar_io::SUPPORTED_EXTENSIONS.join(", .")
-                ));
+                warnings.push(no_files_in(input, &path));
             }
             files.sort();
             out.extend(files);

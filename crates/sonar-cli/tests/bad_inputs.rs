@@ -140,6 +140,15 @@ fn cases() -> Vec<Case> {
     std::fs::create_dir_all(&empty_dir).unwrap();
     std::fs::write(empty_dir.join("readme.txt"), "notes").unwrap();
     let empty_dir = empty_dir.display().to_string();
+    // Images one level down, as a dataset sorted into class folders holds them.
+    let nested_dir = dir().join("classes");
+    std::fs::create_dir_all(nested_dir.join("cylinder")).unwrap();
+    std::fs::copy(
+        fixture("sdvds/tile.png"),
+        nested_dir.join("cylinder/tile.png"),
+    )
+    .unwrap();
+    let nested_dir = nested_dir.display().to_string();
     let missing_out = dir().join("missing").join("rows.csv").display().to_string();
     let input_copy = write("input-copy.png", &tile);
     let waterfall_bmp = dir().join("w.bmp").display().to_string();
@@ -305,6 +314,12 @@ fn cases() -> Vec<Case> {
             &["detect", &empty_dir],
             1,
             &[&empty_dir, "no supported files", "no input to process"],
+        ),
+        case(
+            "directory of class folders",
+            &["detect", &nested_dir],
+            1,
+            &[&nested_dir, "its subdirectory is not searched", "/*/*"],
         ),
         case(
             "windows that overlap more than their length",
