@@ -454,6 +454,7 @@ fn help_reads_like_a_manual() {
 fn a_bad_setting_is_one_error_before_any_input_is_read() {
     for (flag, value, says) in [
         ("--merge-fraction", "1.5", "merge fraction"),
+        ("--merge-reach", "100", "merge reach"),
         ("--landmark-factor", "0", "landmark factor"),
         ("--min-contrast", "NaN", "minimum contrast"),
         ("--canny-high", "2", "canny_high"),
