@@ -11,8 +11,9 @@
 //! - Beyond the paper: [`flatten_range_bearing`] (a forward-looking frame's range and bearing
 //!   trends removed before thresholding), [`local_contrast`] and [`shadow_contrast`]
 //!   (false-alarm rejection), [`merge_fragments`] (one landmark per echo: the detections a
-//!   lower threshold joins are one object's fragments); [`Method::Recommended`] combines them
-//!   per preset ([`Recipe`]).
+//!   lower threshold joins are one object's fragments), [`DataWindow`] (a tile's zero padding
+//!   left out of its segmentation); [`Method::Recommended`] combines them per preset
+//!   ([`Recipe`]).
 //! - [`Detector::detect_file`]: every image of an XTF (port and starboard waterfalls), ARIS
 //!   (frames) or image file, with [`Georef`] positions for XTF detections ([`Geometry`]).
 //! - [`mosaic`]: a north-up picture of a side-scan line on the Earth, with its world file.
