@@ -74,9 +74,9 @@ fn the_mannequin_tiles_scored_side_by_side() {
     }
     // The default merges the fragments of one echo: every target stays, and 6 of the 19 false
     // alarms are merged into another detection, 4 of them across a gap of seabed that only
-    // the regions' reach bridges (docs/DETECTION.md, "One landmark per echo"). It segments each tile's data
-    // without its padding: on the whole tiles, the one that is 244 rows of padding under 12
-    // of data loses its mannequin ("No-data padding").
+    // the regions' reach bridges (docs/DETECTION.md, "One landmark per echo"). It segments
+    // each tile's data without its padding: on the whole tiles, the one that is 244 rows of
+    // padding under 12 of data loses its mannequin ("No-data padding").
     let recommended = ["recommended".parse().unwrap()];
     let counts = |overrides| score(overrides, &recommended).summary.rows[0][2..5].to_vec();
     assert_eq!(counts(Default::default()), ["10", "0", "13"]);

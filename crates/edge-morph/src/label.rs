@@ -41,6 +41,29 @@ impl Region {
         )
     }
 
+    /// The same region `dx` columns right and `dy` rows down: a region found in a part of an
+    /// image (a window, a band of rows), in the whole image's pixels. Its sums, box and first
+    /// pixel move; raster and column-major order between regions moved alike are kept.
+    ///
+    /// ```
+    /// use edge_morph::{Connectivity, Mask, regions};
+    /// let mask = Mask::from_fn(4, 3, |x, y| x >= 1 && y == 1);
+    /// let mut r = regions(mask.view(), Connectivity::Eight)[0];
+    /// r.translate(10, 5);
+    /// assert_eq!(r.centroid(), (12.0, 6.0));
+    /// assert_eq!((r.min_x, r.max_x, r.min_y, r.first_pixel_column_major), (11, 13, 6, (11, 6)));
+    /// ```
+    pub fn translate(&mut self, dx: usize, dy: usize) {
+        self.sum_x += self.area * dx as u64;
+        self.sum_y += self.area * dy as u64;
+        self.min_x += dx;
+        self.max_x += dx;
+        self.min_y += dy;
+        self.max_y += dy;
+        let (x, y) = self.first_pixel_column_major;
+        self.first_pixel_column_major = (x + dx, y + dy);
+    }
+
     /// Bounding box width in pixels.
     pub fn width(&self) -> usize {
         self.max_x - self.min_x + 1

@@ -443,10 +443,10 @@ impl Detector {
             && let Some(window) = DataWindow::of(image).filter(|w| !w.covers(image))
         {
             let within = {
-                let data = window.crop(image)?;
+                let data = window.crop(image);
                 self.segment_whole(&data, layout.map(|l| window.layout_within(l)))?
             };
-            return window.place(within, image.dimensions());
+            return Ok(window.place(within, image.dimensions()));
         }
         self.segment_whole(image, layout)
     }

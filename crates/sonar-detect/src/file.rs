@@ -532,7 +532,8 @@ impl Detector {
             d.landmark &= self.fits_size(d.extent);
             d.in_water_column = water.touches(&d.region, width as usize);
             d.landmark &= options.keep_water_column || !d.in_water_column;
-            shift_rows(&mut d.region, window.first_ping);
+            // Window rows to file pings.
+            d.region.translate(0, window.first_ping);
         }
         found.detections.retain(|d| {
             window
@@ -558,14 +559,6 @@ struct Window<'a> {
     first_ping: usize,
     /// File pings whose detections this window reports.
     core: std::ops::Range<usize>,
-}
-
-/// Moves a region `by` rows down (window rows to file pings).
-fn shift_rows(region: &mut Region, by: usize) {
-    region.min_y += by;
-    region.max_y += by;
-    region.sum_y += by as u64 * region.area;
-    region.first_pixel_column_major.1 += by;
 }
 
 /// [`Error::NothingToDetect`] when no side-scan channel had samples.

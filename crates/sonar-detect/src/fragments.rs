@@ -287,6 +287,11 @@ fn or_packed(bits: &mut [u64], rows: &[u8], width: usize, keep: impl Fn(u8) -> b
 /// `bits` (rows of `words` words, `width` pixels each) dilated by a square of half-side `reach`
 /// (at most [`MAX_REACH`]): each row's words spread `reach` bits either way, then each row ORs
 /// the rows within `reach` of it. Bits past the width stay 0.
+///
+/// edge-morph's `dilate_square` does this on the byte mask. Dilating `filled` with it and
+/// packing the result instead (a throwaway trial) took `merge_fragments` on the 40 Mpx mosaic
+/// from medians of 72–104 to 191–279 ms (reach 2, three runs of each in turn, nine calls
+/// each), and needs a byte plane or two beside the image's; hence the bit rows here.
 fn dilate_bits(bits: &[u64], words: usize, width: usize, reach: usize) -> Vec<u64> {
     let last_word = match width % 64 {
         0 => u64::MAX,

@@ -325,9 +325,10 @@ pub const RECOMMENDED_MERGE_FRACTION: f64 = 0.6;
 /// How far each region reaches into the seabed around it when fragments are grouped, pixels
 /// ([`crate::merge_fragments`]): fragments up to twice this apart join, across a gap that
 /// speckle drops out of an echo. Chosen on the visible sets and the synthetic scenes
-/// (docs/DETECTION.md, "One landmark per echo"): from 0 to 2 the ARIS frames keep every
-/// target while their false alarms fall from 52 to 45, and the SDVDs tiles' from 17 to 13;
-/// at 3 the ARIS frames lose one. The synthetic ship's bow and stern stay apart up to 3.
+/// (docs/DETECTION.md, "Reaching across speckle dropouts"): from 0 to 2 the ARIS frames keep
+/// every target while their false alarms fall from 52 to 45, and the SDVDs tiles' from 17 to
+/// 13; at 3 the ARIS frames lose one. The synthetic ship's bow and stern stay apart up to 4
+/// (at 6 a part is lost).
 pub const DEFAULT_MERGE_REACH: usize = 2;
 
 /// What a [`Method`] does with a preset ([`Method::recipe`]): everything

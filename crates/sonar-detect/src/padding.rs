@@ -8,9 +8,8 @@
 //! [`Detector::with_padding_cropped`]: crate::Detector::with_padding_cropped
 
 use crate::detector::Segmentation;
-use crate::error::Result;
 use crate::flatten::FanLayout;
-use edge_morph::{Mask, Region};
+use edge_morph::Mask;
 use image::GrayImage;
 
 /// The smallest rectangle holding every non-zero pixel of an image: where its data lies.
@@ -67,9 +66,10 @@ impl DataWindow {
         (self.width, self.height) == image.dimensions()
     }
 
-    /// The window's pixels of `image`, copied a row at a time (`imageops::crop_imm` copies
-    /// pixel by pixel: 97 against 35 ms for a 40 Mpx window).
-    pub(crate) fn crop(&self, image: &GrayImage) -> Result<GrayImage> {
+    /// The window's pixels of `image`, whose window it is ([`DataWindow::of`]), copied a row
+    /// at a time (`imageops::crop_imm` copies pixel by pixel: 97 against 35 ms for a 40 Mpx
+    /// window).
+    pub(crate) fn crop(&self, image: &GrayImage) -> GrayImage {
         let (x, w) = (self.x as usize, self.width as usize);
         let mut pixels = Vec::with_capacity(w * self.height as usize);
         for row in image
@@ -80,17 +80,8 @@ impl DataWindow {
         {
             pixels.extend_from_slice(&row[x..x + w]);
         }
-        GrayImage::from_raw(self.width, self.height, pixels).ok_or_else(|| {
-            crate::Error::Mismatch(format!(
-                "a {} x {} window at ({}, {}) does not fit a {} x {} image",
-                self.width,
-                self.height,
-                self.x,
-                self.y,
-                image.width(),
-                image.height()
-            ))
-        })
+        GrayImage::from_raw(self.width, self.height, pixels)
+            .expect("a window of the image has its rows")
     }
 
     /// `layout`, in the window's pixels instead of the image's.
@@ -105,15 +96,15 @@ impl DataWindow {
         }
     }
 
-    /// `within`, a segmentation of the window, as one of the whole `width` × `height` image:
-    /// its masks padded with background, its regions moved by the window's offset. The
-    /// regions keep their order (raster and column-major order are kept by a translation), so
-    /// the per-region steps' results keep theirs.
+    /// `within`, a segmentation of the window, as one of the whole `width` × `height` image
+    /// whose window this is: its masks padded with background, its regions moved by the
+    /// window's offset ([`Region::translate`](edge_morph::Region::translate), which keeps their
+    /// order, so the per-region steps' results keep theirs).
     pub(crate) fn place(
         &self,
         mut within: Segmentation,
         (width, height): (u32, u32),
-    ) -> Result<Segmentation> {
+    ) -> Segmentation {
         let out = &mut within.regions;
         for mask in [
             &mut out.opened,
@@ -121,36 +112,23 @@ impl DataWindow {
             &mut out.dilated,
             &mut out.filled,
         ] {
-            *mask = self.place_mask(mask, width as usize, height as usize)?;
+            *mask = self.place_mask(mask, width as usize, height as usize);
         }
         for region in &mut out.regions {
-            self.move_region(region);
+            region.translate(self.x as usize, self.y as usize);
         }
-        Ok(within)
+        within
     }
 
-    /// `mask`, the window's, as the whole image's.
-    fn place_mask(&self, mask: &Mask, width: usize, height: usize) -> Result<Mask> {
+    /// `mask`, the window's, as the whole `width` × `height` image's.
+    fn place_mask(&self, mask: &Mask, width: usize, height: usize) -> Mask {
         let (x, y, w) = (self.x as usize, self.y as usize, mask.width());
         let mut bytes = vec![0; width * height];
         for (r, row) in mask.as_bytes().chunks_exact(w.max(1)).enumerate() {
             let start = (y + r) * width + x;
             bytes[start..start + w].copy_from_slice(row);
         }
-        Ok(Mask::from_bytes(width, height, bytes)?)
-    }
-
-    /// `region`, the window's, in the whole image's pixels.
-    fn move_region(&self, region: &mut Region) {
-        let (dx, dy) = (self.x as usize, self.y as usize);
-        region.sum_x += region.area * dx as u64;
-        region.sum_y += region.area * dy as u64;
-        region.min_x += dx;
-        region.max_x += dx;
-        region.min_y += dy;
-        region.max_y += dy;
-        let (fx, fy) = region.first_pixel_column_major;
-        region.first_pixel_column_major = (fx + dx, fy + dy);
+        Mask::from_bytes(width, height, bytes).expect("width × height bytes")
     }
 }
 
@@ -199,7 +177,8 @@ mod tests {
 
     #[test]
     fn a_sliver_of_data_is_segmented_without_a_panic() {
-        // One pixel, one row and one column of data in padding: every method segments them.
+        // One pixel, one row and one column of data in padding: every method segments them,
+        // and every region lies on the data, where the window's offset puts it back.
         let slivers: [&dyn Fn(u32, u32) -> bool; 3] =
             [&|x, y| (x, y) == (7, 5), &|_, y| y == 3, &|x, _| x == 0];
         for data in slivers {
@@ -210,7 +189,14 @@ mod tests {
                     let s = d.segment(&image).unwrap();
                     let found = &s.regions;
                     assert_eq!(found.filled.width(), 16, "{method} {preset}");
-                    assert!(found.regions.iter().all(|r| r.max_x < 16 && r.max_y < 12));
+                    assert!(
+                        found
+                            .regions
+                            .iter()
+                            .all(|r| data(r.min_x as u32, r.min_y as u32)
+                                && data(r.max_x as u32, r.max_y as u32)),
+                        "{method} {preset}"
+                    );
                 }
             }
         }
