@@ -282,6 +282,10 @@ pub struct Row {
     pub landmark: bool,
     /// XTF: whether the region lies in or touches the water column.
     pub water_column: bool,
+    /// Local contrast: the region's mean against the seabed around it, in units of the
+    /// seabed's speckle spread; a score to rank detections by. Empty when the method does not
+    /// measure it (the default does; other methods with --min-contrast).
+    pub contrast: Option<f64>,
     /// Threshold level used, in [0, 1].
     pub level: f64,
     /// Segmentation method.
@@ -321,7 +325,7 @@ pub struct Row {
 
 impl Row {
     /// The CSV header, in field order (written even when there are no rows).
-    pub const COLUMNS: [&'static str; 28] = [
+    pub const COLUMNS: [&'static str; 29] = [
         "file",
         "source",
         "area",
@@ -333,6 +337,7 @@ impl Row {
         "bbox_h",
         "landmark",
         "water_column",
+        "contrast",
         "level",
         "method",
         "preset",
@@ -369,6 +374,7 @@ impl Row {
             bbox_h: r.height(),
             landmark: d.landmark,
             water_column: d.in_water_column,
+            contrast: d.contrast,
             level: how.level,
             method: how.method.to_string(),
             preset: how.preset.to_string(),
@@ -522,6 +528,7 @@ mod tests {
             bbox_h: 1,
             landmark: false,
             water_column: false,
+            contrast: Some(1.5),
             level: 0.5,
             method: "otsu".into(),
             preset: "fls".into(),

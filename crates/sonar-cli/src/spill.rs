@@ -127,6 +127,7 @@ mod tests {
             bbox_h: 6,
             landmark,
             water_column: !landmark,
+            contrast: Some(-0.1 - 0.2),
             level: 0.5,
             method: "recommended".into(),
             preset: "fls".into(),

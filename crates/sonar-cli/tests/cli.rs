@@ -159,7 +159,7 @@ fn detect_writes_csv_and_overlays() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = stdout(&o);
-    assert!(csv.starts_with("file,source,area,centroid_x,centroid_y,bbox_x,bbox_y,bbox_w,bbox_h,landmark,water_column,level,method,preset,x,t,n_x,limit,fired,t_star_j,t_star,gamma,ping,across_track_m,latitude,longitude,range_extent_m,cross_range_extent_m\n"), "{csv}");
+    assert!(csv.starts_with("file,source,area,centroid_x,centroid_y,bbox_x,bbox_y,bbox_w,bbox_h,landmark,water_column,contrast,level,method,preset,x,t,n_x,limit,fired,t_star_j,t_star,gamma,ping,across_track_m,latitude,longitude,range_extent_m,cross_range_extent_m\n"), "{csv}");
     assert!(csv.lines().count() > 1);
     assert!(out.join("tile_image.png").exists());
     assert!(
@@ -167,6 +167,32 @@ fn detect_writes_csv_and_overlays() {
         "summary line: {}",
         stderr(&o)
     );
+}
+
+#[test]
+fn the_default_reports_the_contrast_it_judged_by() {
+    let tile = p("sdvds/tile.png");
+    let rows = json_rows(&run(&[
+        "detect",
+        &tile,
+        "--preset",
+        "low-res-sss",
+        "--json",
+    ]));
+    assert!(rows.iter().any(|r| r["landmark"] == true), "{rows:?}");
+    for r in &rows {
+        let contrast = r["contrast"].as_f64().unwrap();
+        // A region below the default's contrast floor of 1 is clutter, never a landmark.
+        assert!(contrast >= 1.0 || r["landmark"] == false, "{r}");
+    }
+    let plain = json_rows(&run(&[
+        "detect",
+        &tile,
+        "--method",
+        "max-entropy",
+        "--json",
+    ]));
+    assert!(!plain.is_empty() && plain.iter().all(|r| r["contrast"].is_null()));
 }
 
 #[test]

@@ -46,14 +46,15 @@ impl Rejection {
         filled: &Mask,
         regions: &[Region],
     ) -> Result<Vec<bool>> {
-        self.clutter_of(&GreySums::new(image, filled, regions))
+        Ok(self.judge(&GreySums::new(image, filled, regions))?.clutter)
     }
 
     /// [`Rejection::clutter`] on the regions and image of `sums`, which it labels only if the
-    /// local contrast is on and no other step has labelled them yet.
-    pub(crate) fn clutter_of(&self, sums: &GreySums<'_>) -> Result<Vec<bool>> {
+    /// local contrast is on and no other step has labelled them yet, with the local contrast
+    /// it measured.
+    pub(crate) fn judge(&self, sums: &GreySums<'_>) -> Result<Judged> {
         if *self == Rejection::default() {
-            return Ok(Vec::new());
+            return Ok(Judged::default());
         }
         let (image, filled, regions) = (sums.image, sums.filled, sums.regions);
         let contrast = self
@@ -70,10 +71,22 @@ impl Rejection {
         let below = |scores: &Option<(Vec<f64>, f64)>, k: usize| {
             scores.as_ref().is_some_and(|(s, min)| s[k] < *min)
         };
-        Ok((0..regions.len())
-            .map(|k| below(&contrast, k) || below(&shadow, k))
-            .collect())
+        Ok(Judged {
+            clutter: (0..regions.len())
+                .map(|k| below(&contrast, k) || below(&shadow, k))
+                .collect(),
+            contrast: contrast.map(|(s, _)| s).unwrap_or_default(),
+        })
     }
+}
+
+/// What [`Rejection::judge`] found, per region; empty vectors for steps that are off.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct Judged {
+    /// Whether a step rejects the region.
+    pub(crate) clutter: Vec<bool>,
+    /// Its [`local_contrast`], when that step is on.
+    pub(crate) contrast: Vec<f64>,
 }
 
 /// The sums of one image's grey levels over Algorithm 2's regions, labelled once, on first

@@ -471,6 +471,7 @@ impl Detector {
             regions: landmark_centroids(thresholded.binary.view(), &algorithm2)?,
             landmark_rule: self.landmark_rule(),
             clutter: Vec::new(),
+            contrast: Vec::new(),
             merged_into: Vec::new(),
         };
         let (filled, regions) = (&segmentation.regions.filled, &segmentation.regions.regions);
@@ -479,7 +480,8 @@ impl Detector {
         let on_flat = flat
             .as_ref()
             .map(|flat| GreySums::new(flat, filled, regions));
-        segmentation.clutter = self.rejection.clutter_of(&on_image)?;
+        let judged = self.rejection.judge(&on_image)?;
+        (segmentation.clutter, segmentation.contrast) = (judged.clutter, judged.contrast);
         if let Some(fraction) = self.merge_fraction {
             // The detections so far, grouped on the image that was thresholded, whose scale
             // the level is on.
@@ -510,6 +512,11 @@ pub struct Segmentation {
     /// Per region, whether an optional rejection step ([`Detector::with_min_contrast`],
     /// [`Detector::with_min_shadow`]) took it for clutter; empty when none is on.
     pub clutter: Vec<bool>,
+    /// Per region, its [`local_contrast`](crate::local_contrast) against the seabed around it
+    /// ([`RING`](crate::contrast::RING) pixels), when the local-contrast step is on
+    /// ([`Detector::with_min_contrast`]; the default method has it on every preset): a score
+    /// to rank detections by. Empty when it is off.
+    pub contrast: Vec<f64>,
     /// Per region, the detection it is a fragment of ([`Detector::with_fragment_merging`]):
     /// such a region is not reported, its echo's strongest fragment is. Empty when merging is
     /// off.
@@ -619,6 +626,34 @@ mod tests {
             recommended.merge_fraction(),
             Some(crate::RECOMMENDED_MERGE_FRACTION)
         );
+    }
+
+    #[test]
+    fn the_contrast_scores_are_what_the_rejection_judged() {
+        let image = brightening_frame();
+        let paper = Detector::new(Method::Otsu, Preset::Fls)
+            .with_open_area(20)
+            .unwrap();
+        assert!(paper.segment(&image).unwrap().contrast.is_empty());
+        // The far seabed (a contrast of 2.8) is taken for clutter, the object (6.3) is not.
+        let s = paper
+            .with_min_contrast(3.0)
+            .unwrap()
+            .segment(&image)
+            .unwrap();
+        let n = s.regions.regions.len();
+        assert!(n > 1 && s.contrast.len() == n, "{n} regions");
+        for k in 0..n {
+            assert_eq!(
+                s.clutter[k],
+                s.contrast[k] < 3.0,
+                "region {k}: {}",
+                s.contrast[k]
+            );
+        }
+        assert!(s.clutter.contains(&true) && s.clutter.contains(&false));
+        let measured = crate::local_contrast(&image, &s.regions.filled, &s.regions.regions, 8);
+        assert_eq!(measured.unwrap(), s.contrast);
     }
 
     #[test]

@@ -163,6 +163,10 @@ pub struct Detection {
     pub georef: Option<Georef>,
     /// XTF, ARIS and Oculus: its size on the seabed, where the pixel size is known.
     pub extent: Option<Extent>,
+    /// Its local contrast ([`Segmentation::contrast`]), when the detector measures it.
+    ///
+    /// [`Segmentation::contrast`]: crate::Segmentation::contrast
+    pub contrast: Option<f64>,
 }
 
 /// Everything detected in one image of a file, with the 8-bit image it was found in.
@@ -461,6 +465,7 @@ impl Detector {
                 in_water_column: false,
                 georef: None,
                 extent: None,
+                contrast: segmentation.contrast.get(k).copied(),
             })
             .collect();
         Ok(ImageDetections {

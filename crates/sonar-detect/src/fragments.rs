@@ -361,6 +361,8 @@ fn seabed_level(image: &GrayImage) -> Option<f64> {
 
 /// `reach` at most [`MAX_REACH`], else an error naming it.
 pub(crate) fn check_reach(reach: usize) -> Result<usize> {
+    // The message spells MAX_REACH out: `why` is a static string.
+    const _: () = assert!(MAX_REACH == 32, "check_reach's message says 32");
     if reach <= MAX_REACH {
         Ok(reach)
     } else {

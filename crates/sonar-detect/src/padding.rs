@@ -224,6 +224,7 @@ mod tests {
             let there = detector.segment(&image).unwrap();
             prop_assert_eq!(there.level, alone.level);
             prop_assert_eq!(&there.clutter, &alone.clutter);
+            prop_assert_eq!(&there.contrast, &alone.contrast);
             prop_assert_eq!(&there.merged_into, &alone.merged_into);
             let moved: Vec<(f64, f64)> = alone
                 .regions
