@@ -112,6 +112,10 @@ struct EvaluateArgs {
     /// of the method's own.
     #[arg(long)]
     landmark_factor: Option<u64>,
+    /// Landmarks' boxes are at least this many pixels on each side (1: any), instead of the
+    /// method's own (recommended: 4).
+    #[arg(long)]
+    min_thickness: Option<usize>,
     /// Merge the detections that one echo joins, grouping at this fraction of the way from the
     /// seabed's level to the threshold, instead of the method's own (recommended: 0.6).
     #[arg(long, conflicts_with = "no_merge")]
@@ -475,6 +479,7 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
         overrides: sonar_detect::Overrides {
             open_area: args.open_area,
             landmark_factor: args.landmark_factor,
+            min_thickness: args.min_thickness,
             flatten: args.flatten,
             crop_padding: args.crop_padding,
             min_contrast: args.min_contrast,

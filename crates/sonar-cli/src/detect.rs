@@ -73,6 +73,12 @@ pub struct DetectOptions {
     /// method's own (the paper's 4; 1 for the default method on fls).
     #[arg(long)]
     pub landmark_factor: Option<u64>,
+    /// Beyond the paper: landmarks' boxes are at least this many pixels wide and high, instead
+    /// of the method's own (the default method's 4 drops lines one pixel thick, which the
+    /// morphology widens to 3: a waterfall's nadir line, a ping of interference; other methods
+    /// take any region, 1).
+    #[arg(long, value_name = "PIXELS")]
+    pub min_thickness: Option<usize>,
     /// Beyond the paper: one landmark per echo. Detections that the pixels above seabed +
     /// F × (threshold − seabed) join are fragments of one object, and only the one with the
     /// most echo above the seabed is reported (the others get landmark = false). F in [0, 1];
@@ -186,6 +192,7 @@ impl DetectOptions {
         let overrides = Overrides {
             open_area: self.open_area.or(self.min_area),
             landmark_factor: self.landmark_factor,
+            min_thickness: self.min_thickness,
             flatten: self.flatten,
             crop_padding: self.crop_padding,
             min_contrast: self.min_contrast,
@@ -275,8 +282,9 @@ pub struct Row {
     pub bbox_w: usize,
     /// Bounding box height, pixels.
     pub bbox_h: usize,
-    /// Whether the region is reported as a detection: it passes the landmark rule (area ≥ 4·x;
-    /// ≥ x for the default method on fls), no rejection step took it for clutter, it is not
+    /// Whether the region is reported as a detection: it passes the landmark rule (area ≥ 4·x,
+    /// ≥ x for the default method on fls; for the default method, a box at least
+    /// --min-thickness on each side), no rejection step took it for clutter, it is not
     /// a fragment merged into a stronger one of its echo (--merge-fraction), and (XTF) it lies
     /// clear of the water column.
     pub landmark: bool,

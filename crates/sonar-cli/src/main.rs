@@ -56,8 +56,10 @@ const COLUMNS: &str = "Columns (CSV header; the same fields in JSON):
   centroid_x/_y        centroid, 0-based pixels (XTF: sample and ping index)
   bbox_x/_y/_w/_h      bounding box: left, top, width, height
   landmark             reported as a detection: area >= 4 x (x for the default method on
-                       fls), not rejected by local contrast (XTF: and clear of the water
-                       column, unless --keep-water-column)
+                       fls) and, for the default method, a box at least 4 pixels on each
+                       side (--min-thickness); not rejected by local contrast, not a
+                       fragment merged into its echo's strongest (XTF: and clear of the
+                       water column, unless --keep-water-column)
   water_column         XTF: the region lies in or touches the water column
   contrast             the region's mean against the seabed around it, in units of the
                        seabed's speckle spread (local contrast: a score to rank detections

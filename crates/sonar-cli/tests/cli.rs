@@ -482,6 +482,7 @@ fn a_bad_setting_is_one_error_before_any_input_is_read() {
         ("--merge-fraction", "1.5", "merge fraction"),
         ("--merge-reach", "100", "merge reach"),
         ("--landmark-factor", "0", "landmark factor"),
+        ("--min-thickness", "0", "minimum thickness"),
         ("--min-contrast", "NaN", "minimum contrast"),
         ("--canny-high", "2", "canny_high"),
         ("--gamma", "0", "gamma"),

@@ -12,11 +12,17 @@ use image::GrayImage;
 use seg_otsu::{ImprovedOtsuParams, Preset};
 
 /// The paper's landmark rule (spec §8): a region left by Algorithm 2 is reported as a landmark
-/// when its area is at least four times the area-opening size `x`.
+/// when its area is at least four times the area-opening size `x`; beyond the paper, also when
+/// its box is at least [`LandmarkRule::min_thickness`] pixels on each side.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LandmarkRule {
     /// Regions with at least this many pixels are landmarks.
     pub min_area: u64,
+    /// Landmarks' boxes are at least this many pixels wide and high (1, the paper's rule, lets
+    /// every region through). Algorithm 2's 3 × 3 dilation leaves every region at least 3 on
+    /// each side (2 at the image's edge), so 4 drops the lines one pixel thick (up to two
+    /// along the image's edge) and nothing thicker.
+    pub min_thickness: usize,
 }
 
 impl LandmarkRule {
@@ -27,22 +33,24 @@ impl LandmarkRule {
     ///
     /// ```
     /// let rule = sonar_detect::LandmarkRule::for_open_area(30);
-    /// assert_eq!(rule.min_area, 120);
+    /// assert_eq!((rule.min_area, rule.min_thickness), (120, 1));
     /// ```
     pub fn for_open_area(open_area: u64) -> Self {
         Self::in_openings(open_area, Self::PAPER_FACTOR)
     }
 
-    /// Landmarks of at least `factor` openings of `open_area` pixels (saturating).
+    /// Landmarks of at least `factor` openings of `open_area` pixels (saturating), of any
+    /// thickness.
     pub fn in_openings(open_area: u64, factor: u64) -> Self {
         Self {
             min_area: open_area.saturating_mul(factor),
+            min_thickness: 1,
         }
     }
 
     /// Whether `region` is a landmark.
     pub fn accepts(&self, region: &Region) -> bool {
-        region.area >= self.min_area
+        region.area >= self.min_area && region.width().min(region.height()) >= self.min_thickness
     }
 }
 
@@ -54,6 +62,8 @@ pub struct Overrides {
     pub open_area: Option<u64>,
     /// Landmarks' size in openings ([`Detector::with_landmark_factor`]).
     pub landmark_factor: Option<u64>,
+    /// Landmarks' smallest box side, pixels ([`Detector::with_min_thickness`]).
+    pub min_thickness: Option<usize>,
     /// Range–bearing flattening on or off ([`Detector::with_flattening`]).
     pub flatten: Option<bool>,
     /// No-data padding cropped before segmenting, or not ([`Detector::with_padding_cropped`]).
@@ -117,6 +127,8 @@ pub struct Detector {
     open_area: Option<u64>,
     /// Landmarks are regions of at least this many times the area opening.
     landmark_factor: u64,
+    /// Landmarks' boxes are at least this many pixels on each side.
+    min_thickness: usize,
     /// The optional false-alarm rejection steps.
     rejection: Rejection,
     /// Whether the image is flattened in range and bearing before it is thresholded.
@@ -144,6 +156,7 @@ impl Detector {
             params: ImprovedOtsuParams::preset(preset),
             open_area: recipe.open_area,
             landmark_factor: recipe.landmark_factor,
+            min_thickness: recipe.min_thickness,
             rejection: Rejection {
                 min_contrast: recipe.min_contrast,
                 ..Rejection::default()
@@ -173,6 +186,9 @@ impl Detector {
         }
         if let Some(factor) = overrides.landmark_factor {
             self = self.with_landmark_factor(factor)?;
+        }
+        if let Some(thickness) = overrides.min_thickness {
+            self = self.with_min_thickness(thickness)?;
         }
         if let Some(flatten) = overrides.flatten {
             self = self.with_flattening(flatten);
@@ -305,6 +321,33 @@ impl Detector {
         Ok(self)
     }
 
+    /// The same detector with landmarks whose boxes are at least `pixels` wide and high,
+    /// instead of the method's own (the paper's 1, any region; the default method's
+    /// [`DEFAULT_MIN_THICKNESS`](crate::DEFAULT_MIN_THICKNESS)): a line one pixel thick, which
+    /// Algorithm 2's dilation widens to 3, is an artifact (a waterfall's nadir line, a ping of
+    /// interference, a bright range line), not an object. Beyond the paper.
+    ///
+    /// ```
+    /// use sonar_detect::{Detector, Method, Preset};
+    /// // A seabed of 20 with one bright column of pixels: a line, not an object.
+    /// let image = image::GrayImage::from_fn(64, 64, |x, _| image::Luma([if x == 30 { 200 } else { 20 }]));
+    /// let paper = Detector::new(Method::Otsu, Preset::LowResSss);
+    /// let s = paper.segment(&image)?;
+    /// assert!(s.is_detection(0));
+    /// let s = paper.with_min_thickness(4)?.segment(&image)?;
+    /// assert_eq!((s.regions.regions[0].width(), s.is_detection(0)), (3, false));
+    /// assert!(paper.with_min_thickness(0).is_err());
+    /// # Ok::<(), sonar_detect::Error>(())
+    /// ```
+    pub fn with_min_thickness(mut self, pixels: usize) -> Result<Self> {
+        self.min_thickness = at_least_one(
+            "minimum thickness",
+            pixels as u64,
+            "must be at least 1 pixel (1 lets every region through)",
+        )? as usize;
+        Ok(self)
+    }
+
     /// The same detector reporting only regions whose largest extent on the seabed
     /// ([`Extent::largest_m`]) lies within `min_m..=max_m` metres, where the pixel size is
     /// known (XTF and ARIS detections; a still image's regions and a region whose extent is
@@ -422,9 +465,12 @@ impl Detector {
     }
 
     /// The landmark rule: regions of at least the landmark factor (the paper's 4) times the
-    /// area opening.
+    /// area opening, with boxes at least the minimum thickness on each side.
     pub fn landmark_rule(&self) -> LandmarkRule {
-        LandmarkRule::in_openings(self.open_area(), self.landmark_factor)
+        LandmarkRule {
+            min_thickness: self.min_thickness,
+            ..LandmarkRule::in_openings(self.open_area(), self.landmark_factor)
+        }
     }
 
     /// Thresholds `image` with the method (flattened first when [`Detector::flattens`], in the

@@ -130,7 +130,9 @@ impl Method {
     /// - on both side-scan presets, fragments of one echo merged at
     ///   [`RECOMMENDED_MERGE_FRACTION`], and only the [`crate::DataWindow`] of a tile
     ///   segmented (a tile past the end of a line is padded with 0, which a threshold takes for
-    ///   the seabed).
+    ///   the seabed);
+    /// - on every preset, no landmark thinner than [`DEFAULT_MIN_THICKNESS`] pixels (a line one
+    ///   pixel thick is an artifact).
     ///
     /// ```
     /// use sonar_detect::{Method, Preset};
@@ -139,6 +141,7 @@ impl Method {
     /// let sss = Method::Recommended.recipe(Preset::HighResSss);
     /// assert_eq!((sss.threshold, sss.open_area, sss.min_contrast), (Method::SizeFreeOtsu, None, Some(1.0)));
     /// assert!(sss.crop_padding && !fls.crop_padding);
+    /// assert_eq!((sss.min_thickness, Method::Otsu.recipe(Preset::Fls).min_thickness), (4, 1));
     /// assert_eq!(Method::Otsu.recipe(Preset::Fls).threshold, Method::Otsu);
     /// ```
     pub fn recipe(self, preset: seg_otsu::Preset) -> Recipe {
@@ -148,6 +151,7 @@ impl Method {
             crop_padding: false,
             open_area: None,
             landmark_factor: crate::LandmarkRule::PAPER_FACTOR,
+            min_thickness: 1,
             min_contrast: None,
             merge_fraction: None,
         };
@@ -158,6 +162,7 @@ impl Method {
                 crop_padding: false,
                 open_area: Some(RECOMMENDED_FLS_OPEN_AREA),
                 landmark_factor: 1,
+                min_thickness: DEFAULT_MIN_THICKNESS,
                 min_contrast: Some(RECOMMENDED_FLS_MIN_CONTRAST),
                 merge_fraction: Some(RECOMMENDED_MERGE_FRACTION),
             },
@@ -168,6 +173,7 @@ impl Method {
                     Method::MaxEntropy
                 },
                 crop_padding: true,
+                min_thickness: DEFAULT_MIN_THICKNESS,
                 min_contrast: Some(DEFAULT_MIN_CONTRAST),
                 merge_fraction: Some(RECOMMENDED_MERGE_FRACTION),
                 ..own
@@ -300,6 +306,12 @@ fn improved(image: &GrayImage, params: &ImprovedOtsuParams) -> Result<Thresholde
 /// tiles lose a target.
 pub const DEFAULT_MIN_CONTRAST: f64 = 1.0;
 
+/// The default method's smallest landmark box side, pixels, on every preset
+/// ([`crate::LandmarkRule::min_thickness`]): lines one pixel thick are dropped. On the visible
+/// sets (docs/DETECTION.md, "Lines one pixel thick") it removes one false alarm, the nadir
+/// line at the edge of an SDVDs tile, and nothing else; any limit from 3 to 8 does the same.
+pub const DEFAULT_MIN_THICKNESS: usize = 4;
+
 /// The default method's area opening on forward-looking frames, pixels; every region it leaves
 /// is a landmark. Chosen with [`RECOMMENDED_FLS_MIN_CONTRAST`] on the 40 visible ARIS frames
 /// (docs/DETECTION.md, "With the reach, the opening and the contrast again"): 160 keeps more
@@ -347,6 +359,8 @@ pub struct Recipe {
     pub open_area: Option<u64>,
     /// Landmarks are regions of at least this many times the opening (the paper's 4).
     pub landmark_factor: u64,
+    /// Landmarks' boxes are at least this many pixels on each side (the paper's 1: any).
+    pub min_thickness: usize,
     /// Regions less contrasted than this against the seabed around them are clutter
     /// ([`crate::local_contrast`]).
     pub min_contrast: Option<f64>,
