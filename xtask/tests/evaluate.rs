@@ -72,15 +72,16 @@ fn the_mannequin_tiles_scored_side_by_side() {
         let (before, after): (u32, u32) = (plain[4].parse().unwrap(), filtered[4].parse().unwrap());
         assert!(after * 2 < before, "{}: FP {before} → {after}", plain[0]);
     }
-    // The default merges the fragments of one echo: every target stays, and 6 of the 18 false
-    // alarms are merged into another detection, 4 of them across a gap of seabed that only
-    // the regions' reach bridges (docs/DETECTION.md, "One landmark per echo"). It segments
+    // The default merges the fragments of one echo: every target stays, and 10 of the 18 false
+    // alarms are merged into another detection, 8 of them across a gap of seabed that only
+    // the regions' reach of 3 bridges, 4 only at 3 rather than 2 (docs/DETECTION.md, "One
+    // landmark per echo" and "A longer reach on side-scan"). It segments
     // each tile's data without its padding: on the whole tiles, the one that is 244 rows of
     // padding under 12 of data loses its mannequin ("No-data padding"). And it drops lines one
     // pixel thick: one tile's nadir line ("Lines one pixel thick").
     let recommended = ["recommended".parse().unwrap()];
     let counts = |overrides| score(overrides, &recommended).summary.rows[0][2..5].to_vec();
-    assert_eq!(counts(Default::default()), ["10", "0", "12"]);
+    assert_eq!(counts(Default::default()), ["10", "0", "8"]);
     let unmerged = sonar_detect::Overrides {
         merge_fraction: Some(None),
         ..Default::default()
@@ -91,16 +92,21 @@ fn the_mannequin_tiles_scored_side_by_side() {
         ..Default::default()
     };
     assert_eq!(counts(unreaching), ["10", "0", "16"]);
+    let fls_reach = sonar_detect::Overrides {
+        merge_reach: Some(sonar_detect::DEFAULT_MERGE_REACH),
+        ..Default::default()
+    };
+    assert_eq!(counts(fls_reach), ["10", "0", "12"]);
     let whole = sonar_detect::Overrides {
         crop_padding: Some(false),
         ..Default::default()
     };
-    assert_eq!(counts(whole), ["9", "1", "12"]);
+    assert_eq!(counts(whole), ["9", "1", "8"]);
     let any_thickness = sonar_detect::Overrides {
         min_thickness: Some(1),
         ..Default::default()
     };
-    assert_eq!(counts(any_thickness), ["10", "0", "13"]);
+    assert_eq!(counts(any_thickness), ["10", "0", "9"]);
 }
 
 fn error_of(images: &Path, masks: &Path) -> String {

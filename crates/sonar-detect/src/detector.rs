@@ -5,7 +5,7 @@ use crate::error::{Error, Result};
 use crate::extent::Extent;
 use crate::flatten::{FanLayout, flatten_range_bearing};
 use crate::fragments::{check_fraction, check_reach, merge_of};
-use crate::method::{DEFAULT_MERGE_REACH, Method, RuleDecision};
+use crate::method::{Method, RuleDecision};
 use crate::padding::DataWindow;
 use edge_morph::{Algorithm2Output, Algorithm2Params, Region, landmark_centroids};
 use image::GrayImage;
@@ -165,7 +165,7 @@ impl Detector {
             crop_padding: recipe.crop_padding,
             size_limits_m: None,
             merge_fraction: recipe.merge_fraction,
-            merge_reach: DEFAULT_MERGE_REACH,
+            merge_reach: recipe.merge_reach,
         }
     }
 
@@ -240,13 +240,17 @@ impl Detector {
 
     /// The same detector grouping fragments with each region reaching `reach` pixels into the
     /// seabed around it, so that fragments up to `2 · reach` pixels apart join whatever lies
-    /// between them ([`crate::merge_fragments`]); [`DEFAULT_MERGE_REACH`] unless set, at most
-    /// [`MAX_REACH`](crate::MAX_REACH). It matters only when fragments are merged.
+    /// between them ([`crate::merge_fragments`]); the method's own unless set
+    /// ([`DEFAULT_MERGE_REACH`](crate::DEFAULT_MERGE_REACH), or the default method's
+    /// [`RECOMMENDED_SSS_MERGE_REACH`](crate::RECOMMENDED_SSS_MERGE_REACH) on side-scan), at
+    /// most [`MAX_REACH`](crate::MAX_REACH). It matters only when fragments are merged.
     ///
     /// ```
-    /// use sonar_detect::{DEFAULT_MERGE_REACH, Detector, Method, Preset};
+    /// use sonar_detect::{DEFAULT_MERGE_REACH, RECOMMENDED_SSS_MERGE_REACH, Detector, Method, Preset};
     /// let d = Detector::new(Method::Recommended, Preset::Fls);
     /// assert_eq!(d.merge_reach(), DEFAULT_MERGE_REACH);
+    /// let sss = Detector::new(Method::Recommended, Preset::LowResSss);
+    /// assert_eq!(sss.merge_reach(), RECOMMENDED_SSS_MERGE_REACH);
     /// assert_eq!(d.with_merge_reach(0)?.merge_reach(), 0);
     /// assert!(d.with_merge_reach(100).is_err());
     /// # Ok::<(), sonar_detect::Error>(())

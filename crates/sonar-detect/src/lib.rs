@@ -55,8 +55,8 @@ pub use fragments::{MAX_REACH, merge_fragments};
 pub use georef::{Geometry, Georef};
 pub use method::{
     DEFAULT_MERGE_REACH, DEFAULT_MIN_CONTRAST, DEFAULT_MIN_THICKNESS, Method,
-    RECOMMENDED_FLS_MIN_CONTRAST, RECOMMENDED_FLS_OPEN_AREA, RECOMMENDED_MERGE_FRACTION, Recipe,
-    RuleDecision, SIZE_FREE_LIMIT_PER_MEGAPIXEL, Thresholded,
+    RECOMMENDED_FLS_MIN_CONTRAST, RECOMMENDED_FLS_OPEN_AREA, RECOMMENDED_MERGE_FRACTION,
+    RECOMMENDED_SSS_MERGE_REACH, Recipe, RuleDecision, SIZE_FREE_LIMIT_PER_MEGAPIXEL, Thresholded,
 };
 pub use mosaic::{Mosaic, mosaic};
 pub use padding::DataWindow;

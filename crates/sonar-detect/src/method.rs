@@ -128,7 +128,8 @@ impl Method {
     ///   merges the wreck with the seabed into one region of most of the channel), and local
     ///   contrast ≥ [`DEFAULT_MIN_CONTRAST`];
     /// - on both side-scan presets, fragments of one echo merged at
-    ///   [`RECOMMENDED_MERGE_FRACTION`], and only the [`crate::DataWindow`] of a tile
+    ///   [`RECOMMENDED_MERGE_FRACTION`] with a reach of [`RECOMMENDED_SSS_MERGE_REACH`]
+    ///   pixels (on `fls`, [`DEFAULT_MERGE_REACH`]), and only the [`crate::DataWindow`] of a tile
     ///   segmented (a tile past the end of a line is padded with 0, which a threshold takes for
     ///   the seabed);
     /// - on every preset, no landmark thinner than [`DEFAULT_MIN_THICKNESS`] pixels (a line one
@@ -150,6 +151,7 @@ impl Method {
             flatten: false,
             crop_padding: false,
             open_area: None,
+            merge_reach: DEFAULT_MERGE_REACH,
             landmark_factor: crate::LandmarkRule::PAPER_FACTOR,
             min_thickness: 1,
             min_contrast: None,
@@ -165,6 +167,7 @@ impl Method {
                 min_thickness: DEFAULT_MIN_THICKNESS,
                 min_contrast: Some(RECOMMENDED_FLS_MIN_CONTRAST),
                 merge_fraction: Some(RECOMMENDED_MERGE_FRACTION),
+                merge_reach: DEFAULT_MERGE_REACH,
             },
             (Method::Recommended, side_scan) => Recipe {
                 threshold: if side_scan == seg_otsu::Preset::HighResSss {
@@ -173,6 +176,7 @@ impl Method {
                     Method::MaxEntropy
                 },
                 crop_padding: true,
+                merge_reach: RECOMMENDED_SSS_MERGE_REACH,
                 min_thickness: DEFAULT_MIN_THICKNESS,
                 min_contrast: Some(DEFAULT_MIN_CONTRAST),
                 merge_fraction: Some(RECOMMENDED_MERGE_FRACTION),
@@ -194,7 +198,7 @@ impl Method {
             Method::Iterative => "DIPUM iterative threshold",
             Method::MaxEntropy => "Kapur maximum entropy",
             Method::Recommended => {
-                "the default: fls: range-bearing flattening, max-entropy, opening 200 px, contrast >= 1.25; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1, zero padding cropped; one landmark per echo (fragments merged at 0.6, reach 2 px)"
+                "the default: fls: range-bearing flattening, max-entropy, opening 200 px, contrast >= 1.25, merge reach 2 px; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1, zero padding cropped, merge reach 3 px; both: landmarks at least 4 px thick, one per echo (fragments merged at 0.6)"
             }
             Method::Isodata => "scikit-image isodata",
             Method::Li => "Li minimum cross entropy",
@@ -340,8 +344,16 @@ pub const RECOMMENDED_MERGE_FRACTION: f64 = 0.6;
 /// (docs/DETECTION.md, "Reaching across speckle dropouts"): from 0 to 2 the ARIS frames keep
 /// every target while their false alarms fall from 52 to 45, and the SDVDs tiles' from 17 to
 /// 13; at 3 the ARIS frames lose one. The synthetic ship's bow and stern stay apart up to 4
-/// (at 6 a part is lost).
+/// (at 6 a part is lost). The default method's reach on forward-looking frames, and every
+/// other method's when it merges.
 pub const DEFAULT_MERGE_REACH: usize = 2;
+
+/// The default method's reach on side-scan (docs/DETECTION.md, "A longer reach on
+/// side-scan"): on the SDVDs tiles 3 merges three more second hits on a mannequin into its
+/// first and drops a fourth false alarm beside one (12 → 8, every target kept), and 3 to 6
+/// score the same; the negatives, the Scotsman line and the synthetic scenes are unchanged
+/// at 3.
+pub const RECOMMENDED_SSS_MERGE_REACH: usize = 3;
 
 /// What a [`Method`] does with a preset ([`Method::recipe`]): everything
 /// [`crate::Detector::new`] takes from it.
@@ -367,6 +379,8 @@ pub struct Recipe {
     /// Detections that one echo joins are merged at this fraction
     /// ([`crate::merge_fragments`]).
     pub merge_fraction: Option<f64>,
+    /// How far each region reaches when fragments are grouped, pixels.
+    pub merge_reach: usize,
 }
 
 impl Default for Method {
@@ -431,14 +445,17 @@ mod tests {
         let text = Method::Recommended.description();
         for needle in [
             format!("opening {RECOMMENDED_FLS_OPEN_AREA} px"),
-            format!("contrast >= {RECOMMENDED_FLS_MIN_CONTRAST};"),
+            format!(
+                "contrast >= {RECOMMENDED_FLS_MIN_CONTRAST}, merge reach {DEFAULT_MERGE_REACH} px;"
+            ),
+            format!("at least {DEFAULT_MIN_THICKNESS} px thick"),
         ] {
             assert!(text.contains(&needle), "{needle:?} not in {text:?}");
         }
-        let side_scan = format!("contrast >= {DEFAULT_MIN_CONTRAST}, zero padding cropped;");
-        let merging = format!(
-            "(fragments merged at {RECOMMENDED_MERGE_FRACTION}, reach {DEFAULT_MERGE_REACH} px)"
+        let side_scan = format!(
+            "contrast >= {DEFAULT_MIN_CONTRAST}, zero padding cropped, merge reach {RECOMMENDED_SSS_MERGE_REACH} px;"
         );
+        let merging = format!("(fragments merged at {RECOMMENDED_MERGE_FRACTION})");
         assert!(text.contains(&side_scan), "{side_scan:?} not in {text:?}");
         assert!(
             text.ends_with(&merging),
