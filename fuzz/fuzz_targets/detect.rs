@@ -38,6 +38,9 @@ fuzz_target!(|data: &[u8]| {
                 r.area > 0 && r.max_x < grey.width() as usize && r.max_y < grey.height() as usize
             );
         }
+        // The contrast scores, when measured, are one finite number per region.
+        assert!(s.contrast.is_empty() || s.contrast.len() == s.regions.regions.len());
+        assert!(s.contrast.iter().all(|c| c.is_finite()), "{:?}", s.contrast);
         // A merged fragment points at a reported detection (the default merges them).
         for (k, into) in s.merged_into.iter().enumerate() {
             if let Some(j) = *into {
