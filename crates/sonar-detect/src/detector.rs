@@ -346,9 +346,9 @@ impl Detector {
     pub fn with_min_thickness(mut self, pixels: usize) -> Result<Self> {
         self.min_thickness = at_least_one(
             "minimum thickness",
-            pixels as u64,
+            pixels,
             "must be at least 1 pixel (1 lets every region through)",
-        )? as usize;
+        )?;
         Ok(self)
     }
 
@@ -600,8 +600,12 @@ impl Segmentation {
 }
 
 /// `value`, or [`Error::InvalidParameter`] naming `name` and saying `why` when it is 0.
-fn at_least_one(name: &'static str, value: u64, why: &'static str) -> Result<u64> {
-    if value == 0 {
+fn at_least_one<T: Copy + Default + PartialEq>(
+    name: &'static str,
+    value: T,
+    why: &'static str,
+) -> Result<T> {
+    if value == T::default() {
         Err(Error::InvalidParameter {
             name,
             value: 0.0,
@@ -702,7 +706,8 @@ mod tests {
             );
         }
         assert!(s.clutter.contains(&true) && s.clutter.contains(&false));
-        let measured = crate::local_contrast(&image, &s.regions.filled, &s.regions.regions, 8);
+        let (filled, regions) = (&s.regions.filled, &s.regions.regions);
+        let measured = crate::local_contrast(&image, filled, regions, crate::contrast::RING);
         assert_eq!(measured.unwrap(), s.contrast);
     }
 

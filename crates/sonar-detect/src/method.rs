@@ -350,7 +350,7 @@ pub const DEFAULT_MERGE_REACH: usize = 2;
 
 /// The default method's reach on side-scan (docs/DETECTION.md, "A longer reach on
 /// side-scan"): on the SDVDs tiles 3 merges three more second hits on a mannequin into its
-/// first and drops a fourth false alarm beside one (12 → 8, every target kept), and 3 to 6
+/// first and one more false alarm into another detection (12 → 8, every target kept), and 3 to 6
 /// score the same; the negatives, the Scotsman line and the synthetic scenes are unchanged
 /// at 3.
 pub const RECOMMENDED_SSS_MERGE_REACH: usize = 3;
