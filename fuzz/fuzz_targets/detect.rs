@@ -1,7 +1,9 @@
 //! Coverage-guided fuzzing of the whole detector on small images: decoding, the 8-bit mapping,
 //! every segmentation method and Algorithm 2. The first byte picks the method, the preset and
 //! a thread count: the image is segmented on one thread and in that many row bands, which
-//! must agree (the bands' borders are where a banded pass can go wrong).
+//! must agree (the bands' borders are where a banded pass can go wrong); one of its bits cuts
+//! the image to a forward-looking fan (zero outside a 30° sector whose apex lies below the
+//! image), which the default method on `fls` segments in range × bearing cells.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -19,9 +21,12 @@ fuzz_target!(|data: &[u8]| {
     let Ok(raster) = decode_raster(bytes, Path::new("<fuzz>"), &options) else {
         return;
     };
-    let Ok(grey) = raster_to_gray8(raster, &Gray8Mapping::default()) else {
+    let Ok(mut grey) = raster_to_gray8(raster, &Gray8Mapping::default()) else {
         return;
     };
+    if choice & 0x08 != 0 {
+        cut_to_fan(&mut grey);
+    }
     let method = Method::ALL[usize::from(choice) % Method::ALL.len()];
     let preset = Preset::ALL[usize::from(choice / 16) % Preset::ALL.len()];
     let detector = Detector::new(method, preset);
@@ -49,3 +54,16 @@ fuzz_target!(|data: &[u8]| {
         }
     }
 });
+
+/// `image` with every pixel outside a 30° fan zeroed: the apex half the image's height below
+/// its bottom centre, the far arc at the top, and the pixels inside at least 1 (a fan's pixels
+/// are its non-zero ones).
+fn cut_to_fan(image: &mut sonar_io::image::GrayImage) {
+    let (width, height) = (f64::from(image.width()), f64::from(image.height()));
+    let apex = (1.5 * height, width / 2.0);
+    for (x, y, p) in image.enumerate_pixels_mut() {
+        let (across, along) = (f64::from(x) - apex.1, apex.0 - f64::from(y));
+        let inside = across.atan2(along).abs() < 15f64.to_radians() && across.hypot(along) < apex.0;
+        p.0[0] = if inside { p.0[0].max(1) } else { 0 };
+    }
+}

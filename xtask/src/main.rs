@@ -104,6 +104,10 @@ struct EvaluateArgs {
     /// (false), instead of the method's own choice.
     #[arg(long)]
     crop_padding: Option<bool>,
+    /// Segment fan images in range × bearing cells (true) or in their pixels (false), instead
+    /// of the method's own choice.
+    #[arg(long)]
+    fan_cells: Option<bool>,
     /// Algorithm 2's area opening, pixels (landmarks are regions of at least 4 × it), instead
     /// of the method's own.
     #[arg(long)]
@@ -482,6 +486,7 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
             min_thickness: args.min_thickness,
             flatten: args.flatten,
             crop_padding: args.crop_padding,
+            fan_cells: args.fan_cells,
             min_contrast: args.min_contrast,
             min_shadow: args.min_shadow.map(|k| (direction, k)),
             size_limits_m: None,

@@ -69,6 +69,12 @@ pub struct DetectOptions {
     /// (false), instead of the method's own choice (the default method crops on side-scan).
     #[arg(long)]
     pub crop_padding: Option<bool>,
+    /// Beyond the paper: segment a fan image in range × bearing cells, one per pixel of
+    /// range, and draw the regions back onto it (true), or in its pixels (false), instead of
+    /// the method's own choice (no method uses cells unless told). Other images, ARIS
+    /// frames and Oculus pings (already range × bearing) are segmented as they are.
+    #[arg(long)]
+    pub fan_cells: Option<bool>,
     /// Landmarks are regions of at least this many times the area opening, instead of the
     /// method's own (the paper's 4; 1 for the default method on fls).
     #[arg(long)]
@@ -196,6 +202,7 @@ impl DetectOptions {
             min_thickness: self.min_thickness,
             flatten: self.flatten,
             crop_padding: self.crop_padding,
+            fan_cells: self.fan_cells,
             min_contrast: self.min_contrast,
             min_shadow: None,
             size_limits_m,

@@ -1,6 +1,7 @@
 //! Single-thread timings of the forward-looking default on an ARIS-sized fan (480 × 320, the
 //! apex 265 rows below it, as the ARIS frames of docs/DETECTION.md): the flattening alone, and
-//! the whole segmentation with and without it.
+//! the whole segmentation with and without it, and the default with its fan segmented in its
+//! pixels instead of range × bearing cells.
 //! Run: `cargo bench -p sonar-detect`.
 
 // criterion_group! and criterion_main! generate undocumented items.
@@ -45,6 +46,10 @@ fn forward_looking(c: &mut Criterion) {
         (
             "recommended",
             Detector::new(Method::Recommended, Preset::Fls),
+        ),
+        (
+            "recommended_in_pixels",
+            Detector::new(Method::Recommended, Preset::Fls).with_fan_cells(false),
         ),
     ] {
         group.bench_function(name, |b| {

@@ -1,5 +1,6 @@
 //! One image in, regions and landmarks out.
 
+use crate::cells::FanCells;
 use crate::contrast::{GreySums, Rejection};
 use crate::error::{Error, Result};
 use crate::extent::Extent;
@@ -68,6 +69,8 @@ pub struct Overrides {
     pub flatten: Option<bool>,
     /// No-data padding cropped before segmenting, or not ([`Detector::with_padding_cropped`]).
     pub crop_padding: Option<bool>,
+    /// Fans segmented in range × bearing cells, or in pixels ([`Detector::with_fan_cells`]).
+    pub fan_cells: Option<bool>,
     /// Local-contrast rejection ([`Detector::with_min_contrast`]).
     pub min_contrast: Option<f64>,
     /// Highlight–shadow pairing ([`Detector::with_min_shadow`]).
@@ -135,6 +138,8 @@ pub struct Detector {
     flatten: bool,
     /// Whether only the window of the image's non-zero pixels is segmented.
     crop_padding: bool,
+    /// Whether a Cartesian fan is segmented in range × bearing cells.
+    fan_cells: bool,
     /// Landmarks' largest extent on the seabed, m, when it is known: (smallest, largest).
     size_limits_m: Option<(f64, f64)>,
     /// Detections that one echo joins are merged at this fraction ([`crate::merge_fragments`]).
@@ -163,6 +168,7 @@ impl Detector {
             },
             flatten: recipe.flatten,
             crop_padding: recipe.crop_padding,
+            fan_cells: recipe.fan_cells,
             size_limits_m: None,
             merge_fraction: recipe.merge_fraction,
             merge_reach: recipe.merge_reach,
@@ -195,6 +201,9 @@ impl Detector {
         }
         if let Some(crop) = overrides.crop_padding {
             self = self.with_padding_cropped(crop);
+        }
+        if let Some(cells) = overrides.fan_cells {
+            self = self.with_fan_cells(cells);
         }
         if let Some(min) = overrides.min_contrast {
             self = self.with_min_contrast(min)?;
@@ -312,6 +321,44 @@ impl Detector {
     /// ([`Detector::with_padding_cropped`]).
     pub fn crops_padding(&self) -> bool {
         self.crop_padding
+    }
+
+    /// The same detector segmenting a Cartesian fan (an image that [`FanLayout::estimate`]
+    /// takes for one) in range × bearing cells (true), the sonar's own layout, or in its
+    /// pixels (false; any other image is segmented in its pixels either way). The cells are
+    /// one per pixel of range and as many bearings as make them as many as the fan's pixels;
+    /// each takes the fan's nearest pixel. Everything up to the merging of fragments runs on
+    /// the cells (flattened by rows and columns when [`Detector::flattens`]: a row is one
+    /// range), so the area opening counts cells, which are the same size for a speckle grain
+    /// at every range, where a fan's pixels are not; then every mask and region is drawn back
+    /// onto the fan, each pixel taking its cell's, and the landmark rule is judged in its
+    /// pixels. Measured in docs/DETECTION.md ("Segmenting fans in
+    /// range × bearing cells").
+    ///
+    /// ```
+    /// use sonar_detect::{Detector, Method, Preset};
+    /// // A 30° fan, its apex below a 320 × 240 image, with one bright object on it.
+    /// let fan = image::GrayImage::from_fn(320, 240, |x, y| {
+    ///     let (dx, dy) = (x as f64 - 160.0, 400.0 - y as f64);
+    ///     let inside = dx.abs() < dy * 0.268 && dx.hypot(dy) < 395.0;
+    ///     let object = (150..170).contains(&x) && (100..120).contains(&y);
+    ///     image::Luma([if !inside { 0 } else if object { 220 } else { 40 + (x * 7 + y * 13) as u8 % 3 }])
+    /// });
+    /// let detector = Detector::new(Method::MaxEntropy, Preset::Fls).with_fan_cells(true);
+    /// let s = detector.segment(&fan)?;
+    /// assert_eq!(s.regions.filled.width(), 320, "drawn back onto the fan");
+    /// let (x, y) = s.regions.regions[0].centroid();
+    /// assert!((x - 159.5).abs() < 2.0 && (y - 109.5).abs() < 2.0, "({x}, {y})");
+    /// # Ok::<(), sonar_detect::Error>(())
+    /// ```
+    pub fn with_fan_cells(mut self, cells: bool) -> Self {
+        self.fan_cells = cells;
+        self
+    }
+
+    /// Whether a fan is segmented in range × bearing cells ([`Detector::with_fan_cells`]).
+    pub fn segments_fans_in_cells(&self) -> bool {
+        self.fan_cells
     }
 
     /// The same detector with landmarks of at least `factor` times the area opening, instead
@@ -503,6 +550,20 @@ impl Detector {
 
     /// [`Detector::segment_laid_out`] on every pixel of `image`.
     fn segment_whole(&self, image: &GrayImage, layout: Option<FanLayout>) -> Result<Segmentation> {
+        if self.fan_cells {
+            let layout = layout.unwrap_or_else(|| FanLayout::estimate(image));
+            if let FanLayout::Fan { apex } = layout
+                && let Some(cells) = FanCells::of(image, apex)
+            {
+                let in_cells = Self {
+                    fan_cells: false,
+                    ..*self
+                };
+                let within =
+                    in_cells.segment_whole(&cells.unwarp(image), Some(FanLayout::Polar))?;
+                return Ok(cells.place(within, image));
+            }
+        }
         let flat = self.flatten.then(|| {
             let layout = layout.unwrap_or_else(|| FanLayout::estimate(image));
             flatten_range_bearing(image, layout)

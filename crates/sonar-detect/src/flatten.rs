@@ -84,7 +84,7 @@ impl FanLayout {
 
 /// `(row, first, last)` of every row with a non-zero pixel: its first and last non-zero
 /// columns (a fan's sides).
-fn fan_rows(image: &GrayImage) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+pub(crate) fn fan_rows(image: &GrayImage) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
     let width = image.width() as usize;
     image
         .as_raw()

@@ -33,6 +33,7 @@
 //! # Ok::<(), sonar_detect::Error>(())
 //! ```
 
+mod cells;
 pub mod contrast;
 mod detector;
 mod error;
@@ -45,6 +46,7 @@ mod method;
 mod mosaic;
 mod padding;
 
+pub use cells::FanCells;
 pub use contrast::{Rejection, ShadowDirection, local_contrast, shadow_contrast};
 pub use detector::{Detector, LandmarkRule, Overrides, Segmentation};
 pub use error::{Error, Result};

@@ -150,6 +150,7 @@ impl Method {
             threshold: self,
             flatten: false,
             crop_padding: false,
+            fan_cells: false,
             open_area: None,
             merge_reach: DEFAULT_MERGE_REACH,
             landmark_factor: crate::LandmarkRule::PAPER_FACTOR,
@@ -162,6 +163,7 @@ impl Method {
                 threshold: Method::MaxEntropy,
                 flatten: true,
                 crop_padding: false,
+                fan_cells: false,
                 open_area: Some(RECOMMENDED_FLS_OPEN_AREA),
                 landmark_factor: 1,
                 min_thickness: DEFAULT_MIN_THICKNESS,
@@ -367,6 +369,9 @@ pub struct Recipe {
     /// Whether only the window of an image's non-zero pixels is segmented, its no-data
     /// padding left out ([`crate::DataWindow`]).
     pub crop_padding: bool,
+    /// Whether a Cartesian fan is segmented in range × bearing cells and drawn back
+    /// ([`crate::Detector::with_fan_cells`]).
+    pub fan_cells: bool,
     /// Algorithm 2's area opening, pixels, when it is not the preset's `x`.
     pub open_area: Option<u64>,
     /// Landmarks are regions of at least this many times the opening (the paper's 4).

@@ -1,0 +1,537 @@
+//! A Cartesian fan segmented in the sonar's own range × bearing cells (beyond the paper).
+//!
+//! A fan image draws each beam wider the farther it reaches, so one speckle grain, one
+//! resolution cell, covers a fraction of a pixel near the apex and several pixels at the far
+//! arc, and an area opening counted in pixels removes near grains and keeps far ones. Redrawn
+//! as range × bearing, every grain has the same size in cells at every range, as it has in the
+//! sonar's own frame. [`FanCells`] is that redrawing: one row per pixel of range, as many
+//! bearings as make the cells as many as the fan's pixels (so an opening in cells is as large
+//! as the same opening in pixels at the fan's mean range), each cell the fan's nearest pixel.
+//! Its segmentation is drawn back onto the fan, each pixel taking its cell's.
+//!
+//! Measured on the 40 ARIS frames (docs/DETECTION.md, "Segmenting fans in range × bearing
+//! cells").
+
+use crate::Segmentation;
+use crate::flatten::fan_rows;
+use edge_morph::{Connectivity, Mask, Region, label};
+use image::GrayImage;
+
+/// The range × bearing cells of one Cartesian fan: rows of equal range (row 0 the nearest),
+/// columns of equal bearing (column 0 the right-most, as an ARIS frame stores its beams).
+///
+/// ```
+/// use sonar_detect::{FanCells, FanLayout};
+/// // A 30° fan reaching 195 pixels from its apex, 100 pixels below a 200 × 100 image.
+/// let fan = image::GrayImage::from_fn(200, 100, |x, y| {
+///     let (dx, dy) = (x as f64 - 100.0, 200.0 - y as f64);
+///     image::Luma([if dx.abs() < dy * 0.27 && dx.hypot(dy) < 195.0 { 90 } else { 0 }])
+/// });
+/// let FanLayout::Fan { apex } = FanLayout::estimate(&fan) else { panic!("a fan") };
+/// let cells = FanCells::of(&fan, apex).expect("a fan with range and bearing");
+/// let (bearings, rows) = cells.dimensions();
+/// assert_eq!(rows, 94, "ranges from 101 (the bottom row's middle) to about 195");
+/// let pixels = fan.pixels().filter(|p| p.0[0] > 0).count() as f64;
+/// assert!((f64::from(bearings * rows) / pixels - 1.0).abs() < 0.02, "as many cells as pixels");
+/// assert!(cells.unwarp(&fan).pixels().all(|p| p.0[0] == 90), "every cell on the fan");
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FanCells {
+    /// The fan's apex, (row, column) in pixels.
+    apex: (f64, f64),
+    /// Range of the nearest non-zero pixel, pixels: where row 0 begins.
+    near: f64,
+    /// Range of one row, pixels.
+    range_step: f64,
+    /// Bearing of the right-most non-zero pixel, radians (positive to the right of the axis
+    /// pointing up from the apex): where column 0 begins.
+    rightmost: f64,
+    /// Angle of one bearing column, radians.
+    bearing_step: f64,
+    rows: usize,
+    bearings: usize,
+}
+
+/// What a fan's non-zero pixels span about its apex.
+struct Span {
+    near: f64,
+    far: f64,
+    leftmost: f64,
+    rightmost: f64,
+}
+
+impl FanCells {
+    /// The cells the default method segments a fan in: one row per pixel of range, and as
+    /// many bearings as make the cells as many as the fan's pixels (`rows × bearings =
+    /// span·(far² − near²)/2`), so a cell is one pixel at the fan's mean range. `None` as
+    /// for [`FanCells::with_grid`].
+    pub fn of(image: &GrayImage, apex: (f64, f64)) -> Option<Self> {
+        let span = Span::of(image, apex)?;
+        let bearings = (span.rightmost - span.leftmost) * (span.far + span.near) / 2.0;
+        let limit = 4.0 * f64::from(image.width() + image.height());
+        if !(1.0..=limit).contains(&bearings.round()) {
+            return None;
+        }
+        Self::with_grid(image, apex, bearings.round() as usize, 1.0)
+    }
+
+    /// The cells of the fan with `apex` (row, column) in `image`, whose non-zero pixels are
+    /// the fan: `bearings` equal columns between its outermost bearings, rows of
+    /// `range_step` pixels from its nearest range to its farthest. `None` when the fan spans
+    /// less than one row or no bearing, when `bearings` is 0 or `range_step` not above 0, or
+    /// for a fan that does not open upward from its apex (bearings beyond ±90°).
+    pub fn with_grid(
+        image: &GrayImage,
+        apex: (f64, f64),
+        bearings: usize,
+        range_step: f64,
+    ) -> Option<Self> {
+        let span = Span::of(image, apex)?;
+        let rows = ((span.far - span.near) / range_step).floor();
+        let limit = 4.0 * f64::from(image.width() + image.height()) / range_step.min(1.0);
+        let usable = range_step > 0.0 && bearings > 0 && rows >= 1.0 && rows <= limit;
+        usable.then(|| Self {
+            apex,
+            near: span.near,
+            range_step,
+            rightmost: span.rightmost,
+            bearing_step: (span.rightmost - span.leftmost) / bearings as f64,
+            rows: rows as usize,
+            bearings,
+        })
+    }
+
+    /// (bearings, rows): the width and height of [`FanCells::unwarp`]'s frame.
+    pub fn dimensions(&self) -> (u32, u32) {
+        (self.bearings as u32, self.rows as u32)
+    }
+
+    /// For each cell, row-major, the row-major index of the pixel of `image` it takes: the
+    /// one nearest the cell's centre among the four around it that lie on the fan (non-zero),
+    /// or the nearest of the four when none does. Cells at the fan's straight sides and arcs
+    /// have centres between a fan pixel and the zero border; they take the fan's pixel.
+    pub fn sources(&self, image: &GrayImage) -> Vec<usize> {
+        let (width, height) = (image.width() as usize, image.height() as usize);
+        let raw = image.as_raw();
+        let (x_max, y_max) = ((width - 1) as f64, (height - 1) as f64);
+        let directions: Vec<(f64, f64)> = (0..self.bearings)
+            .map(|column| (self.rightmost - (column as f64 + 0.5) * self.bearing_step).sin_cos())
+            .collect();
+        let mut sources = Vec::with_capacity(self.rows * self.bearings);
+        for row in 0..self.rows {
+            let range = self.near + (row as f64 + 0.5) * self.range_step;
+            sources.extend(directions.iter().map(|&(sin, cos)| {
+                let x = (self.apex.1 + range * sin).clamp(0.0, x_max);
+                let y = (self.apex.0 - range * cos).clamp(0.0, y_max);
+                // Both are at least 0: adding ½ and truncating rounds them.
+                let nearest = (y + 0.5) as usize * width + (x + 0.5) as usize;
+                if raw[nearest] > 0 {
+                    return nearest;
+                }
+                // The centre lies between the fan and its zero border: the nearest of the
+                // four pixels around it that is on the fan.
+                let (x0, y0) = (x.floor() as usize, y.floor() as usize);
+                [(0, 0), (1, 0), (0, 1), (1, 1)]
+                    .into_iter()
+                    .map(|(dx, dy)| ((x0 + dx).min(width - 1), (y0 + dy).min(height - 1)))
+                    .filter(|&(px, py)| raw[py * width + px] > 0)
+                    .min_by(|a, b| {
+                        let d = |&(px, py): &(usize, usize)| {
+                            (px as f64 - x).powi(2) + (py as f64 - y).powi(2)
+                        };
+                        d(a).total_cmp(&d(b))
+                    })
+                    .map_or(nearest, |(px, py)| py * width + px)
+            }));
+        }
+        sources
+    }
+
+    /// The fan redrawn in cells: [`FanCells::dimensions`], each cell its pixel of
+    /// [`FanCells::sources`].
+    pub fn unwarp(&self, image: &GrayImage) -> GrayImage {
+        let raw = image.as_raw();
+        let values = self.sources(image).into_iter().map(|i| raw[i]).collect();
+        GrayImage::from_raw(self.bearings as u32, self.rows as u32, values)
+            .expect("one value per cell")
+    }
+
+    /// For each pixel of `image`, row-major, the cell it lies in (row-major in the cells), for
+    /// the fan's pixels (each row's from its first non-zero pixel to its last) that lie in
+    /// one; [`NO_CELL`] for the others. A pixel's row is its range's, `⌊(range − near) / range_step⌋`; its column is found
+    /// by walking each row from left to right against the tangents of the columns' edges
+    /// (the bearing grows along a row), with no arctangent per pixel.
+    fn pixel_cells(&self, image: &GrayImage) -> Vec<u32> {
+        let width = image.width() as usize;
+        let mut cells = vec![NO_CELL; width * image.height() as usize];
+        // Column c holds the tangents in (edges[c + 1], edges[c]]: decreasing, finite, since
+        // an upward fan's bearings lie within ±90°.
+        let edges: Vec<f64> = (0..=self.bearings)
+            .map(|c| (self.rightmost - c as f64 * self.bearing_step).tan())
+            .collect();
+        for (y, first, last) in fan_rows(image) {
+            let along = self.apex.0 - y as f64;
+            if along <= 0.0 {
+                continue; // level with the apex or below it: no bearing of the fan
+            }
+            let tangent = |x: usize| (x as f64 - self.apex.1) / along;
+            // The first column whose lower edge lies below the first pixel's tangent.
+            let mut column = edges[1..].partition_point(|&edge| edge >= tangent(first));
+            for x in first..=last {
+                let t = tangent(x);
+                while column > 0 && t > edges[column] {
+                    column -= 1;
+                }
+                let across = x as f64 - self.apex.1;
+                let range = (across * across + along * along).sqrt();
+                let row = ((range - self.near) / self.range_step).floor();
+                let inside = t <= edges[0]
+                    && t > edges[self.bearings]
+                    && (0.0..self.rows as f64).contains(&row);
+                if inside {
+                    cells[y * width + x] = (row as usize * self.bearings + column) as u32;
+                }
+            }
+        }
+        cells
+    }
+
+    /// `within`, the segmentation of [`FanCells::unwarp`]'s cells, drawn back onto the fan
+    /// `image`: every mask and region in the fan's pixels (each pixel of the fan, from each
+    /// row's first non-zero pixel to its last, takes its cell's; the zero border none), the
+    /// regions in raster order of their first pixel, as everywhere else. The landmark rule
+    /// is then judged in the fan's pixels. A region that covers no pixel (a few cells near
+    /// the apex, where cells are smaller than pixels) is left out, and a fragment merged into
+    /// a region that is left out or is no detection in the fan stands alone.
+    pub(crate) fn place(&self, mut within: Segmentation, image: &GrayImage) -> Segmentation {
+        let (width, height) = (image.width() as usize, image.height() as usize);
+        let cells = self.pixel_cells(image);
+        // Each cell region's pixels, by the labels of the cells' final mask (the order of
+        // Algorithm 2's regions: raster order of first cell, 8-connected).
+        let labels = label(within.regions.filled.view(), Connectivity::Eight);
+        let out = &mut within.regions;
+        let masks = [
+            &mut out.opened,
+            &mut out.bridged,
+            &mut out.dilated,
+            &mut out.filled,
+        ];
+        let mut drawn = [0, 1, 2, 3].map(|_| vec![0u8; width * height]);
+        for (i, &c) in cells.iter().enumerate().filter(|(_, c)| **c != NO_CELL) {
+            for (pixels, mask) in drawn.iter_mut().zip(&masks) {
+                pixels[i] = mask.as_bytes()[c as usize];
+            }
+        }
+        for (mask, pixels) in masks.into_iter().zip(drawn) {
+            *mask = Mask::from_bytes(width, height, pixels).expect("one byte per pixel");
+        }
+        let mut order = Vec::new();
+        let mut placed: Vec<Option<Region>> = vec![None; labels.regions.len()];
+        for (i, &cell) in cells.iter().enumerate() {
+            let k = if cell == NO_CELL {
+                0
+            } else {
+                labels.labels[cell as usize]
+            };
+            if k == 0 {
+                continue;
+            }
+            let (x, y) = (i % width, i / width);
+            let region = placed[k as usize - 1].get_or_insert_with(|| {
+                order.push(k as usize - 1);
+                Region {
+                    area: 0,
+                    sum_x: 0,
+                    sum_y: 0,
+                    min_x: x,
+                    min_y: y,
+                    max_x: x,
+                    max_y: y,
+                    first_pixel_column_major: (x, y),
+                }
+            });
+            region.area += 1;
+            region.sum_x += x as u64;
+            region.sum_y += y as u64;
+            region.min_x = region.min_x.min(x);
+            region.max_x = region.max_x.max(x);
+            region.max_y = y;
+            region.first_pixel_column_major = region.first_pixel_column_major.min((x, y));
+        }
+        let mut new_index = vec![None; placed.len()];
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old] = Some(new);
+        }
+        let s = &mut within;
+        s.clutter = in_order(&order, &s.clutter);
+        s.contrast = in_order(&order, &s.contrast);
+        s.merged_into = in_order(&order, &s.merged_into)
+            .into_iter()
+            .map(|into| into.and_then(|j| new_index[j]))
+            .collect();
+        s.regions.regions = order.iter().filter_map(|&k| placed[k]).collect();
+        let detections: Vec<bool> = (0..s.regions.regions.len())
+            .map(|j| s.is_detection(j))
+            .collect();
+        for into in &mut s.merged_into {
+            *into = into.filter(|&j| detections[j]);
+        }
+        within
+    }
+}
+
+impl Span {
+    /// The ranges and bearings of `image`'s non-zero pixels about `apex`: `None` when there
+    /// is none, or when the fan does not open upward (a bearing beyond ±90°) or spans no
+    /// bearing.
+    fn of(image: &GrayImage, apex: (f64, f64)) -> Option<Self> {
+        let mut span = Span {
+            near: f64::INFINITY,
+            far: 0.0,
+            leftmost: f64::INFINITY,
+            rightmost: f64::NEG_INFINITY,
+        };
+        // Along a row, the bearing grows with the column and the range is least at the
+        // apex's column: each row's first and last non-zero pixels bound both.
+        for (row, first, last) in fan_rows(image) {
+            let y = row as f64;
+            let closest = apex.1.clamp(first as f64, last as f64);
+            for x in [first as f64, last as f64, closest] {
+                let (range, bearing) = range_bearing(apex, x, y);
+                span.near = span.near.min(range);
+                span.far = span.far.max(range);
+                span.leftmost = span.leftmost.min(bearing);
+                span.rightmost = span.rightmost.max(bearing);
+            }
+        }
+        let half_turn = std::f64::consts::FRAC_PI_2;
+        let upward = span.leftmost >= -half_turn && span.rightmost <= half_turn;
+        (upward && span.rightmost > span.leftmost && span.far.is_finite()).then_some(span)
+    }
+}
+
+/// [`FanCells::pixel_cells`] of a pixel in no cell.
+const NO_CELL: u32 = u32::MAX;
+
+/// `values` (one per region, or none) in `order`.
+fn in_order<T: Copy>(order: &[usize], values: &[T]) -> Vec<T> {
+    if values.is_empty() {
+        Vec::new()
+    } else {
+        order.iter().map(|&k| values[k]).collect()
+    }
+}
+
+/// Range (pixels) and bearing (radians, positive to the right of the axis pointing up from
+/// the apex) of pixel (x, y).
+fn range_bearing(apex: (f64, f64), x: f64, y: f64) -> (f64, f64) {
+    let (across, along) = (x - apex.1, apex.0 - y);
+    (across.hypot(along), across.atan2(along))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Detector, Method, Preset};
+    use edge_morph::regions;
+    use image::Luma;
+    use proptest::prelude::*;
+
+    /// A 30° fan opening upward in a 320 × 240 image, its apex 160 rows below the bottom
+    /// and its far arc 395 pixels from it, a seabed of 40–42, and `objects` (boxes
+    /// x0..x1 × y0..y1) at 220.
+    fn fan(objects: &[(u32, u32, u32, u32)]) -> GrayImage {
+        GrayImage::from_fn(320, 240, |x, y| {
+            let (dx, dy) = (f64::from(x) - 160.0, 400.0 - f64::from(y));
+            let inside = dx.abs() < dy * 0.268 && dx.hypot(dy) < 395.0;
+            let object = objects
+                .iter()
+                .any(|&(x0, x1, y0, y1)| (x0..x1).contains(&x) && (y0..y1).contains(&y));
+            Luma([match (inside, object) {
+                (false, _) => 0,
+                (true, true) => 220,
+                (true, false) => 40 + ((x * 7 + y * 13) % 3) as u8,
+            }])
+        })
+    }
+
+    fn cells_of(image: &GrayImage) -> FanCells {
+        let crate::FanLayout::Fan { apex } = crate::FanLayout::estimate(image) else {
+            panic!("a fan");
+        };
+        FanCells::of(image, apex).expect("cells")
+    }
+
+    #[test]
+    fn the_cells_are_as_many_as_the_fans_pixels() {
+        let image = fan(&[]);
+        let cells = cells_of(&image);
+        let pixels = image.pixels().filter(|p| p.0[0] > 0).count() as f64;
+        let count = (cells.rows * cells.bearings) as f64;
+        assert!(
+            (count / pixels - 1.0).abs() < 0.02,
+            "{count} cells, {pixels} pixels"
+        );
+        assert_eq!(
+            cells.unwarp(&image).dimensions(),
+            (cells.bearings as u32, cells.rows as u32)
+        );
+    }
+
+    #[test]
+    fn each_pixel_lies_in_the_cell_drawn_from_it_or_one_beside() {
+        // Cells take their centre's nearest pixel, so a pixel and its cell are at most about
+        // a cell apart.
+        let image = fan(&[]);
+        let cells = cells_of(&image);
+        let pixel_cells = cells.pixel_cells(&image);
+        for (x, y, _) in image.enumerate_pixels().filter(|(_, _, p)| p.0[0] > 0) {
+            let c = pixel_cells[(y * image.width() + x) as usize] as usize;
+            if c == NO_CELL as usize {
+                continue;
+            }
+            let (row, column) = ((c / cells.bearings) as f64, (c % cells.bearings) as f64);
+            let range = cells.near + row + 0.5;
+            let bearing = cells.rightmost - (column + 0.5) * cells.bearing_step;
+            let (cx, cy) = (
+                cells.apex.1 + range * bearing.sin(),
+                cells.apex.0 - range * bearing.cos(),
+            );
+            let apart = (cx - f64::from(x)).hypot(cy - f64::from(y));
+            assert!(
+                apart < 1.5,
+                "pixel ({x}, {y}) and its cell are {apart} apart"
+            );
+        }
+    }
+
+    #[test]
+    fn regions_are_drawn_back_as_the_fans_own_regions_with_their_scores() {
+        let objects = [
+            (100, 120, 60, 80),
+            (150, 175, 100, 118),
+            (140, 160, 200, 215),
+        ];
+        let image = fan(&objects);
+        let detector = Detector::new(Method::Otsu, Preset::Fls)
+            .with_fan_cells(true)
+            .with_min_contrast(1.0)
+            .unwrap()
+            .with_fragment_merging(Some(0.6))
+            .unwrap();
+        let s = detector.segment(&image).unwrap();
+        // Separate objects: labelling the drawn-back mask gives the same regions, in the same
+        // (raster) order, with the same sums and boxes.
+        assert_eq!(
+            s.regions.regions,
+            regions(s.regions.filled.view(), Connectivity::Eight)
+        );
+        assert_eq!(s.regions.regions.len(), objects.len());
+        assert_eq!(s.contrast.len(), objects.len());
+        assert_eq!(s.merged_into, vec![None; objects.len()]);
+        for (region, &(x0, x1, y0, y1)) in s.regions.regions.iter().zip(&objects) {
+            let (cx, cy) = region.centroid();
+            let centre = (f64::from(x0 + x1 - 1) / 2.0, f64::from(y0 + y1 - 1) / 2.0);
+            assert!(
+                (cx - centre.0).abs() < 1.5 && (cy - centre.1).abs() < 1.5,
+                "{region:?}"
+            );
+        }
+        assert!(
+            s.contrast
+                .iter()
+                .all(|&c| c > crate::RECOMMENDED_FLS_MIN_CONTRAST)
+        );
+    }
+
+    #[test]
+    fn images_that_are_no_fan_are_segmented_in_their_pixels() {
+        let frame = GrayImage::from_fn(64, 48, |x, y| {
+            Luma([if (20..30).contains(&x) && (10..20).contains(&y) {
+                200
+            } else {
+                30 + (x % 5) as u8
+            }])
+        });
+        let detector = Detector::new(Method::Recommended, Preset::Fls);
+        assert_eq!(
+            detector.with_fan_cells(true).segment(&frame).unwrap(),
+            detector.with_fan_cells(false).segment(&frame).unwrap()
+        );
+    }
+
+    #[test]
+    fn a_fan_without_range_or_bearing_has_no_cells() {
+        let mut dot = GrayImage::new(9, 9);
+        dot.put_pixel(4, 4, Luma([9]));
+        assert_eq!(FanCells::of(&dot, (20.0, 4.0)), None);
+        assert_eq!(FanCells::of(&GrayImage::new(9, 9), (20.0, 4.0)), None);
+        // A fan opening downward (its apex above the image) is not one this redraws.
+        assert_eq!(FanCells::of(&fan(&[]), (-50.0, 160.0)), None);
+    }
+
+    /// `image` with every pixel outside a 30° fan zeroed (its apex half the image's height
+    /// below the bottom centre, its far arc at the top) and every pixel inside at least 1.
+    fn cut_to_fan(image: &mut GrayImage) {
+        let (width, height) = (f64::from(image.width()), f64::from(image.height()));
+        let apex = (1.5 * height, width / 2.0);
+        for (x, y, p) in image.enumerate_pixels_mut() {
+            let (across, along) = (f64::from(x) - apex.1, apex.0 - f64::from(y));
+            let inside =
+                across.atan2(along).abs() < 15f64.to_radians() && across.hypot(along) < apex.0;
+            p.0[0] = if inside { p.0[0].max(1) } else { 0 };
+        }
+    }
+
+    proptest! {
+        /// Whatever a fan holds, its segmentation in cells comes back as one of the fan: the
+        /// regions on the fan's pixels and covering the final mask exactly, one score each,
+        /// and every merged fragment pointing at a detection.
+        #[test]
+        fn any_fan_comes_back_as_a_segmentation_of_the_fan(
+            seed in 0u64..1000,
+            blobs in prop::collection::vec((0u32..90, 0u32..56, 120u8..=255), 0..6),
+            open_area in 1u64..80,
+        ) {
+            let mut image = test_fixtures::sonar_like_image(96, 64, seed);
+            for (bx, by, level) in blobs {
+                for (px, py) in (bx..bx + 6).flat_map(|px| (by..by + 8).map(move |py| (px, py))) {
+                    image.put_pixel(px, py, Luma([level]));
+                }
+            }
+            cut_to_fan(&mut image);
+            let layout = crate::FanLayout::estimate(&image);
+            let crate::FanLayout::Fan { apex } = layout else {
+                return Err(TestCaseError::fail(format!("no fan: {layout:?}")));
+            };
+            prop_assert!(FanCells::of(&image, apex).is_some(), "segmented in cells");
+            let detector = Detector::new(Method::Recommended, Preset::Fls)
+                .with_fan_cells(true)
+                .with_open_area(open_area)
+                .unwrap();
+            let s = detector.segment(&image).unwrap();
+            let spans: Vec<Option<(usize, usize)>> = {
+                let mut spans = vec![None; 64];
+                for (row, first, last) in fan_rows(&image) {
+                    spans[row] = Some((first, last));
+                }
+                spans
+            };
+            let filled = s.regions.filled.as_bytes();
+            for (i, _) in filled.iter().enumerate().filter(|(_, b)| **b != 0) {
+                let (x, y) = (i % 96, i / 96);
+                prop_assert!(spans[y].is_some_and(|(first, last)| (first..=last).contains(&x)));
+            }
+            let areas: u64 = s.regions.regions.iter().map(|r| r.area).sum();
+            prop_assert_eq!(areas, filled.iter().filter(|b| **b != 0).count() as u64);
+            let n = s.regions.regions.len();
+            prop_assert!(s.regions.regions.iter().all(|r| r.area > 0 && r.max_x < 96 && r.max_y < 64));
+            prop_assert_eq!((s.clutter.len(), s.contrast.len(), s.merged_into.len()), (n, n, n));
+            for (k, into) in s.merged_into.iter().enumerate() {
+                if let Some(j) = *into {
+                    prop_assert!(j != k && s.is_detection(j));
+                }
+            }
+        }
+    }
+}
