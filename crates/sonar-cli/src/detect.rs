@@ -71,7 +71,7 @@ pub struct DetectOptions {
     pub crop_padding: Option<bool>,
     /// Beyond the paper: segment a fan image in range × bearing cells, one per pixel of
     /// range, and draw the regions back onto it (true), or in its pixels (false), instead of
-    /// the method's own choice (no method uses cells unless told). Other images, ARIS
+    /// the method's own choice (the default method uses cells on fls). Other images, ARIS
     /// frames and Oculus pings (already range × bearing) are segmented as they are.
     #[arg(long)]
     pub fan_cells: Option<bool>,

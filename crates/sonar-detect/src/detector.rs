@@ -332,7 +332,7 @@ impl Detector {
     /// range), so the area opening counts cells, which are the same size for a speckle grain
     /// at every range, where a fan's pixels are not; then every mask and region is drawn back
     /// onto the fan, each pixel taking its cell's, and the landmark rule is judged in its
-    /// pixels. Measured in docs/DETECTION.md ("Segmenting fans in
+    /// pixels. The default method does this on `fls` (docs/DETECTION.md, "Segmenting fans in
     /// range × bearing cells").
     ///
     /// ```

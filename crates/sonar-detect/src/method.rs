@@ -163,7 +163,7 @@ impl Method {
                 threshold: Method::MaxEntropy,
                 flatten: true,
                 crop_padding: false,
-                fan_cells: false,
+                fan_cells: true,
                 open_area: Some(RECOMMENDED_FLS_OPEN_AREA),
                 landmark_factor: 1,
                 min_thickness: DEFAULT_MIN_THICKNESS,
@@ -200,7 +200,7 @@ impl Method {
             Method::Iterative => "DIPUM iterative threshold",
             Method::MaxEntropy => "Kapur maximum entropy",
             Method::Recommended => {
-                "the default: fls: range-bearing flattening, max-entropy, opening 200 px, contrast >= 1.25, merge reach 2 px; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1, zero padding cropped, merge reach 3 px; both: landmarks at least 4 px thick, one per echo (fragments merged at 0.6)"
+                "the default: fls: range-bearing flattening, a fan segmented in range x bearing cells (one per pixel of range), max-entropy, opening 200 px (cells, on a fan), contrast >= 1.25, merge reach 2 px; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1, zero padding cropped, merge reach 3 px; both: landmarks at least 4 px thick, one per echo (fragments merged at 0.6)"
             }
             Method::Isodata => "scikit-image isodata",
             Method::Li => "Li minimum cross entropy",
@@ -318,10 +318,13 @@ pub const DEFAULT_MIN_CONTRAST: f64 = 1.0;
 /// line at the edge of an SDVDs tile, and nothing else; any limit from 3 to 8 does the same.
 pub const DEFAULT_MIN_THICKNESS: usize = 4;
 
-/// The default method's area opening on forward-looking frames, pixels; every region it leaves
-/// is a landmark. Chosen with [`RECOMMENDED_FLS_MIN_CONTRAST`] on the 40 visible ARIS frames
-/// (docs/DETECTION.md, "With the reach, the opening and the contrast again"): 160 keeps more
-/// targets with more false alarms, 240 and 280 lose targets.
+/// The default method's area opening on forward-looking frames, pixels, or range × bearing
+/// cells on a fan (as many as its pixels: [`crate::Detector::with_fan_cells`]); every region
+/// it leaves is a landmark. Chosen with [`RECOMMENDED_FLS_MIN_CONTRAST`] on the 40 visible ARIS
+/// frames in their pixels (docs/DETECTION.md, "With the reach, the opening and the contrast
+/// again"): 160 keeps more targets with more false alarms, 240 and 280 lose targets; kept when
+/// the fans went to cells, where it scores the same way ("Segmenting fans in range × bearing
+/// cells").
 pub const RECOMMENDED_FLS_OPEN_AREA: u64 = 200;
 
 /// The default method's local-contrast limit on forward-looking frames, in seabed spreads
