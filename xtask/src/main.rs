@@ -128,7 +128,7 @@ struct EvaluateArgs {
     #[arg(long)]
     no_merge: bool,
     /// When fragments are merged: how far each region reaches into the seabed around it,
-    /// pixels, instead of the method's own (2; recommended on side-scan: 3).
+    /// pixels, instead of the method's own (2; recommended on side-scan: 3, on fls: 4).
     #[arg(long)]
     merge_reach: Option<usize>,
     /// A class id not to count as a part (repeat for several), e.g. a tank wall.

@@ -95,8 +95,8 @@ pub struct DetectOptions {
     #[arg(long)]
     pub no_merge: bool,
     /// When fragments are merged: each region reaches this many pixels into the seabed around
-    /// it, so that fragments up to twice this apart join [default: 2, and 3 for the default
-    /// method on side-scan; at most 32].
+    /// it, so that fragments up to twice this apart join [default: 2; for the default method
+    /// 3 on side-scan and 4 on fls, cells on a fan; at most 32].
     #[arg(long)]
     pub merge_reach: Option<usize>,
     /// Beyond the paper: where the pixel size is known (XTF, ARIS, Oculus), report only regions

@@ -251,13 +251,14 @@ impl Detector {
     /// seabed around it, so that fragments up to `2 · reach` pixels apart join whatever lies
     /// between them ([`crate::merge_fragments`]); the method's own unless set
     /// ([`DEFAULT_MERGE_REACH`](crate::DEFAULT_MERGE_REACH), or the default method's
+    /// [`RECOMMENDED_FLS_MERGE_REACH`](crate::RECOMMENDED_FLS_MERGE_REACH) on `fls` and
     /// [`RECOMMENDED_SSS_MERGE_REACH`](crate::RECOMMENDED_SSS_MERGE_REACH) on side-scan), at
     /// most [`MAX_REACH`](crate::MAX_REACH). It matters only when fragments are merged.
     ///
     /// ```
-    /// use sonar_detect::{DEFAULT_MERGE_REACH, RECOMMENDED_SSS_MERGE_REACH, Detector, Method, Preset};
+    /// use sonar_detect::{RECOMMENDED_FLS_MERGE_REACH, RECOMMENDED_SSS_MERGE_REACH, Detector, Method, Preset};
     /// let d = Detector::new(Method::Recommended, Preset::Fls);
-    /// assert_eq!(d.merge_reach(), DEFAULT_MERGE_REACH);
+    /// assert_eq!(d.merge_reach(), RECOMMENDED_FLS_MERGE_REACH);
     /// let sss = Detector::new(Method::Recommended, Preset::LowResSss);
     /// assert_eq!(sss.merge_reach(), RECOMMENDED_SSS_MERGE_REACH);
     /// assert_eq!(d.with_merge_reach(0)?.merge_reach(), 0);

@@ -129,7 +129,7 @@ impl Method {
     ///   contrast ≥ [`DEFAULT_MIN_CONTRAST`];
     /// - on both side-scan presets, fragments of one echo merged at
     ///   [`RECOMMENDED_MERGE_FRACTION`] with a reach of [`RECOMMENDED_SSS_MERGE_REACH`]
-    ///   pixels (on `fls`, [`DEFAULT_MERGE_REACH`]), and only the [`crate::DataWindow`] of a tile
+    ///   pixels (on `fls`, [`RECOMMENDED_FLS_MERGE_REACH`]), and only the [`crate::DataWindow`] of a tile
     ///   segmented (a tile past the end of a line is padded with 0, which a threshold takes for
     ///   the seabed);
     /// - on every preset, no landmark thinner than [`DEFAULT_MIN_THICKNESS`] pixels (a line one
@@ -169,7 +169,7 @@ impl Method {
                 min_thickness: DEFAULT_MIN_THICKNESS,
                 min_contrast: Some(RECOMMENDED_FLS_MIN_CONTRAST),
                 merge_fraction: Some(RECOMMENDED_MERGE_FRACTION),
-                merge_reach: DEFAULT_MERGE_REACH,
+                merge_reach: RECOMMENDED_FLS_MERGE_REACH,
             },
             (Method::Recommended, side_scan) => Recipe {
                 threshold: if side_scan == seg_otsu::Preset::HighResSss {
@@ -200,7 +200,7 @@ impl Method {
             Method::Iterative => "DIPUM iterative threshold",
             Method::MaxEntropy => "Kapur maximum entropy",
             Method::Recommended => {
-                "the default: fls: range-bearing flattening, a fan segmented in range x bearing cells (one per pixel of range), max-entropy, opening 200 px (cells, on a fan), contrast >= 1.25, merge reach 2 px; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1, zero padding cropped, merge reach 3 px; both: landmarks at least 4 px thick, one per echo (fragments merged at 0.6)"
+                "the default: fls: range-bearing flattening, a fan segmented in range x bearing cells (one per pixel of range), max-entropy, opening 200 px (cells, on a fan), contrast >= 1.25, merge reach 4 px; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1, zero padding cropped, merge reach 3 px; both: landmarks at least 4 px thick, one per echo (fragments merged at 0.6)"
             }
             Method::Isodata => "scikit-image isodata",
             Method::Li => "Li minimum cross entropy",
@@ -349,9 +349,15 @@ pub const RECOMMENDED_MERGE_FRACTION: f64 = 0.6;
 /// (docs/DETECTION.md, "Reaching across speckle dropouts"): from 0 to 2 the ARIS frames keep
 /// every target while their false alarms fall from 52 to 45, and the SDVDs tiles' from 17 to
 /// 13; at 3 the ARIS frames lose one. The synthetic ship's bow and stern stay apart up to 4
-/// (at 6 a part is lost). The default method's reach on forward-looking frames, and every
-/// other method's when it merges.
+/// (at 6 a part is lost). Every method's reach when it merges, but the default method's.
 pub const DEFAULT_MERGE_REACH: usize = 2;
+
+/// The default method's reach on forward-looking frames, in range × bearing cells on a fan
+/// (docs/DETECTION.md, "A longer reach in cells"): on the 40 ARIS frames 4 merges 7 more
+/// false alarms into other detections than 2 does (57 → 50 with the tank wall ignored), and
+/// one target, a standing bottle, into the brighter false alarm beside it; 3 merges 4 of the
+/// 7 and the same target, 5 and 6 one more false alarm than 4.
+pub const RECOMMENDED_FLS_MERGE_REACH: usize = 4;
 
 /// The default method's reach on side-scan (docs/DETECTION.md, "A longer reach on
 /// side-scan"): on the SDVDs tiles 3 merges three more second hits on a mannequin into its
@@ -454,7 +460,7 @@ mod tests {
         for needle in [
             format!("opening {RECOMMENDED_FLS_OPEN_AREA} px"),
             format!(
-                "contrast >= {RECOMMENDED_FLS_MIN_CONTRAST}, merge reach {DEFAULT_MERGE_REACH} px;"
+                "contrast >= {RECOMMENDED_FLS_MIN_CONTRAST}, merge reach {RECOMMENDED_FLS_MERGE_REACH} px;"
             ),
             format!("at least {DEFAULT_MIN_THICKNESS} px thick"),
         ] {
