@@ -25,7 +25,8 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     if choice & 0x08 != 0 {
-        cut_to_fan(&mut grey);
+        let apex = 1.5 * f64::from(grey.height());
+        test_fixtures::cut_to_fan(&mut grey, apex, apex);
     }
     let method = Method::ALL[usize::from(choice) % Method::ALL.len()];
     let preset = Preset::ALL[usize::from(choice / 16) % Preset::ALL.len()];
@@ -55,15 +56,3 @@ fuzz_target!(|data: &[u8]| {
     }
 });
 
-/// `image` with every pixel outside a 30° fan zeroed: the apex half the image's height below
-/// its bottom centre, the far arc at the top, and the pixels inside at least 1 (a fan's pixels
-/// are its non-zero ones).
-fn cut_to_fan(image: &mut sonar_io::image::GrayImage) {
-    let (width, height) = (f64::from(image.width()), f64::from(image.height()));
-    let apex = (1.5 * height, width / 2.0);
-    for (x, y, p) in image.enumerate_pixels_mut() {
-        let (across, along) = (f64::from(x) - apex.1, apex.0 - f64::from(y));
-        let inside = across.atan2(along).abs() < 15f64.to_radians() && across.hypot(along) < apex.0;
-        p.0[0] = if inside { p.0[0].max(1) } else { 0 };
-    }
-}

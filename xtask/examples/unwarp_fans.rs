@@ -62,7 +62,7 @@ fn main() -> Result<(), BoxError> {
         };
         let cells = FanCells::with_grid(&fan, apex, bearings, range_step)
             .ok_or_else(|| format!("{}: the fan spans no range or bearing", path.display()))?;
-        let sources = cells.sources(&fan);
+        let sources = cells.sources(&fan)?;
         redraw(&fan, &cells, &sources).save(out_images.join(name))?;
         redraw(&mask, &cells, &sources).save(out_masks.join(name))?;
     }

@@ -15,11 +15,7 @@ use std::time::Duration;
 /// Sonar-like speckle cut to a 30° fan with its apex at row 745, column 159.5.
 fn aris_like_fan() -> image::GrayImage {
     let mut image = test_fixtures::sonar_like_image(320, 480, 1);
-    for (x, y, p) in image.enumerate_pixels_mut() {
-        let (dy, dx) = (745.0 - f64::from(y), f64::from(x) - 159.5);
-        let inside = dx.atan2(dy).abs() < 15f64.to_radians() && dx.hypot(dy) < 745.0;
-        p.0[0] = if inside { p.0[0].max(1) } else { 0 };
-    }
+    test_fixtures::cut_to_fan(&mut image, 745.0, 745.0);
     image
 }
 

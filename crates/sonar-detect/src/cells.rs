@@ -12,8 +12,8 @@
 //! Measured on the 40 ARIS frames (docs/DETECTION.md, "Segmenting fans in range × bearing
 //! cells").
 
-use crate::Segmentation;
 use crate::flatten::fan_rows;
+use crate::{Error, Result, Segmentation};
 use edge_morph::{Connectivity, Mask, Region, label};
 use image::GrayImage;
 
@@ -33,7 +33,10 @@ use image::GrayImage;
 /// assert_eq!(rows, 94, "ranges from 101 (the bottom row's middle) to about 195");
 /// let pixels = fan.pixels().filter(|p| p.0[0] > 0).count() as f64;
 /// assert!((f64::from(bearings * rows) / pixels - 1.0).abs() < 0.02, "as many cells as pixels");
-/// assert!(cells.unwarp(&fan).pixels().all(|p| p.0[0] == 90), "every cell on the fan");
+/// assert!(cells.unwarp(&fan)?.pixels().all(|p| p.0[0] == 90), "every cell on the fan");
+/// // Its mask may be redrawn with it; an image of another size may not.
+/// assert!(cells.unwarp(&image::GrayImage::new(10, 10)).is_err());
+/// # Ok::<(), sonar_detect::Error>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FanCells {
@@ -50,7 +53,12 @@ pub struct FanCells {
     bearing_step: f64,
     rows: usize,
     bearings: usize,
+    /// The (width, height) of the image the cells were laid out on.
+    size: (u32, u32),
 }
+
+/// The most cells per pixel of the image that [`FanCells::with_grid`] lays out.
+const MAX_CELLS_PER_PIXEL: f64 = 16.0;
 
 /// What a fan's non-zero pixels span about its apex.
 struct Span {
@@ -78,8 +86,9 @@ impl FanCells {
     /// The cells of the fan with `apex` (row, column) in `image`, whose non-zero pixels are
     /// the fan: `bearings` equal columns between its outermost bearings, rows of
     /// `range_step` pixels from its nearest range to its farthest. `None` when the fan spans
-    /// less than one row or no bearing, when `bearings` is 0 or `range_step` not above 0, or
-    /// for a fan that does not open upward from its apex (bearings beyond ±90°).
+    /// less than one row or no bearing, when `bearings` is 0 or `range_step` not above 0, when
+    /// the cells would be more than 16 per pixel of the image, or for a fan that does not open
+    /// upward from its apex (bearings beyond ±90°).
     pub fn with_grid(
         image: &GrayImage,
         apex: (f64, f64),
@@ -88,8 +97,12 @@ impl FanCells {
     ) -> Option<Self> {
         let span = Span::of(image, apex)?;
         let rows = ((span.far - span.near) / range_step).floor();
-        let limit = 4.0 * f64::from(image.width() + image.height()) / range_step.min(1.0);
-        let usable = range_step > 0.0 && bearings > 0 && rows >= 1.0 && rows <= limit;
+        let pixels = f64::from(image.width()) * f64::from(image.height());
+        let cells = rows * bearings as f64;
+        let usable = range_step > 0.0
+            && bearings > 0
+            && rows >= 1.0
+            && cells <= MAX_CELLS_PER_PIXEL * pixels;
         usable.then(|| Self {
             apex,
             near: span.near,
@@ -98,6 +111,7 @@ impl FanCells {
             bearing_step: (span.rightmost - span.leftmost) / bearings as f64,
             rows: rows as usize,
             bearings,
+            size: image.dimensions(),
         })
     }
 
@@ -106,11 +120,14 @@ impl FanCells {
         (self.bearings as u32, self.rows as u32)
     }
 
-    /// For each cell, row-major, the row-major index of the pixel of `image` it takes: the
-    /// one nearest the cell's centre among the four around it that lie on the fan (non-zero),
-    /// or the nearest of the four when none does. Cells at the fan's straight sides and arcs
-    /// have centres between a fan pixel and the zero border; they take the fan's pixel.
-    pub fn sources(&self, image: &GrayImage) -> Vec<usize> {
+    /// For each cell, row-major, the row-major index of the pixel of `image` (the fan the
+    /// cells were laid out on) it takes: the one nearest the cell's centre among the four
+    /// around it that lie on the fan (non-zero), or the nearest of the four when none does.
+    /// Cells at the fan's straight sides and arcs have centres between a fan pixel and the
+    /// zero border; they take the fan's pixel. An image of another size is
+    /// [`Error::CellsMismatch`].
+    pub fn sources(&self, image: &GrayImage) -> Result<Vec<usize>> {
+        self.check_size(image)?;
         let (width, height) = (image.width() as usize, image.height() as usize);
         let raw = image.as_raw();
         let (x_max, y_max) = ((width - 1) as f64, (height - 1) as f64);
@@ -144,23 +161,39 @@ impl FanCells {
                     .map_or(nearest, |(px, py)| py * width + px)
             }));
         }
-        sources
+        Ok(sources)
+    }
+
+    /// [`Error::CellsMismatch`] unless `image` has the size the cells were laid out on.
+    fn check_size(&self, image: &GrayImage) -> Result<()> {
+        if image.dimensions() == self.size {
+            Ok(())
+        } else {
+            Err(Error::CellsMismatch {
+                expected: self.size,
+                found: image.dimensions(),
+            })
+        }
     }
 
     /// The fan redrawn in cells: [`FanCells::dimensions`], each cell its pixel of
-    /// [`FanCells::sources`].
-    pub fn unwarp(&self, image: &GrayImage) -> GrayImage {
+    /// [`FanCells::sources`] (an image of another size than the fan's is
+    /// [`Error::CellsMismatch`]).
+    pub fn unwarp(&self, image: &GrayImage) -> Result<GrayImage> {
         let raw = image.as_raw();
-        let values = self.sources(image).into_iter().map(|i| raw[i]).collect();
-        GrayImage::from_raw(self.bearings as u32, self.rows as u32, values)
-            .expect("one value per cell")
+        let values = self.sources(image)?.into_iter().map(|i| raw[i]).collect();
+        Ok(
+            GrayImage::from_raw(self.bearings as u32, self.rows as u32, values)
+                .expect("one value per cell"),
+        )
     }
 
-    /// For each pixel of `image`, row-major, the cell it lies in (row-major in the cells), for
-    /// the fan's pixels (each row's from its first non-zero pixel to its last) that lie in
-    /// one; [`NO_CELL`] for the others. A pixel's row is its range's, `⌊(range − near) / range_step⌋`; its column is found
-    /// by walking each row from left to right against the tangents of the columns' edges
-    /// (the bearing grows along a row), with no arctangent per pixel.
+    /// For each pixel of `image` (the fan the cells were laid out on), row-major, the cell it
+    /// lies in (row-major in the cells), for the fan's pixels (each row's from its first
+    /// non-zero pixel to its last) that lie in one; [`NO_CELL`] for the others. A pixel's row
+    /// is its range's, `⌊(range − near) / range_step⌋`; its column is found by walking each row
+    /// from left to right against the tangents of the columns' edges (the bearing grows along
+    /// a row), with no arctangent per pixel.
     fn pixel_cells(&self, image: &GrayImage) -> Vec<u32> {
         let width = image.width() as usize;
         let mut cells = vec![NO_CELL; width * image.height() as usize];
@@ -373,7 +406,7 @@ mod tests {
             "{count} cells, {pixels} pixels"
         );
         assert_eq!(
-            cells.unwarp(&image).dimensions(),
+            cells.unwarp(&image).unwrap().dimensions(),
             (cells.bearings as u32, cells.rows as u32)
         );
     }
@@ -468,19 +501,14 @@ mod tests {
         assert_eq!(FanCells::of(&GrayImage::new(9, 9), (20.0, 4.0)), None);
         // A fan opening downward (its apex above the image) is not one this redraws.
         assert_eq!(FanCells::of(&fan(&[]), (-50.0, 160.0)), None);
-    }
-
-    /// `image` with every pixel outside a 30° fan zeroed (its apex half the image's height
-    /// below the bottom centre, its far arc at the top) and every pixel inside at least 1.
-    fn cut_to_fan(image: &mut GrayImage) {
-        let (width, height) = (f64::from(image.width()), f64::from(image.height()));
-        let apex = (1.5 * height, width / 2.0);
-        for (x, y, p) in image.enumerate_pixels_mut() {
-            let (across, along) = (f64::from(x) - apex.1, apex.0 - f64::from(y));
-            let inside =
-                across.atan2(along).abs() < 15f64.to_radians() && across.hypot(along) < apex.0;
-            p.0[0] = if inside { p.0[0].max(1) } else { 0 };
-        }
+        // Nor a grid of absurdly many cells, nor an apex that is no number.
+        let image = fan(&[]);
+        let apex = (400.0, 160.0);
+        assert!(FanCells::with_grid(&image, apex, 200, 1.0).is_some());
+        assert_eq!(FanCells::with_grid(&image, apex, 1 << 40, 1.0), None);
+        assert_eq!(FanCells::with_grid(&image, apex, 200, 1e-12), None);
+        assert_eq!(FanCells::with_grid(&image, apex, 200, f64::NAN), None);
+        assert_eq!(FanCells::of(&image, (f64::NAN, 160.0)), None);
     }
 
     proptest! {
@@ -499,7 +527,7 @@ mod tests {
                     image.put_pixel(px, py, Luma([level]));
                 }
             }
-            cut_to_fan(&mut image);
+            test_fixtures::cut_to_fan(&mut image, 96.0, 96.0);
             let layout = crate::FanLayout::estimate(&image);
             let crate::FanLayout::Fan { apex } = layout else {
                 return Err(TestCaseError::fail(format!("no fan: {layout:?}")));

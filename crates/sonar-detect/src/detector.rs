@@ -561,7 +561,7 @@ impl Detector {
                     ..*self
                 };
                 let within =
-                    in_cells.segment_whole(&cells.unwarp(image), Some(FanLayout::Polar))?;
+                    in_cells.segment_whole(&cells.unwarp(image)?, Some(FanLayout::Polar))?;
                 return Ok(cells.place(within, image));
             }
         }

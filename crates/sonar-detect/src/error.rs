@@ -19,6 +19,17 @@ pub enum Error {
     /// A rejection score was given an image, a mask and regions that do not belong together.
     #[error("the contrast scores need Algorithm 2's mask and regions of the same image: {0}")]
     Mismatch(String),
+    /// A fan's cells ([`crate::FanCells`]) were asked to redraw an image of another size than
+    /// the one they were laid out on.
+    #[error(
+        "the fan's cells were laid out on a {expected:?} image (width, height), not a {found:?} one"
+    )]
+    CellsMismatch {
+        /// The size the cells were laid out on.
+        expected: (u32, u32),
+        /// The size given.
+        found: (u32, u32),
+    },
     /// A detector setting is out of range.
     #[error("invalid {name} = {value}: {why}")]
     InvalidParameter {

@@ -135,6 +135,19 @@ pub fn sonar_like_image(width: u32, height: u32, seed: u64) -> image::GrayImage 
     image::GrayImage::from_raw(width, height, pixels).expect("one byte per pixel")
 }
 
+/// `image` cut to a forward-looking fan as sonars draw one: every pixel outside a 30° sector
+/// zeroed, the sector's apex `apex_row` rows below the image's top on its centre column, its
+/// far arc `radius` pixels from the apex, and every pixel inside at least 1 (a fan's pixels are
+/// its non-zero ones).
+pub fn cut_to_fan(image: &mut image::GrayImage, apex_row: f64, radius: f64) {
+    let centre = (f64::from(image.width()) - 1.0) / 2.0;
+    for (x, y, p) in image.enumerate_pixels_mut() {
+        let (across, along) = (f64::from(x) - centre, apex_row - f64::from(y));
+        let inside = across.atan2(along).abs() < 15f64.to_radians() && across.hypot(along) < radius;
+        p.0[0] = if inside { p.0[0].max(1) } else { 0 };
+    }
+}
+
 /// The reference input `fixtures/reference/inputs/<name>.png` (8-bit grey).
 pub fn reference_input(name: &str) -> image::GrayImage {
     let p = path(&format!("reference/inputs/{name}.png"));
