@@ -116,12 +116,14 @@ impl Method {
     /// and no other step. [`Method::Recommended`] is, from the visible data
     /// (docs/DETECTION.md, "The default"):
     ///
-    /// - `fls` (the ARIS frames): range–bearing flattening (the seabed's trends along range
-    ///   and across the beams are what a global threshold cuts out instead of objects), maximum
-    ///   entropy, an opening of [`RECOMMENDED_FLS_OPEN_AREA`] pixels, every region left a
-    ///   landmark (so that no sub-landmark fragment is reported), local contrast ≥
+    /// - `fls` (the ARIS frames): a fan segmented in range × bearing cells and drawn back
+    ///   (a speckle grain is one cell at every range, where a fan's pixels widen with range),
+    ///   range–bearing flattening (the seabed's trends along range and across the beams are
+    ///   what a global threshold cuts out instead of objects), maximum entropy, an opening of
+    ///   [`RECOMMENDED_FLS_OPEN_AREA`] pixels (cells on a fan), every region left a landmark
+    ///   (so that no sub-landmark fragment is reported), local contrast ≥
     ///   [`RECOMMENDED_FLS_MIN_CONTRAST`], fragments of one echo merged at
-    ///   [`RECOMMENDED_MERGE_FRACTION`];
+    ///   [`RECOMMENDED_MERGE_FRACTION`] with a reach of [`RECOMMENDED_FLS_MERGE_REACH`];
     /// - `low-res-sss` (the SDVDs tiles): maximum entropy, where it finds the most targets,
     ///   and local contrast ≥ [`DEFAULT_MIN_CONTRAST`];
     /// - `high-res-sss`: the size-free improved Otsu (on the Scotsman line maximum entropy
@@ -129,9 +131,8 @@ impl Method {
     ///   contrast ≥ [`DEFAULT_MIN_CONTRAST`];
     /// - on both side-scan presets, fragments of one echo merged at
     ///   [`RECOMMENDED_MERGE_FRACTION`] with a reach of [`RECOMMENDED_SSS_MERGE_REACH`]
-    ///   pixels (on `fls`, [`RECOMMENDED_FLS_MERGE_REACH`]), and only the [`crate::DataWindow`] of a tile
-    ///   segmented (a tile past the end of a line is padded with 0, which a threshold takes for
-    ///   the seabed);
+    ///   pixels, and only the [`crate::DataWindow`] of a tile segmented (a tile past the end
+    ///   of a line is padded with 0, which a threshold takes for the seabed);
     /// - on every preset, no landmark thinner than [`DEFAULT_MIN_THICKNESS`] pixels (a line one
     ///   pixel thick is an artifact).
     ///
@@ -139,6 +140,7 @@ impl Method {
     /// use sonar_detect::{Method, Preset};
     /// let fls = Method::Recommended.recipe(Preset::Fls);
     /// assert_eq!((fls.threshold, fls.flatten, fls.landmark_factor), (Method::MaxEntropy, true, 1));
+    /// assert!(fls.fan_cells && !Method::MaxEntropy.recipe(Preset::Fls).fan_cells);
     /// let sss = Method::Recommended.recipe(Preset::HighResSss);
     /// assert_eq!((sss.threshold, sss.open_area, sss.min_contrast), (Method::SizeFreeOtsu, None, Some(1.0)));
     /// assert!(sss.crop_padding && !fls.crop_padding);
