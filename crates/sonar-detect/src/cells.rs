@@ -188,15 +188,13 @@ impl FanCells {
         )
     }
 
-    /// For each pixel of `image` (the fan the cells were laid out on), row-major, the cell it
-    /// lies in (row-major in the cells), for the fan's pixels (each row's from its first
-    /// non-zero pixel to its last) that lie in one; [`NO_CELL`] for the others. A pixel's row
-    /// is its range's, `⌊(range − near) / range_step⌋`; its column is found by walking each row
-    /// from left to right against the tangents of the columns' edges (the bearing grows along
-    /// a row), with no arctangent per pixel.
-    fn pixel_cells(&self, image: &GrayImage) -> Vec<u32> {
-        let width = image.width() as usize;
-        let mut cells = vec![NO_CELL; width * image.height() as usize];
+    /// Calls `each(x, y, cell)` for every pixel of `image` (the fan the cells were laid out
+    /// on) that lies in a cell, in raster order: the fan's pixels, each row's from its first
+    /// non-zero pixel to its last; `cell` is row-major in the cells. A pixel's row is its
+    /// range's, `⌊(range − near) / range_step⌋`; its column is found by walking each row from
+    /// left to right against the tangents of the columns' edges (the bearing grows along a
+    /// row), with no arctangent per pixel.
+    fn for_each_pixel_cell(&self, image: &GrayImage, mut each: impl FnMut(usize, usize, usize)) {
         // Column c holds the tangents in (edges[c + 1], edges[c]]: decreasing, finite, since
         // an upward fan's bearings lie within ±90°.
         let edges: Vec<f64> = (0..=self.bearings)
@@ -222,11 +220,10 @@ impl FanCells {
                     && t > edges[self.bearings]
                     && (0.0..self.rows as f64).contains(&row);
                 if inside {
-                    cells[y * width + x] = (row as usize * self.bearings + column) as u32;
+                    each(x, y, row as usize * self.bearings + column);
                 }
             }
         }
-        cells
     }
 
     /// `within`, the segmentation of [`FanCells::unwarp`]'s cells, drawn back onto the fan
@@ -238,40 +235,22 @@ impl FanCells {
     /// a region that is left out or is no detection in the fan stands alone.
     pub(crate) fn place(&self, mut within: Segmentation, image: &GrayImage) -> Segmentation {
         let (width, height) = (image.width() as usize, image.height() as usize);
-        let cells = self.pixel_cells(image);
         // Each cell region's pixels, by the labels of the cells' final mask (the order of
         // Algorithm 2's regions: raster order of first cell, 8-connected).
         let labels = label(within.regions.filled.view(), Connectivity::Eight);
-        let out = &mut within.regions;
-        let masks = [
-            &mut out.opened,
-            &mut out.bridged,
-            &mut out.dilated,
-            &mut out.filled,
-        ];
-        let mut drawn = [0, 1, 2, 3].map(|_| vec![0u8; width * height]);
-        for (i, &c) in cells.iter().enumerate().filter(|(_, c)| **c != NO_CELL) {
-            for (pixels, mask) in drawn.iter_mut().zip(&masks) {
-                pixels[i] = mask.as_bytes()[c as usize];
-            }
-        }
-        for (mask, pixels) in masks.into_iter().zip(drawn) {
-            *mask = Mask::from_bytes(width, height, pixels).expect("one byte per pixel");
-        }
+        // A first pass over the fan's pixels draws the final mask and measures the regions,
+        // a second the other three masks once the labels are freed: at most 8 bytes per
+        // pixel beside the regions.
+        let mut filled = vec![0u8; width * height];
         let mut order = Vec::new();
         let mut placed: Vec<Option<Region>> = vec![None; labels.regions.len()];
-        for (i, &cell) in cells.iter().enumerate() {
-            let k = if cell == NO_CELL {
-                0
-            } else {
-                labels.labels[cell as usize]
+        self.for_each_pixel_cell(image, |x, y, cell| {
+            let Some(k) = (labels.labels[cell] as usize).checked_sub(1) else {
+                return;
             };
-            if k == 0 {
-                continue;
-            }
-            let (x, y) = (i % width, i / width);
-            let region = placed[k as usize - 1].get_or_insert_with(|| {
-                order.push(k as usize - 1);
+            filled[y * width + x] = 1;
+            let region = placed[k].get_or_insert_with(|| {
+                order.push(k);
                 Region {
                     area: 0,
                     sum_x: 0,
@@ -290,6 +269,19 @@ impl FanCells {
             region.max_x = region.max_x.max(x);
             region.max_y = y;
             region.first_pixel_column_major = region.first_pixel_column_major.min((x, y));
+        });
+        drop(labels);
+        let out = &mut within.regions;
+        out.filled = Mask::from_bytes(width, height, filled).expect("one byte per pixel");
+        let masks = [&mut out.opened, &mut out.bridged, &mut out.dilated];
+        let mut drawn = [0, 1, 2].map(|_| vec![0u8; width * height]);
+        self.for_each_pixel_cell(image, |x, y, cell| {
+            for (pixels, mask) in drawn.iter_mut().zip(&masks) {
+                pixels[y * width + x] = mask.as_bytes()[cell];
+            }
+        });
+        for (mask, pixels) in masks.into_iter().zip(drawn) {
+            *mask = Mask::from_bytes(width, height, pixels).expect("one byte per pixel");
         }
         let mut new_index = vec![None; placed.len()];
         for (new, &old) in order.iter().enumerate() {
@@ -342,9 +334,6 @@ impl Span {
         (upward && span.rightmost > span.leftmost && span.far.is_finite()).then_some(span)
     }
 }
-
-/// [`FanCells::pixel_cells`] of a pixel in no cell.
-const NO_CELL: u32 = u32::MAX;
 
 /// `values` (one per region, or none) in `order`.
 fn in_order<T: Copy>(order: &[usize], values: &[T]) -> Vec<T> {
@@ -417,12 +406,9 @@ mod tests {
         // a cell apart.
         let image = fan(&[]);
         let cells = cells_of(&image);
-        let pixel_cells = cells.pixel_cells(&image);
-        for (x, y, _) in image.enumerate_pixels().filter(|(_, _, p)| p.0[0] > 0) {
-            let c = pixel_cells[(y * image.width() + x) as usize] as usize;
-            if c == NO_CELL as usize {
-                continue;
-            }
+        let mut in_a_cell = 0;
+        cells.for_each_pixel_cell(&image, |x, y, c| {
+            in_a_cell += 1;
             let (row, column) = ((c / cells.bearings) as f64, (c % cells.bearings) as f64);
             let range = cells.near + row + 0.5;
             let bearing = cells.rightmost - (column + 0.5) * cells.bearing_step;
@@ -430,12 +416,18 @@ mod tests {
                 cells.apex.1 + range * bearing.sin(),
                 cells.apex.0 - range * bearing.cos(),
             );
-            let apart = (cx - f64::from(x)).hypot(cy - f64::from(y));
+            let apart = (cx - x as f64).hypot(cy - y as f64);
             assert!(
                 apart < 1.5,
                 "pixel ({x}, {y}) and its cell are {apart} apart"
             );
-        }
+        });
+        // Every pixel of the fan but a few at its edges lies in a cell.
+        let on_fan = image.pixels().filter(|p| p.0[0] > 0).count();
+        assert!(
+            in_a_cell as f64 > 0.99 * on_fan as f64,
+            "{in_a_cell} of {on_fan}"
+        );
     }
 
     #[test]

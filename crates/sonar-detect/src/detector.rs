@@ -481,7 +481,8 @@ impl Detector {
     /// the image while it runs and keeps 1 (its output) while the image is thresholded, all
     /// freed before Algorithm 2's planes exist, so it stays within this. Cropping the padding
     /// ([`Detector::with_padding_cropped`]) copies the data's window while it is segmented:
-    /// one byte per pixel more.
+    /// one byte per pixel more. A fan segmented in cells ([`Detector::with_fan_cells`]; about
+    /// one cell per pixel of the fan) peaked at 9.7 bytes per pixel on 8 Mpx and 8.2 on 40 Mpx.
     pub fn peak_bytes_per_pixel(&self) -> u64 {
         let segmenting = if self.method.recipe(self.preset).threshold.is_local() {
             30
