@@ -200,26 +200,26 @@ impl FanCells {
         let edges: Vec<f64> = (0..=self.bearings)
             .map(|c| (self.rightmost - c as f64 * self.bearing_step).tan())
             .collect();
+        let (rows, per_range) = (self.rows as f64, 1.0 / self.range_step);
+        let (rightmost_edge, leftmost_edge) = (edges[0], edges[self.bearings]);
         for (y, first, last) in fan_rows(image) {
             let along = self.apex.0 - y as f64;
             if along <= 0.0 {
                 continue; // level with the apex or below it: no bearing of the fan
             }
-            let tangent = |x: usize| (x as f64 - self.apex.1) / along;
+            let per_along = 1.0 / along;
+            let tangent = |x: usize| (x as f64 - self.apex.1) * per_along;
             // The first column whose lower edge lies below the first pixel's tangent.
             let mut column = edges[1..].partition_point(|&edge| edge >= tangent(first));
             for x in first..=last {
-                let t = tangent(x);
+                let across = x as f64 - self.apex.1;
+                let t = across * per_along;
                 while column > 0 && t > edges[column] {
                     column -= 1;
                 }
-                let across = x as f64 - self.apex.1;
-                let range = (across * across + along * along).sqrt();
-                let row = ((range - self.near) / self.range_step).floor();
-                let inside = t <= edges[0]
-                    && t > edges[self.bearings]
-                    && (0.0..self.rows as f64).contains(&row);
-                if inside {
+                // Rows from 0: a non-negative row truncates to its floor.
+                let row = ((across * across + along * along).sqrt() - self.near) * per_range;
+                if t <= rightmost_edge && t > leftmost_edge && (0.0..rows).contains(&row) {
                     each(x, y, row as usize * self.bearings + column);
                 }
             }
