@@ -469,6 +469,102 @@ mod tests {
         );
     }
 
+    /// An ARIS-like frame drawn as a fan (`sonar_io::aris::fan_image`): 128 beams × 400 samples
+    /// from 1 m to 4 m, a seabed of 40–42, and two echoes of the same 8 beams × 20 samples at
+    /// 220, one near (samples 20–39) and one far (360–379).
+    fn aris_fan_with_a_near_and_a_far_echo() -> GrayImage {
+        use sonar_io::aris::{ArisFrame, ArisFrameHeader, FanGeometry, fan_image};
+        let samples = GrayImage::from_fn(128, 400, |beam, sample| {
+            let echo = (60..68).contains(&beam)
+                && ((20..40).contains(&sample) || (360..380).contains(&sample));
+            Luma([if echo {
+                220
+            } else {
+                40 + ((beam * 7 + sample * 13) % 3) as u8
+            }])
+        });
+        let header = ArisFrameHeader {
+            frame_index: 0,
+            frame_time_us: 0,
+            sonar_time_us: 0,
+            ping_mode: 9,
+            window_start: 1.0,
+            window_length: 3.0,
+            sample_period_us: 10,
+            sound_speed: 1500.0,
+            samples_per_beam: 400,
+            sample_start_delay_us: 1333,
+            reordered_samples: 1,
+        };
+        let frame = ArisFrame {
+            header,
+            beams: 128,
+            samples,
+        };
+        let geometry = FanGeometry {
+            field_of_view_deg: 30.0,
+            width: 300,
+        };
+        fan_image(&frame, &geometry)
+    }
+
+    #[test]
+    fn an_opening_in_cells_is_the_same_at_every_range() {
+        // The same echo covers about a third as many pixels near the apex as at the far arc;
+        // in cells, about as many at both.
+        let image = aris_fan_with_a_near_and_a_far_echo();
+        let cells = cells_of(&image);
+        let unwarped = cells.unwarp(&image).unwrap();
+        // The echo's pixels in the rows that `keep` keeps.
+        let echo = |image: &GrayImage, keep: &dyn Fn(u32) -> bool| {
+            let rows = image
+                .enumerate_pixels()
+                .filter(|&(_, y, p)| p.0[0] == 220 && keep(y));
+            rows.count() as u64
+        };
+        let (height, rows) = (image.height(), unwarped.height());
+        // The fan's near range is at its bottom, the cells' at their top.
+        let (near_pixels, far_pixels) = (
+            echo(&image, &|y| y > height / 2),
+            echo(&image, &|y| y <= height / 2),
+        );
+        let (near_cells, far_cells) = (
+            echo(&unwarped, &|row| row < rows / 2),
+            echo(&unwarped, &|row| row >= rows / 2),
+        );
+        assert!(
+            far_pixels > 2 * near_pixels,
+            "{near_pixels} and {far_pixels} pixels"
+        );
+        let (fewer, more) = (near_cells.min(far_cells), near_cells.max(far_cells));
+        assert!(
+            more < fewer + fewer / 4,
+            "{near_cells} and {far_cells} cells"
+        );
+        // An opening between the near echo's pixels and its cells keeps both echoes in cells
+        // and only the far one in pixels.
+        let open_area = (near_pixels + fewer) / 2;
+        assert!(near_pixels < open_area && open_area < fewer);
+        let detector = Detector::new(Method::Otsu, Preset::Fls)
+            .with_open_area(open_area)
+            .unwrap();
+        let near = |s: &Segmentation| -> Vec<bool> {
+            s.regions
+                .regions
+                .iter()
+                .map(|r| r.centroid().1 > f64::from(height) / 2.0)
+                .collect()
+        };
+        let in_pixels = detector.with_fan_cells(false).segment(&image).unwrap();
+        assert_eq!(near(&in_pixels), [false], "the far echo alone, in pixels");
+        let in_cells = detector.with_fan_cells(true).segment(&image).unwrap();
+        assert_eq!(
+            near(&in_cells),
+            [false, true],
+            "both echoes, far then near, in cells"
+        );
+    }
+
     #[test]
     fn images_that_are_no_fan_are_segmented_in_their_pixels() {
         let frame = GrayImage::from_fn(64, 48, |x, y| {
