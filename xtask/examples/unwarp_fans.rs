@@ -10,22 +10,13 @@
 //! Each fan's apex is found by `FanLayout::estimate`, and its cells laid out by
 //! `FanCells::with_grid`: `BEARINGS` equal columns between its outermost bearings (beam 0
 //! right-most, as ARIS stores it), rows of `RANGE_STEP` pixels of range; the mask's cells take
-//! the same pixels as the image's (`FanCells::sources`). The frames go to `OUT/images` and
+//! the same pixels as the image's (`FanCells::redraw`). The frames go to `OUT/images` and
 //! `OUT/masks` under the same names.
 
-use image::GrayImage;
 use sonar_detect::{FanCells, FanLayout};
 use std::path::{Path, PathBuf};
 
 type BoxError = Box<dyn std::error::Error>;
-
-/// `values` (an image or its mask) drawn in `cells`, each cell the pixel `sources` gives it.
-fn redraw(values: &GrayImage, cells: &FanCells, sources: &[usize]) -> GrayImage {
-    let (bearings, rows) = cells.dimensions();
-    let raw = values.as_raw();
-    GrayImage::from_raw(bearings, rows, sources.iter().map(|&i| raw[i]).collect())
-        .expect("one value per cell")
-}
 
 fn main() -> Result<(), BoxError> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -54,17 +45,16 @@ fn main() -> Result<(), BoxError> {
         let mask = image::open(&mask_path)
             .map_err(|e| format!("{}: {e}", mask_path.display()))?
             .to_luma8();
-        if mask.dimensions() != fan.dimensions() {
-            return Err(format!("{}: not the image's size", mask_path.display()).into());
-        }
         let FanLayout::Fan { apex } = FanLayout::estimate(&fan) else {
             return Err(format!("{}: no fan (no two straight sides)", path.display()).into());
         };
         let cells = FanCells::with_grid(&fan, apex, bearings, range_step)
             .ok_or_else(|| format!("{}: the fan spans no range or bearing", path.display()))?;
-        let sources = cells.sources(&fan)?;
-        redraw(&fan, &cells, &sources).save(out_images.join(name))?;
-        redraw(&mask, &cells, &sources).save(out_masks.join(name))?;
+        cells.unwarp(&fan)?.save(out_images.join(name))?;
+        let mask_cells = cells
+            .redraw(&fan, &mask)
+            .map_err(|e| format!("{}: {e}", mask_path.display()))?;
+        mask_cells.save(out_masks.join(name))?;
     }
     println!(
         "{} frames of {bearings} bearings, one row per {range_step} pixels of range, in {out}",

@@ -92,11 +92,11 @@ fn the_mannequin_tiles_scored_side_by_side() {
         ..Default::default()
     };
     assert_eq!(counts(unreaching), ["10", "0", "16"]);
-    let fls_reach = sonar_detect::Overrides {
+    let reach_of_2 = sonar_detect::Overrides {
         merge_reach: Some(sonar_detect::DEFAULT_MERGE_REACH),
         ..Default::default()
     };
-    assert_eq!(counts(fls_reach), ["10", "0", "12"]);
+    assert_eq!(counts(reach_of_2), ["10", "0", "12"]);
     let whole = sonar_detect::Overrides {
         crop_padding: Some(false),
         ..Default::default()

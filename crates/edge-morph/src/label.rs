@@ -85,7 +85,17 @@ impl Region {
         ]
     }
 
-    fn empty() -> Self {
+    /// A region of no pixel yet, to grow with [`Region::add_run`] (its centroid is NaN and its
+    /// box inverted until then).
+    ///
+    /// ```
+    /// let mut r = edge_morph::Region::empty();
+    /// r.add_run(2, 5, 1);
+    /// r.add_run(3, 4, 2);
+    /// assert_eq!((r.area, r.centroid(), r.width(), r.height()), (4, (3.0, 1.25), 3, 2));
+    /// assert_eq!(r.first_pixel_column_major, (2, 1));
+    /// ```
+    pub fn empty() -> Self {
         Region {
             area: 0,
             sum_x: 0,
@@ -96,6 +106,20 @@ impl Region {
             max_y: 0,
             first_pixel_column_major: (usize::MAX, usize::MAX),
         }
+    }
+
+    /// The region grown by the pixels `x0..x1` (not empty) of row `y`.
+    pub fn add_run(&mut self, x0: usize, x1: usize, y: usize) {
+        let len = (x1 - x0) as u64;
+        self.area += len;
+        // Σ x for x in [x0, x1) = (x0 + x1 − 1) · len / 2, exact in integers.
+        self.sum_x += (x0 as u64 + x1 as u64 - 1) * len / 2;
+        self.sum_y += y as u64 * len;
+        self.min_x = self.min_x.min(x0);
+        self.max_x = self.max_x.max(x1 - 1);
+        self.min_y = self.min_y.min(y);
+        self.max_y = self.max_y.max(y);
+        self.first_pixel_column_major = self.first_pixel_column_major.min((x0, y));
     }
 }
 
@@ -197,18 +221,7 @@ pub fn region_sums(
 fn region_stats(components: &Components) -> Vec<Region> {
     let mut regions = vec![Region::empty(); components.count];
     for (run, c) in components.iter() {
-        let r = &mut regions[c];
-        let len = run.len();
-        r.area += len;
-        // Σ x for x in [x0, x1) = (x0 + x1 − 1) · len / 2, exact in integers.
-        r.sum_x += (u64::from(run.x0) + u64::from(run.x1) - 1) * len / 2;
-        r.sum_y += u64::from(run.y) * len;
-        let (x0, x1, y) = (run.x0 as usize, run.x1 as usize, run.y as usize);
-        r.min_x = r.min_x.min(x0);
-        r.max_x = r.max_x.max(x1 - 1);
-        r.min_y = r.min_y.min(y);
-        r.max_y = r.max_y.max(y);
-        r.first_pixel_column_major = r.first_pixel_column_major.min((x0, y));
+        regions[c].add_run(run.x0 as usize, run.x1 as usize, run.y as usize);
     }
     regions
 }

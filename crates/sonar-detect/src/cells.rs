@@ -75,12 +75,9 @@ impl FanCells {
     /// for [`FanCells::with_grid`].
     pub fn of(image: &GrayImage, apex: (f64, f64)) -> Option<Self> {
         let span = Span::of(image, apex)?;
-        let bearings = (span.rightmost - span.leftmost) * (span.far + span.near) / 2.0;
-        let limit = 4.0 * f64::from(image.width() + image.height());
-        if !(1.0..=limit).contains(&bearings.round()) {
-            return None;
-        }
-        Self::with_grid(image, apex, bearings.round() as usize, 1.0)
+        // A NaN or an absurd count is 0 or saturates, and `over` refuses both.
+        let bearings = ((span.rightmost - span.leftmost) * (span.far + span.near) / 2.0).round();
+        Self::over(span, image, apex, bearings as usize, 1.0)
     }
 
     /// The cells of the fan with `apex` (row, column) in `image`, whose non-zero pixels are
@@ -95,7 +92,17 @@ impl FanCells {
         bearings: usize,
         range_step: f64,
     ) -> Option<Self> {
-        let span = Span::of(image, apex)?;
+        Self::over(Span::of(image, apex)?, image, apex, bearings, range_step)
+    }
+
+    /// [`FanCells::with_grid`] over the fan's `span`.
+    fn over(
+        span: Span,
+        image: &GrayImage,
+        apex: (f64, f64),
+        bearings: usize,
+        range_step: f64,
+    ) -> Option<Self> {
         let rows = ((span.far - span.near) / range_step).floor();
         let pixels = f64::from(image.width()) * f64::from(image.height());
         let cells = rows * bearings as f64;
@@ -120,48 +127,54 @@ impl FanCells {
         (self.bearings as u32, self.rows as u32)
     }
 
-    /// For each cell, row-major, the row-major index of the pixel of `image` (the fan the
-    /// cells were laid out on) it takes: the one nearest the cell's centre among the four
-    /// around it that lie on the fan (non-zero), or the nearest of the four when none does.
-    /// Cells at the fan's straight sides and arcs have centres between a fan pixel and the
-    /// zero border; they take the fan's pixel. An image of another size is
+    /// `values` (the fan itself, or an image of its size that belongs to it, such as its
+    /// mask) redrawn in the cells: [`FanCells::dimensions`], each cell the value of the fan
+    /// pixel nearest its centre among the four around it that lie on the fan (non-zero in
+    /// `fan`), or of the nearest of the four when none does. Cells at the fan's straight sides
+    /// and arcs have centres between a fan pixel and the zero border; they take the fan's
+    /// pixel. An image of another size than the one the cells were laid out on is
     /// [`Error::CellsMismatch`].
-    pub fn sources(&self, image: &GrayImage) -> Result<Vec<usize>> {
-        self.check_size(image)?;
-        let (width, height) = (image.width() as usize, image.height() as usize);
-        let raw = image.as_raw();
+    pub fn redraw(&self, fan: &GrayImage, values: &GrayImage) -> Result<GrayImage> {
+        self.check_size(fan)?;
+        self.check_size(values)?;
+        let (width, height) = (fan.width() as usize, fan.height() as usize);
+        let (on_fan, values) = (fan.as_raw(), values.as_raw());
         let (x_max, y_max) = ((width - 1) as f64, (height - 1) as f64);
         let directions: Vec<(f64, f64)> = (0..self.bearings)
             .map(|column| (self.rightmost - (column as f64 + 0.5) * self.bearing_step).sin_cos())
             .collect();
-        let mut sources = Vec::with_capacity(self.rows * self.bearings);
+        let mut cells = Vec::with_capacity(self.rows * self.bearings);
         for row in 0..self.rows {
             let range = self.near + (row as f64 + 0.5) * self.range_step;
-            sources.extend(directions.iter().map(|&(sin, cos)| {
+            cells.extend(directions.iter().map(|&(sin, cos)| {
                 let x = (self.apex.1 + range * sin).clamp(0.0, x_max);
                 let y = (self.apex.0 - range * cos).clamp(0.0, y_max);
                 // Both are at least 0: adding ½ and truncating rounds them.
                 let nearest = (y + 0.5) as usize * width + (x + 0.5) as usize;
-                if raw[nearest] > 0 {
-                    return nearest;
+                if on_fan[nearest] > 0 {
+                    return values[nearest];
                 }
                 // The centre lies between the fan and its zero border: the nearest of the
                 // four pixels around it that is on the fan.
                 let (x0, y0) = (x.floor() as usize, y.floor() as usize);
-                [(0, 0), (1, 0), (0, 1), (1, 1)]
+                let source = [(0, 0), (1, 0), (0, 1), (1, 1)]
                     .into_iter()
                     .map(|(dx, dy)| ((x0 + dx).min(width - 1), (y0 + dy).min(height - 1)))
-                    .filter(|&(px, py)| raw[py * width + px] > 0)
+                    .filter(|&(px, py)| on_fan[py * width + px] > 0)
                     .min_by(|a, b| {
                         let d = |&(px, py): &(usize, usize)| {
                             (px as f64 - x).powi(2) + (py as f64 - y).powi(2)
                         };
                         d(a).total_cmp(&d(b))
                     })
-                    .map_or(nearest, |(px, py)| py * width + px)
+                    .map_or(nearest, |(px, py)| py * width + px);
+                values[source]
             }));
         }
-        Ok(sources)
+        Ok(
+            GrayImage::from_raw(self.bearings as u32, self.rows as u32, cells)
+                .expect("one value per cell"),
+        )
     }
 
     /// [`Error::CellsMismatch`] unless `image` has the size the cells were laid out on.
@@ -176,16 +189,9 @@ impl FanCells {
         }
     }
 
-    /// The fan redrawn in cells: [`FanCells::dimensions`], each cell its pixel of
-    /// [`FanCells::sources`] (an image of another size than the fan's is
-    /// [`Error::CellsMismatch`]).
-    pub fn unwarp(&self, image: &GrayImage) -> Result<GrayImage> {
-        let raw = image.as_raw();
-        let values = self.sources(image)?.into_iter().map(|i| raw[i]).collect();
-        Ok(
-            GrayImage::from_raw(self.bearings as u32, self.rows as u32, values)
-                .expect("one value per cell"),
-        )
+    /// The fan redrawn in cells ([`FanCells::redraw`] of the fan itself).
+    pub fn unwarp(&self, fan: &GrayImage) -> Result<GrayImage> {
+        self.redraw(fan, fan)
     }
 
     /// Calls `each(x, y, cell)` for every pixel of `image` (the fan the cells were laid out
@@ -243,32 +249,16 @@ impl FanCells {
         // pixel beside the regions.
         let mut filled = vec![0u8; width * height];
         let mut order = Vec::new();
-        let mut placed: Vec<Option<Region>> = vec![None; labels.regions.len()];
+        let mut placed = vec![Region::empty(); labels.regions.len()];
         self.for_each_pixel_cell(image, |x, y, cell| {
             let Some(k) = (labels.labels[cell] as usize).checked_sub(1) else {
                 return;
             };
             filled[y * width + x] = 1;
-            let region = placed[k].get_or_insert_with(|| {
+            if placed[k].area == 0 {
                 order.push(k);
-                Region {
-                    area: 0,
-                    sum_x: 0,
-                    sum_y: 0,
-                    min_x: x,
-                    min_y: y,
-                    max_x: x,
-                    max_y: y,
-                    first_pixel_column_major: (x, y),
-                }
-            });
-            region.area += 1;
-            region.sum_x += x as u64;
-            region.sum_y += y as u64;
-            region.min_x = region.min_x.min(x);
-            region.max_x = region.max_x.max(x);
-            region.max_y = y;
-            region.first_pixel_column_major = region.first_pixel_column_major.min((x, y));
+            }
+            placed[k].add_run(x, x + 1, y);
         });
         drop(labels);
         let out = &mut within.regions;
@@ -294,7 +284,7 @@ impl FanCells {
             .into_iter()
             .map(|into| into.and_then(|j| new_index[j]))
             .collect();
-        s.regions.regions = order.iter().filter_map(|&k| placed[k]).collect();
+        s.regions.regions = in_order(&order, &placed);
         let detections: Vec<bool> = (0..s.regions.regions.len())
             .map(|j| s.is_detection(j))
             .collect();
@@ -363,18 +353,18 @@ mod tests {
     /// and its far arc 395 pixels from it, a seabed of 40–42, and `objects` (boxes
     /// x0..x1 × y0..y1) at 220.
     fn fan(objects: &[(u32, u32, u32, u32)]) -> GrayImage {
-        GrayImage::from_fn(320, 240, |x, y| {
-            let (dx, dy) = (f64::from(x) - 160.0, 400.0 - f64::from(y));
-            let inside = dx.abs() < dy * 0.268 && dx.hypot(dy) < 395.0;
+        let mut image = GrayImage::from_fn(320, 240, |x, y| {
             let object = objects
                 .iter()
                 .any(|&(x0, x1, y0, y1)| (x0..x1).contains(&x) && (y0..y1).contains(&y));
-            Luma([match (inside, object) {
-                (false, _) => 0,
-                (true, true) => 220,
-                (true, false) => 40 + ((x * 7 + y * 13) % 3) as u8,
+            Luma([if object {
+                220
+            } else {
+                40 + ((x * 7 + y * 13) % 3) as u8
             }])
-        })
+        });
+        test_fixtures::cut_to_fan(&mut image, 400.0, 395.0);
+        image
     }
 
     fn cells_of(image: &GrayImage) -> FanCells {

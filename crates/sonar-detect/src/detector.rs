@@ -552,24 +552,23 @@ impl Detector {
 
     /// [`Detector::segment_laid_out`] on every pixel of `image`.
     fn segment_whole(&self, image: &GrayImage, layout: Option<FanLayout>) -> Result<Segmentation> {
-        if self.fan_cells {
-            let layout = layout.unwrap_or_else(|| FanLayout::estimate(image));
-            if let FanLayout::Fan { apex } = layout
-                && let Some(cells) = FanCells::of(image, apex)
-            {
-                let in_cells = Self {
-                    fan_cells: false,
-                    ..*self
-                };
-                let within =
-                    in_cells.segment_whole(&cells.unwarp(image)?, Some(FanLayout::Polar))?;
-                return Ok(cells.place(within, image));
-            }
+        // The layout, estimated once, when a step needs it.
+        let layout = (self.fan_cells || self.flatten)
+            .then(|| layout.unwrap_or_else(|| FanLayout::estimate(image)));
+        if self.fan_cells
+            && let Some(FanLayout::Fan { apex }) = layout
+            && let Some(cells) = FanCells::of(image, apex)
+        {
+            let in_cells = Self {
+                fan_cells: false,
+                ..*self
+            };
+            let within = in_cells.segment_whole(&cells.unwarp(image)?, Some(FanLayout::Polar))?;
+            return Ok(cells.place(within, image));
         }
-        let flat = self.flatten.then(|| {
-            let layout = layout.unwrap_or_else(|| FanLayout::estimate(image));
-            flatten_range_bearing(image, layout)
-        });
+        let flat = layout
+            .filter(|_| self.flatten)
+            .map(|layout| flatten_range_bearing(image, layout));
         let thresholded_image = flat.as_ref().unwrap_or(image);
         let thresholded = self
             .method
@@ -837,11 +836,11 @@ mod tests {
     #[test]
     fn the_recipe_sets_the_default_on_fls() {
         let d = Detector::new(Method::Recommended, Preset::Fls);
-        assert!(d.flattens());
+        assert!(d.flattens() && d.segments_fans_in_cells());
         assert_eq!(d.open_area(), crate::RECOMMENDED_FLS_OPEN_AREA);
         assert_eq!(d.landmark_rule().min_area, d.open_area());
         let paper = Detector::new(Method::ImprovedOtsu, Preset::Fls);
-        assert!(!paper.flattens());
+        assert!(!paper.flattens() && !paper.segments_fans_in_cells());
         assert_eq!(paper.landmark_rule().min_area, 4 * 40);
         assert!(paper.with_landmark_factor(0).is_err());
     }
