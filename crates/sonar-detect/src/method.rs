@@ -202,7 +202,7 @@ impl Method {
             Method::Iterative => "DIPUM iterative threshold",
             Method::MaxEntropy => "Kapur maximum entropy",
             Method::Recommended => {
-                "the default: fls: range-bearing flattening, a fan segmented in range x bearing cells (one per pixel of range), max-entropy, opening 200 px (cells, on a fan), contrast >= 1.25, merge reach 4 px; side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1, zero padding cropped, merge reach 3 px; both: landmarks at least 4 px thick, one per echo (fragments merged at 0.6)"
+                "the default: fls: range-bearing flattening, a fan segmented in range x bearing cells (one per pixel of range), max-entropy, opening 200 px (cells, on a fan), contrast >= 1.25, merge reach 4 px (cells, on a fan); side-scan: max-entropy (low-res-sss) or size-free-otsu (high-res-sss), contrast >= 1, zero padding cropped, merge reach 3 px; both: landmarks at least 4 px thick, one per echo (fragments merged at 0.6)"
             }
             Method::Isodata => "scikit-image isodata",
             Method::Li => "Li minimum cross entropy",
@@ -462,7 +462,7 @@ mod tests {
         for needle in [
             format!("opening {RECOMMENDED_FLS_OPEN_AREA} px"),
             format!(
-                "contrast >= {RECOMMENDED_FLS_MIN_CONTRAST}, merge reach {RECOMMENDED_FLS_MERGE_REACH} px;"
+                "contrast >= {RECOMMENDED_FLS_MIN_CONTRAST}, merge reach {RECOMMENDED_FLS_MERGE_REACH} px (cells, on a fan);"
             ),
             format!("at least {DEFAULT_MIN_THICKNESS} px thick"),
         ] {
