@@ -85,10 +85,6 @@ struct EvaluateArgs {
     /// Improved Otsu: override the preset's limit on N_x (0 always refines).
     #[arg(long)]
     limit: Option<usize>,
-    /// Reject regions whose local contrast (against the seabed around them, in units of its
-    /// spread) is below this.
-    #[arg(long)]
-    min_contrast: Option<f64>,
     /// Reject regions not followed by a shadow this many spreads darker than the seabed.
     #[arg(long, requires = "shadow_direction")]
     min_shadow: Option<f64>,
@@ -96,41 +92,9 @@ struct EvaluateArgs {
     /// bottom).
     #[arg(long, value_parser = ["right", "left", "up"])]
     shadow_direction: Option<String>,
-    /// Flatten in range and bearing before thresholding (true) or not (false), instead of the
-    /// method's own choice.
-    #[arg(long)]
-    flatten: Option<bool>,
-    /// Segment only the rectangle of each image's non-zero pixels (true) or the whole image
-    /// (false), instead of the method's own choice.
-    #[arg(long)]
-    crop_padding: Option<bool>,
-    /// Segment fan images in range × bearing cells (true) or in their pixels (false), instead
-    /// of the method's own choice.
-    #[arg(long)]
-    fan_cells: Option<bool>,
-    /// Algorithm 2's area opening, pixels (landmarks are regions of at least 4 × it), instead
-    /// of the method's own.
-    #[arg(long)]
-    open_area: Option<u64>,
-    /// Landmarks are regions of at least this many times the opening (the paper's 4), instead
-    /// of the method's own.
-    #[arg(long)]
-    landmark_factor: Option<u64>,
-    /// Landmarks' boxes are at least this many pixels on each side (1: any), instead of the
-    /// method's own (recommended: 4).
-    #[arg(long)]
-    min_thickness: Option<usize>,
-    /// Merge the detections that one echo joins, grouping at this fraction of the way from the
-    /// seabed's level to the threshold, instead of the method's own (recommended: 0.6).
-    #[arg(long, conflicts_with = "no_merge")]
-    merge_fraction: Option<f64>,
-    /// Report every fragment of an echo, also with a method that merges them.
-    #[arg(long)]
-    no_merge: bool,
-    /// When fragments are merged: how far each region reaches into the seabed around it,
-    /// pixels, instead of the method's own (2; recommended on side-scan: 3, on fls: 4).
-    #[arg(long)]
-    merge_reach: Option<usize>,
+    /// The detector's own settings (opening, contrast, flattening, cells, merging, …).
+    #[command(flatten)]
+    detector: sonar_detect::DetectorFlags,
     /// A class id not to count as a part (repeat for several), e.g. a tank wall.
     #[arg(long)]
     ignore_class: Vec<u8>,
@@ -481,17 +445,8 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
     let settings = xtask::evaluate::Settings {
         limit: args.limit,
         overrides: sonar_detect::Overrides {
-            open_area: args.open_area,
-            landmark_factor: args.landmark_factor,
-            min_thickness: args.min_thickness,
-            flatten: args.flatten,
-            crop_padding: args.crop_padding,
-            fan_cells: args.fan_cells,
-            min_contrast: args.min_contrast,
             min_shadow: args.min_shadow.map(|k| (direction, k)),
-            size_limits_m: None,
-            merge_fraction: sonar_detect::Overrides::merging(args.no_merge, args.merge_fraction),
-            merge_reach: args.merge_reach,
+            ..args.detector.overrides()
         },
     };
     let scores = evaluate(&inputs, args.preset, settings, &methods)?;

@@ -8,6 +8,11 @@ use std::process::Command;
 /// Each workspace crate's dependencies (normal and build; dev-dependencies only when
 /// `with_dev`), from `cargo metadata`.
 fn dependencies(with_dev: bool) -> BTreeMap<String, Vec<String>> {
+    dependencies_where(|d| with_dev || d["kind"].as_str() != Some("dev"))
+}
+
+/// Each workspace crate's dependencies that `keep` accepts (given `cargo metadata`'s entry).
+fn dependencies_where(keep: impl Fn(&Value) -> bool) -> BTreeMap<String, Vec<String>> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
         .args([
@@ -35,7 +40,7 @@ fn dependencies(with_dev: bool) -> BTreeMap<String, Vec<String>> {
                 .as_array()
                 .expect("dependencies")
                 .iter()
-                .filter(|d| with_dev || d["kind"].as_str() != Some("dev"))
+                .filter(|d| keep(d))
                 .map(|d| d["name"].as_str().expect("name").to_string())
                 .collect();
             (p["name"].as_str().expect("name").to_string(), deps)
@@ -96,15 +101,30 @@ fn nothing_depends_on_the_cli_or_xtask() {
     );
 }
 
+/// A library may offer its flags behind an optional feature (`sonar-detect`'s `clap`), which
+/// only the command lines turn on: no library pulls clap into its users' builds.
 #[test]
 fn only_the_command_lines_know_clap() {
-    let deps = dependencies(true);
-    let libraries: Vec<&str> = deps
+    let required = dependencies_where(|d| d["optional"].as_bool() != Some(true));
+    let libraries: Vec<&str> = required
         .keys()
         .map(String::as_str)
         .filter(|n| !["sonar-cli", "xtask"].contains(n))
         .collect();
-    assert_eq!(edges(&deps, &libraries, &["clap"]), Vec::<String>::new());
+    assert_eq!(
+        edges(&required, &libraries, &["clap"]),
+        Vec::<String>::new()
+    );
+    let turning_clap_on = dependencies_where(|d| {
+        d["features"]
+            .as_array()
+            .is_some_and(|f| f.iter().any(|f| f == "clap"))
+    });
+    let all: Vec<&str> = turning_clap_on.keys().map(String::as_str).collect();
+    assert_eq!(
+        edges(&turning_clap_on, &libraries, &all),
+        Vec::<String>::new()
+    );
 }
 
 #[test]

@@ -5,8 +5,8 @@ use crate::error::CliError;
 use crate::spill::{Spill, SpillWriter};
 use serde::{Deserialize, Serialize};
 use sonar_detect::{
-    Channels, Detection, Detector, ImageDetections, ImprovedOtsuParams, InputKind, Method,
-    Overrides, Preset, ReadOptions, RuleDecision, default_preset,
+    Channels, Detection, Detector, DetectorFlags, ImageDetections, ImprovedOtsuParams, InputKind,
+    Method, Overrides, Preset, ReadOptions, RuleDecision, default_preset,
 };
 use std::path::{Path, PathBuf};
 
@@ -29,11 +29,9 @@ pub struct DetectOptions {
     /// and Canny threshold). Default: fls for ARIS and Oculus recordings, high-res-sss otherwise.
     #[arg(long, value_parser = choice::parser::<Preset>())]
     pub preset: Option<Preset>,
-    /// Algorithm 2's area-opening size in pixels, overriding the preset's x (or the default
-    /// method's 200 on fls): smaller regions are removed, and regions of at least 4 × this
-    /// (1 × for the default method on fls) are landmarks.
-    #[arg(long)]
-    pub open_area: Option<u64>,
+    /// The detector's own settings (opening, contrast, flattening, cells, merging, …).
+    #[command(flatten)]
+    pub detector: DetectorFlags,
     /// The old name of --open-area (it sets the opening, not the landmark size).
     #[arg(long, hide = true)]
     pub min_area: Option<u64>,
@@ -53,53 +51,6 @@ pub struct DetectOptions {
     /// the image (replaces --limit; size-free-otsu uses 600 unless this is given).
     #[arg(long)]
     pub limit_per_mpx: Option<f64>,
-    /// Beyond the paper: report only regions at least this much brighter than the seabed
-    /// around them, in units of its speckle spread (local contrast; 1 doubles the PPV on the
-    /// SDVDs tiles at the same recall, docs/DETECTION.md). Off by default.
-    #[arg(long)]
-    pub min_contrast: Option<f64>,
-    /// Beyond the paper: flatten each image in range and bearing before thresholding (true)
-    /// or not (false), instead of the method's own choice (the default method flattens on
-    /// fls). A still image with a zero border is taken for a fan, its apex where the two
-    /// sides meet; other images, ARIS frames, Oculus pings and XTF waterfalls are flattened by
-    /// rows, then columns.
-    #[arg(long)]
-    pub flatten: Option<bool>,
-    /// Beyond the paper: segment only the rectangle of an image's non-zero pixels (true), its
-    /// padding of whole zero rows and columns at the edges left out, or the whole image
-    /// (false), instead of the method's own choice (the default method crops on side-scan).
-    #[arg(long)]
-    pub crop_padding: Option<bool>,
-    /// Beyond the paper: segment a fan image in range × bearing cells, one per pixel of
-    /// range, and draw the regions back onto it (true), or in its pixels (false), instead of
-    /// the method's own choice (the default method uses cells on fls). Other images, ARIS
-    /// frames and Oculus pings (already range × bearing) are segmented as they are.
-    #[arg(long)]
-    pub fan_cells: Option<bool>,
-    /// Landmarks are regions of at least this many times the area opening, instead of the
-    /// method's own (the paper's 4; 1 for the default method on fls).
-    #[arg(long)]
-    pub landmark_factor: Option<u64>,
-    /// Beyond the paper: landmarks' boxes are at least this many pixels wide and high, instead
-    /// of the method's own (the default method's 4 drops lines one pixel thick, which the
-    /// morphology widens to 3: a waterfall's nadir line, a ping of interference; other methods
-    /// take any region, 1).
-    #[arg(long, value_name = "PIXELS")]
-    pub min_thickness: Option<usize>,
-    /// Beyond the paper: one landmark per echo. Detections that the pixels above seabed +
-    /// F × (threshold − seabed) join are fragments of one object, and only the one with the
-    /// most echo above the seabed is reported (the others get landmark = false). F in [0, 1];
-    /// the default method merges at 0.6, other methods only when this is given.
-    #[arg(long, conflicts_with = "no_merge")]
-    pub merge_fraction: Option<f64>,
-    /// Report every fragment of an echo, also with the default method.
-    #[arg(long)]
-    pub no_merge: bool,
-    /// When fragments are merged: each region reaches this many pixels into the seabed around
-    /// it, so that fragments up to twice this apart join [default: 2; for the default method
-    /// 3 on side-scan and 4 on fls, cells on a fan; at most 32].
-    #[arg(long)]
-    pub merge_reach: Option<usize>,
     /// Beyond the paper: where the pixel size is known (XTF, ARIS, Oculus), report only regions
     /// whose larger extent on the seabed is at least this many metres. Off by default.
     #[arg(long)]
@@ -198,17 +149,9 @@ impl DetectOptions {
             )
         });
         let overrides = Overrides {
-            open_area: self.open_area.or(self.min_area),
-            landmark_factor: self.landmark_factor,
-            min_thickness: self.min_thickness,
-            flatten: self.flatten,
-            crop_padding: self.crop_padding,
-            fan_cells: self.fan_cells,
-            min_contrast: self.min_contrast,
-            min_shadow: None,
+            open_area: self.detector.open_area.or(self.min_area),
             size_limits_m,
-            merge_fraction: Overrides::merging(self.no_merge, self.merge_fraction),
-            merge_reach: self.merge_reach,
+            ..self.detector.overrides()
         };
         Ok(Detector::new(self.method, preset)
             .with_params(params)

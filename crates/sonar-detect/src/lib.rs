@@ -18,6 +18,7 @@
 //!   (frames) or image file, with [`Georef`] positions for XTF detections ([`Geometry`]).
 //! - [`mosaic`]: a north-up picture of a side-scan line on the Earth, with its world file.
 //! - [`default_preset`]: the preset for each kind of input.
+//! - With the `clap` feature, `DetectorFlags`: the command-line flags that set [`Overrides`].
 //!
 //! Every failure is an [`Error`] that names the file and, for files of several images, the
 //! image.
@@ -39,6 +40,8 @@ mod detector;
 mod error;
 mod extent;
 mod file;
+#[cfg(feature = "clap")]
+mod flags;
 mod flatten;
 mod fragments;
 mod georef;
@@ -52,6 +55,8 @@ pub use detector::{Detector, LandmarkRule, Overrides, Segmentation};
 pub use error::{Error, Result};
 pub use extent::Extent;
 pub use file::{Channels, Detection, FileReport, ImageDetections, ReadOptions, Source};
+#[cfg(feature = "clap")]
+pub use flags::DetectorFlags;
 pub use flatten::{BEARING_SECTORS, FanLayout, flatten_range_bearing};
 pub use fragments::{MAX_REACH, merge_fragments};
 pub use georef::{Geometry, Georef};
