@@ -1,13 +1,15 @@
 //! The landmarks of issue 19's resampling test, measured: each synthetic scene rendered at
 //! 0.25×, 0.5×, 1× and 2× its resolution (seeds 1 and 2), segmented by several detectors, with
-//! the ground-truth parts hit and the other detections counted at each resolution.
+//! the ground-truth parts hit and the other detections counted at each resolution; then the
+//! same scenes rendered once at 2× and box-averaged down to 1×, 0.5× and 0.25× instead.
 //!
-//! `cargo run --release -p xtask --example resolution_probe` prints the table of
+//! `cargo run --release -p xtask --example resolution_probe` prints the two tables of
 //! docs/DETECTION.md ("The same landmarks at every resolution: not reached"). A part is hit
 //! when a detection's centroid, rounded to the nearest pixel, lies on it; every other detection
 //! (a false alarm or a second hit on a part) counts as "other".
 
-use sim_world::scene::ScenePreset;
+use image::{GrayImage, Luma};
+use sim_world::scene::{Scene, ScenePreset};
 use sonar_detect::{Detector, Method, Preset};
 
 type BoxError = Box<dyn std::error::Error>;
@@ -67,17 +69,86 @@ const PROBES: [Probe; 6] = [
     },
 ];
 
-/// `(parts hit, other detections)` of `probe` on `scene` rendered at `scale` from `seed`.
+/// How a scene is drawn at a scale: rendered there (speckle per cell of that resolution), or
+/// rendered at 2× and box-averaged down (one speckle pattern, seen coarser).
+#[derive(Clone, Copy)]
+enum View {
+    Rendered,
+    Resampled,
+}
+
+/// `scene` from `seed` at `scale`, drawn as `view` says.
+fn draw(scene: ScenePreset, view: View, scale: f64, seed: u64) -> Result<Scene, BoxError> {
+    let finest = match view {
+        View::Rendered => scale,
+        View::Resampled => 2.0,
+    };
+    let mut config = scene.config();
+    config.sonar = config.sonar.at_resolution(finest);
+    let mut rendered = config.generate(seed)?;
+    let factor = (finest / scale).round() as u32;
+    if factor > 1 {
+        rendered.image = box_average(&rendered.image, factor);
+        // Each coarse pixel's part is the one under its block's centre.
+        let labels = &rendered.labels;
+        rendered.labels =
+            GrayImage::from_fn(labels.width() / factor, labels.height() / factor, |x, y| {
+                *labels.get_pixel(x * factor + factor / 2, y * factor + factor / 2)
+            });
+    }
+    Ok(rendered)
+}
+
+/// `image` averaged over blocks of `factor` × `factor` pixels (a partial block at the right
+/// or bottom edge is dropped).
+fn box_average(image: &GrayImage, factor: u32) -> GrayImage {
+    GrayImage::from_fn(image.width() / factor, image.height() / factor, |x, y| {
+        let sum: u32 = (0..factor * factor)
+            .map(|i| {
+                u32::from(
+                    image
+                        .get_pixel(x * factor + i % factor, y * factor + i / factor)
+                        .0[0],
+                )
+            })
+            .sum();
+        Luma([(f64::from(sum) / f64::from(factor * factor)).round() as u8])
+    })
+}
+
+/// The probes of the box-averaged views, whose pixels grow on the ground as they coarsen: each
+/// with its opening in square metres.
+const RESAMPLED_PROBES: [Probe; 3] = [
+    Probe {
+        name: "recommended, opening in m²",
+        method: Method::Recommended,
+        min_contrast: None,
+        opening_in_metres: true,
+    },
+    Probe {
+        name: "size-free Otsu, opening in m²",
+        method: Method::SizeFreeOtsu,
+        min_contrast: None,
+        opening_in_metres: true,
+    },
+    Probe {
+        name: "size-free, contrast ≥ 2, opening in m²",
+        method: Method::SizeFreeOtsu,
+        min_contrast: Some(2.0),
+        opening_in_metres: true,
+    },
+];
+
+/// `(parts hit, other detections)` of `probe` on `scene` drawn at `scale` from `seed`.
 fn score(
     scene: ScenePreset,
     preset: Preset,
     probe: &Probe,
+    view: View,
     scale: f64,
     seed: u64,
 ) -> Result<(usize, usize), BoxError> {
-    let mut config = scene.config();
-    config.sonar = config.sonar.at_resolution(scale);
-    let rendered = config.generate(seed)?;
+    let rendered = draw(scene, view, scale, seed)?;
     let mut detector = Detector::new(probe.method, preset);
     if let Some(k) = probe.min_contrast {
         detector = detector.with_min_contrast(k)?;
@@ -110,19 +181,20 @@ fn score(
     Ok((parts_hit, others))
 }
 
-fn main() -> Result<(), BoxError> {
-    let names: Vec<&str> = PROBES.iter().map(|p| p.name).collect();
+/// The table of `probes` on every scene and both seeds, drawn as `view` says.
+fn table(probes: &[&Probe], view: View) -> Result<(), BoxError> {
+    let names: Vec<&str> = probes.iter().map(|p| p.name).collect();
     println!("| scene (parts), seed | {} |", names.join(" | "));
-    println!("|---|{}", "---|".repeat(PROBES.len()));
+    println!("|---|{}", "---|".repeat(probes.len()));
     for (scene, preset) in SCENES {
         let parts = scene.config().generate(1)?.parts.len();
         for seed in [1, 2] {
             let mut cells = Vec::new();
-            for probe in &PROBES {
+            for probe in probes {
                 let scores = SCALES
                     .iter()
                     .map(|&scale| {
-                        let (hit, others) = score(scene, preset, probe, scale, seed)?;
+                        let (hit, others) = score(scene, preset, probe, view, scale, seed)?;
                         Ok(format!("{hit}+{others}"))
                     })
                     .collect::<Result<Vec<_>, BoxError>>()?;
@@ -136,4 +208,14 @@ fn main() -> Result<(), BoxError> {
         }
     }
     Ok(())
+}
+
+fn main() -> Result<(), BoxError> {
+    println!("Rendered at each resolution:\n");
+    table(&PROBES.iter().collect::<Vec<_>>(), View::Rendered)?;
+    println!("\nRendered at 2x, box-averaged down:\n");
+    table(
+        &RESAMPLED_PROBES.iter().collect::<Vec<_>>(),
+        View::Resampled,
+    )
 }
