@@ -7,6 +7,7 @@
 //! per part), detected as object when its region passes the landmark rule; parts no centroid
 //! lies on are false negatives, also in an image with no detections.
 
+use crate::bootstrap::{Interval, Target, bootstrap};
 use crate::reproduce::{Counts, Truth, classify};
 use crate::table::Table;
 use edge_morph::{Connectivity, Mask, MaskView, label};
@@ -180,6 +181,55 @@ pub struct Evaluation {
     pub summary: Table,
     /// The same per image.
     pub per_image: Table,
+    /// Each method's counts, one per image in the inputs' order.
+    pub counts: Vec<(Method, Vec<Counts>)>,
+}
+
+impl Evaluation {
+    /// Each method's [`bootstrap`] over whole images: 95 %
+    /// intervals of PPV and recall, and the share of resamples meeting `target`.
+    pub fn bootstrap(&self, resamples: usize, seed: u64, target: Option<Target>) -> Table {
+        let mut table = Table::new(
+            "bootstrap",
+            "How far the images vouch for others like them",
+            &[
+                "method",
+                "resamples",
+                "PPV 2.5 %",
+                "PPV 97.5 %",
+                "recall 2.5 %",
+                "recall 97.5 %",
+                "target met",
+            ],
+        );
+        for (method, images) in &self.counts {
+            let spread = bootstrap(images, resamples, seed, target);
+            let bound = |i: Option<Interval>, high: bool| {
+                fraction(i.map(|i| if high { i.high } else { i.low }))
+            };
+            let (ppv, recall) = (spread.and_then(|s| s.ppv), spread.and_then(|s| s.recall));
+            table.row(vec![
+                method.to_string(),
+                resamples.to_string(),
+                bound(ppv, false),
+                bound(ppv, true),
+                bound(recall, false),
+                bound(recall, true),
+                spread
+                    .and_then(|s| s.met)
+                    .map_or("—".into(), |m| format!("{:.1} %", 100.0 * m)),
+            ]);
+        }
+        table.comment = format!(
+            "{resamples} resamples of the {} images with replacement (seed {seed}), each scored on its summed counts; intervals are the 2.5 % and 97.5 % quantiles.{}",
+            self.counts.first().map_or(0, |(_, c)| c.len()),
+            target.map_or(String::new(), |t| format!(
+                " \"target met\": resamples with PPV at least {} and recall at least {}.",
+                t.ppv, t.recall
+            ))
+        );
+        table
+    }
 }
 
 /// What a detector is set to, beyond its method and preset.
@@ -220,7 +270,9 @@ pub fn evaluate(
         "Detection scores per image",
         &["image", "parts", "method", "TP", "FN", "FP", "TN"],
     );
+    let mut counts = Vec::new();
     for &method in methods {
+        let mut images = Vec::with_capacity(inputs.len());
         let mut params = sonar_detect::ImprovedOtsuParams::preset(preset);
         params.limit = settings.limit.unwrap_or(params.limit);
         let detector = Detector::new(method, preset)
@@ -239,6 +291,7 @@ pub fn evaluate(
                 truth.parts(),
             );
             total.add(&c);
+            images.push(c);
             per_image.row(vec![
                 input.name.clone(),
                 input.parts.len().to_string(),
@@ -265,13 +318,18 @@ pub fn evaluate(
                 "—".into()
             },
         ]);
+        counts.push((method, images));
     }
     summary.comment = format!(
         "{} images, {} parts. Counting rule of spec §8: a centroid on a part is a real object (the first per part), a region that passes the landmark rule (at least 4·x pixels; x for recommended on fls) and is not rejected as clutter is detected as object; a fragment merged into a stronger one of its echo is no centroid of its own; parts without a centroid are FN. \"rule fired\": images where the improved Otsu's N_x exceeded its limit, so that it refined Otsu's threshold.",
         inputs.len(),
         inputs.iter().map(|i| i.parts.len()).sum::<usize>()
     );
-    Ok(Evaluation { summary, per_image })
+    Ok(Evaluation {
+        summary,
+        per_image,
+        counts,
+    })
 }
 
 fn fraction(v: Option<f64>) -> String {

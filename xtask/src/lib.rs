@@ -1,5 +1,6 @@
 //! The project's tasks as a library, so that tests can pin their output with snapshots.
 
+pub mod bootstrap;
 pub mod evaluate;
 pub mod memory;
 pub mod paper;

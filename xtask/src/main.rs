@@ -102,6 +102,21 @@ struct EvaluateArgs {
     /// value) [default: binary when a mask holds one non-zero value, 255 or 1].
     #[arg(long, value_parser = ["binary", "classes"])]
     mask_kind: Option<String>,
+    /// Also resample the images this many times with replacement, whole, and report 95 %
+    /// intervals of each method's PPV and recall (bootstrap.csv): how far these images vouch
+    /// for others like them.
+    #[arg(long, value_name = "RESAMPLES")]
+    bootstrap: Option<std::num::NonZeroUsize>,
+    /// The bootstrap's seed: the same seed and images give the same intervals.
+    #[arg(long, default_value_t = 1, requires = "bootstrap")]
+    seed: u64,
+    /// With --bootstrap: also report the share of resamples with at least this PPV and the
+    /// recall of --target-recall.
+    #[arg(long, requires_all = ["bootstrap", "target_recall"])]
+    target_ppv: Option<f64>,
+    /// With --bootstrap: the least recall of the target (see --target-ppv).
+    #[arg(long, requires_all = ["bootstrap", "target_ppv"])]
+    target_recall: Option<f64>,
     /// Output directory for evaluation.csv and evaluation_per_image.csv [default:
     /// target/evaluate].
     #[arg(long)]
@@ -463,6 +478,16 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
         out.join("evaluation.csv").display(),
         out.join("evaluation_per_image.csv").display()
     );
+    if let Some(resamples) = args.bootstrap {
+        let target = args
+            .target_ppv
+            .zip(args.target_recall)
+            .map(|(ppv, recall)| xtask::bootstrap::Target { ppv, recall });
+        let spread = scores.bootstrap(resamples.get(), args.seed, target);
+        spread.write_csv(&out)?;
+        print!("\n{}", spread.markdown());
+        eprintln!("wrote {}", out.join("bootstrap.csv").display());
+    }
     Ok(())
 }
 

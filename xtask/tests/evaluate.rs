@@ -58,6 +58,16 @@ fn the_mannequin_tiles_scored_side_by_side() {
     assert_eq!(scores.summary.rows[1][2..6], ["9", "1", "45", "17"]);
     assert_eq!(scores.per_image.rows.len(), 30);
     insta::assert_snapshot!("evaluation_sdvds", scores.summary.markdown());
+    // How far the ten tiles vouch for others: each method's intervals, and how often a
+    // resample meets issue 19's side-scan target.
+    let target = xtask::bootstrap::Target {
+        ppv: 0.30,
+        recall: 0.90,
+    };
+    insta::assert_snapshot!(
+        "bootstrap_sdvds",
+        scores.bootstrap(2000, 1, Some(target)).markdown()
+    );
     // Rejecting regions with a local contrast below 1 keeps every true positive and drops
     // more than half the false ones (docs/DETECTION.md's ablation).
     let contrasted = score(

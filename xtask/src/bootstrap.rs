@@ -1,0 +1,186 @@
+//! How far a set of scored images vouches for images like them: a bootstrap over whole images
+//! (`evaluate --bootstrap N`). Each resample draws as many images as the set holds, with
+//! replacement, and scores their summed counts; the spread of those scores gives 95 %
+//! intervals for PPV and recall and the share of resamples that meet a target.
+//!
+//! Images are resampled whole, since detections within one image are not independent (one
+//! bad threshold costs an image all its parts). Resampling the same images understates the
+//! spread of images from other recordings.
+
+use crate::reproduce::Counts;
+use rand_chacha::ChaCha8Rng;
+use rand_core::{RngCore, SeedableRng};
+
+/// A PPV and a recall to meet together, as issue 19's targets are stated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Target {
+    /// The least PPV.
+    pub ppv: f64,
+    /// The least recall.
+    pub recall: f64,
+}
+
+/// The 2.5 % and 97.5 % quantiles of a score over the resamples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interval {
+    /// 2.5 % quantile.
+    pub low: f64,
+    /// 97.5 % quantile.
+    pub high: f64,
+}
+
+/// What the resamples of one method's per-image counts give.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spread {
+    /// PPV's interval; `None` when no resample has a detection.
+    pub ppv: Option<Interval>,
+    /// Recall's interval; `None` when no resample has a part.
+    pub recall: Option<Interval>,
+    /// The share of resamples meeting the target (a resample without a defined PPV or recall
+    /// does not), when one is given.
+    pub met: Option<f64>,
+}
+
+/// `resamples` bootstrap resamples of `images` (one method's counts, one per image), drawn
+/// from `seed`: the same seed and images give the same spread. `None` when there is no image
+/// or no resample.
+pub fn bootstrap(
+    images: &[Counts],
+    resamples: usize,
+    seed: u64,
+    target: Option<Target>,
+) -> Option<Spread> {
+    if images.is_empty() || resamples == 0 {
+        return None;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (mut ppvs, mut recalls, mut met) = (Vec::new(), Vec::new(), 0usize);
+    for _ in 0..resamples {
+        let mut total = Counts::default();
+        for _ in 0..images.len() {
+            total.add(&images[index_below(&mut rng, images.len())]);
+        }
+        let (ppv, recall) = (total.ppv_value(), total.recall());
+        ppvs.extend(ppv);
+        recalls.extend(recall);
+        if let (Some(t), Some(p), Some(r)) = (target, ppv, recall) {
+            met += usize::from(p >= t.ppv && r >= t.recall);
+        }
+    }
+    Some(Spread {
+        ppv: interval(&mut ppvs),
+        recall: interval(&mut recalls),
+        met: target.map(|_| met as f64 / resamples as f64),
+    })
+}
+
+/// A uniform index below `n` (Lemire's multiply-shift; its bias, at most `n / 2⁶⁴`, is
+/// negligible for any set of images).
+fn index_below(rng: &mut ChaCha8Rng, n: usize) -> usize {
+    ((u128::from(rng.next_u64()) * n as u128) >> 64) as usize
+}
+
+/// The 2.5 % and 97.5 % quantiles of `values` (linear between order statistics, as numpy's
+/// default), or `None` for no value.
+fn interval(values: &mut [f64]) -> Option<Interval> {
+    if values.is_empty() {
+        return None;
+    }
+    values.sort_by(f64::total_cmp);
+    let quantile = |q: f64| {
+        let at = q * (values.len() - 1) as f64;
+        let (below, above) = (at.floor() as usize, at.ceil() as usize);
+        values[below] + (values[above] - values[below]) * (at - below as f64)
+    };
+    Some(Interval {
+        low: quantile(0.025),
+        high: quantile(0.975),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn counts(tp: u32, fn_: u32, fp: u32) -> Counts {
+        Counts {
+            true_positives: tp,
+            false_negatives: fn_,
+            false_positives: fp,
+            true_negatives: 0,
+        }
+    }
+
+    #[test]
+    fn alike_images_give_one_score_in_every_resample() {
+        let images = vec![counts(1, 0, 1); 12];
+        let at = |ppv, recall| Some(Target { ppv, recall });
+        let s = bootstrap(&images, 500, 1, at(0.5, 0.75)).unwrap();
+        let exactly = |v| Some(Interval { low: v, high: v });
+        assert_eq!(
+            (s.ppv, s.recall, s.met),
+            (exactly(0.5), exactly(1.0), Some(1.0))
+        );
+        assert_eq!(
+            bootstrap(&images, 500, 1, at(0.6, 0.0)).unwrap().met,
+            Some(0.0)
+        );
+        assert_eq!(bootstrap(&images, 500, 1, None).unwrap().met, None);
+    }
+
+    #[test]
+    fn the_intervals_hold_the_whole_sets_score_and_follow_the_seed() {
+        // 20 images: 14 with one part found and nothing else, 6 with one part missed and two
+        // false alarms: PPV 14 / 26, recall 0.7.
+        let mut images = vec![counts(1, 0, 0); 14];
+        images.extend(vec![counts(0, 1, 2); 6]);
+        let s = bootstrap(
+            &images,
+            4000,
+            7,
+            Some(Target {
+                ppv: 0.5,
+                recall: 0.75,
+            }),
+        )
+        .unwrap();
+        let (ppv, recall) = (s.ppv.unwrap(), s.recall.unwrap());
+        assert!(ppv.low < 14.0 / 26.0 && 14.0 / 26.0 < ppv.high, "{ppv:?}");
+        assert!(recall.low < 0.7 && 0.7 < recall.high, "{recall:?}");
+        // Meeting recall 0.75 takes fewer misses than the set has: a minority of resamples.
+        let met = s.met.unwrap();
+        assert!(0.0 < met && met < 0.5, "{met}");
+        let target = Some(Target {
+            ppv: 0.5,
+            recall: 0.75,
+        });
+        assert_eq!(bootstrap(&images, 4000, 7, target), Some(s));
+        // Another seed draws other resamples (the quantiles of so few distinct scores may
+        // still coincide; the share met, out of 4000, does not).
+        assert_ne!(bootstrap(&images, 4000, 8, target).unwrap().met, s.met);
+    }
+
+    #[test]
+    fn undefined_scores_are_left_out() {
+        // No detection and no part anywhere: neither score has a value, nothing is met.
+        let s = bootstrap(
+            &[counts(0, 0, 0); 3],
+            100,
+            1,
+            Some(Target {
+                ppv: 0.0,
+                recall: 0.0,
+            }),
+        );
+        assert_eq!(
+            s,
+            Some(Spread {
+                ppv: None,
+                recall: None,
+                met: Some(0.0)
+            })
+        );
+        assert_eq!(bootstrap(&[], 100, 1, None), None);
+        assert_eq!(bootstrap(&[counts(1, 0, 0)], 0, 1, None), None);
+    }
+}
