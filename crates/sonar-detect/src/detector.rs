@@ -447,7 +447,8 @@ impl Detector {
 
     /// The same detector reporting only regions whose [`local_contrast`] (against a ring of
     /// [`RING`] pixels of seabed, in units of its spread) is at least `min_contrast`:
-    /// sonar-aware false-alarm rejection beyond the paper. Off by default.
+    /// sonar-aware false-alarm rejection beyond the paper. Off for every method but
+    /// [`Method::Recommended`], whose recipe sets it per preset.
     ///
     /// [`local_contrast`]: crate::local_contrast
     /// [`RING`]: crate::contrast::RING

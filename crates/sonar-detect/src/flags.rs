@@ -25,14 +25,16 @@ use crate::Overrides;
 /// Shadow pairing and sizes in metres are left to each program.
 #[derive(Clone, Debug, Default, clap::Args)]
 pub struct DetectorFlags {
-    /// Algorithm 2's area-opening size in pixels, overriding the preset's x (or the default
-    /// method's 200 on fls): smaller regions are removed, and regions of at least 4 × this
-    /// (1 × for the default method on fls) are landmarks.
+    /// Algorithm 2's area-opening size in pixels (cells, when a fan is segmented in cells),
+    /// overriding the preset's x (or the default method's 200 on fls): smaller regions are
+    /// removed, and regions of at least 4 × this (1 × for the default method on fls) are
+    /// landmarks.
     #[arg(long)]
     pub open_area: Option<u64>,
     /// Beyond the paper: report only regions at least this much brighter than the seabed
     /// around them, in units of its speckle spread (local contrast; 1 doubles the PPV on the
-    /// SDVDs tiles at the same recall, docs/DETECTION.md). Off by default.
+    /// SDVDs tiles at the same recall, docs/DETECTION.md), instead of the method's own (the
+    /// default method's 1.25 on fls and 1 on side-scan; off for other methods).
     #[arg(long)]
     pub min_contrast: Option<f64>,
     /// Beyond the paper: flatten each image in range and bearing before thresholding (true)
@@ -95,5 +97,72 @@ impl DetectorFlags {
             merge_fraction: Overrides::merging(self.no_merge, self.merge_fraction),
             merge_reach: self.merge_reach,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{
+        DEFAULT_MERGE_REACH, DEFAULT_MIN_CONTRAST, DEFAULT_MIN_THICKNESS, MAX_REACH,
+        RECOMMENDED_FLS_MERGE_REACH, RECOMMENDED_FLS_MIN_CONTRAST, RECOMMENDED_FLS_OPEN_AREA,
+        RECOMMENDED_MERGE_FRACTION, RECOMMENDED_SSS_MERGE_REACH,
+    };
+    use clap::{Args, Command};
+
+    /// The help of `--flag`, as `--help` prints it.
+    fn help_of(flag: &str) -> String {
+        let command = DetectorFlags::augment_args(Command::new("detect"));
+        let arg = command
+            .get_arguments()
+            .find(|a| a.get_long() == Some(flag))
+            .unwrap_or_else(|| panic!("--{flag}"));
+        arg.get_help().expect("a help line").to_string()
+    }
+
+    #[test]
+    fn the_help_states_the_default_methods_constants() {
+        // The help is static text, so a changed constant must show here.
+        let cases = [
+            ("open-area", vec![RECOMMENDED_FLS_OPEN_AREA.to_string()]),
+            (
+                "min-contrast",
+                vec![
+                    format!("{RECOMMENDED_FLS_MIN_CONTRAST} on fls"),
+                    format!("{DEFAULT_MIN_CONTRAST} on side-scan"),
+                ],
+            ),
+            (
+                "min-thickness",
+                vec![format!("method's {DEFAULT_MIN_THICKNESS}")],
+            ),
+            (
+                "merge-fraction",
+                vec![format!("merges at {RECOMMENDED_MERGE_FRACTION}")],
+            ),
+            (
+                "merge-reach",
+                vec![
+                    format!("default: {DEFAULT_MERGE_REACH};"),
+                    format!("{RECOMMENDED_SSS_MERGE_REACH} on side-scan"),
+                    format!("{RECOMMENDED_FLS_MERGE_REACH} on fls"),
+                    format!("at most {MAX_REACH}"),
+                ],
+            ),
+        ];
+        for (flag, needles) in cases {
+            let help = help_of(flag);
+            for needle in needles {
+                assert!(
+                    help.contains(&needle),
+                    "--{flag}: {needle:?} not in {help:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn no_flag_keeps_every_setting_of_the_method() {
+        assert_eq!(DetectorFlags::default().overrides(), Overrides::default());
     }
 }
