@@ -12,7 +12,7 @@
 //! Measured on the 40 ARIS frames (docs/DETECTION.md, "Segmenting fans in range × bearing
 //! cells").
 
-use crate::flatten::fan_rows;
+use crate::flatten::{fan_rows, nonzero_rows};
 use crate::{Error, Result, Segmentation};
 use edge_morph::{Connectivity, Mask, Region, label};
 use image::GrayImage;
@@ -194,13 +194,18 @@ impl FanCells {
         self.redraw(fan, fan)
     }
 
-    /// Calls `each(x, y, cell)` for every pixel of `image` (the fan the cells were laid out
-    /// on) that lies in a cell, in raster order: the fan's pixels, each row's from its first
-    /// non-zero pixel to its last; `cell` is row-major in the cells. A pixel's row is its
-    /// range's, `⌊(range − near) / range_step⌋`; its column is found by walking each row from
-    /// left to right against the tangents of the columns' edges (the bearing grows along a
-    /// row), with no arctangent per pixel.
-    fn for_each_pixel_cell(&self, image: &GrayImage, mut each: impl FnMut(usize, usize, usize)) {
+    /// Calls `each(x, y, cell)` for every pixel of `spans` (`(y, first, last)`: pixels
+    /// `first..=last` of row `y`, rows in increasing order) that lies in a cell, in raster
+    /// order; `cell` is row-major in the cells. The fan's pixels are [`fan_rows`] of the fan
+    /// the cells were laid out on, each row's from its first non-zero pixel to its last. A
+    /// pixel's row is its range's, `⌊(range − near) / range_step⌋`; its column is found by
+    /// walking each row from left to right against the tangents of the columns' edges (the
+    /// bearing grows along a row), with no arctangent per pixel.
+    fn for_each_pixel_cell(
+        &self,
+        spans: impl Iterator<Item = (usize, usize, usize)>,
+        mut each: impl FnMut(usize, usize, usize),
+    ) {
         // Column c holds the tangents in (edges[c + 1], edges[c]]: decreasing, finite, since
         // an upward fan's bearings lie within ±90°.
         let edges: Vec<f64> = (0..=self.bearings)
@@ -208,7 +213,7 @@ impl FanCells {
             .collect();
         let (rows, per_range) = (self.rows as f64, 1.0 / self.range_step);
         let (rightmost_edge, leftmost_edge) = (edges[0], edges[self.bearings]);
-        for (y, first, last) in fan_rows(image) {
+        for (y, first, last) in spans {
             let along = self.apex.0 - y as f64;
             if along <= 0.0 {
                 continue; // level with the apex or below it: no bearing of the fan
@@ -246,11 +251,13 @@ impl FanCells {
         let labels = label(within.regions.filled.view(), Connectivity::Eight);
         // A first pass over the fan's pixels draws the final mask and measures the regions,
         // a second the other three masks once the labels are freed: at most 8 bytes per
-        // pixel beside the regions.
+        // pixel beside the regions. Algorithm 2's masks grow step by step (opened ⊆ bridged ⊆
+        // dilated ⊆ filled), so the second pass walks only the final mask's rows, from each
+        // one's first pixel to its last.
         let mut filled = vec![0u8; width * height];
         let mut order = Vec::new();
         let mut placed = vec![Region::empty(); labels.regions.len()];
-        self.for_each_pixel_cell(image, |x, y, cell| {
+        self.for_each_pixel_cell(fan_rows(image), |x, y, cell| {
             let Some(k) = (labels.labels[cell] as usize).checked_sub(1) else {
                 return;
             };
@@ -263,13 +270,14 @@ impl FanCells {
         drop(labels);
         let out = &mut within.regions;
         out.filled = Mask::from_bytes(width, height, filled).expect("one byte per pixel");
-        let masks = [&mut out.opened, &mut out.bridged, &mut out.dilated];
+        let masks = [&out.opened, &out.bridged, &out.dilated];
         let mut drawn = [0, 1, 2].map(|_| vec![0u8; width * height]);
-        self.for_each_pixel_cell(image, |x, y, cell| {
+        self.for_each_pixel_cell(nonzero_rows(out.filled.as_bytes(), width), |x, y, cell| {
             for (pixels, mask) in drawn.iter_mut().zip(&masks) {
                 pixels[y * width + x] = mask.as_bytes()[cell];
             }
         });
+        let masks = [&mut out.opened, &mut out.bridged, &mut out.dilated];
         for (mask, pixels) in masks.into_iter().zip(drawn) {
             *mask = Mask::from_bytes(width, height, pixels).expect("one byte per pixel");
         }
@@ -397,7 +405,7 @@ mod tests {
         let image = fan(&[]);
         let cells = cells_of(&image);
         let mut in_a_cell = 0;
-        cells.for_each_pixel_cell(&image, |x, y, c| {
+        cells.for_each_pixel_cell(fan_rows(&image), |x, y, c| {
             in_a_cell += 1;
             let (row, column) = ((c / cells.bearings) as f64, (c % cells.bearings) as f64);
             let range = cells.near + row + 0.5;
