@@ -55,4 +55,3 @@ fuzz_target!(|data: &[u8]| {
         }
     }
 });
-

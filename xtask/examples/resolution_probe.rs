@@ -77,26 +77,49 @@ enum View {
     Resampled,
 }
 
-/// `scene` from `seed` at `scale`, drawn as `view` says.
-fn draw(scene: ScenePreset, view: View, scale: f64, seed: u64) -> Result<Scene, BoxError> {
-    let finest = match view {
-        View::Rendered => scale,
-        View::Resampled => 2.0,
+/// A scene's image at one scale, with its ground truth: `labels` holds each pixel's part
+/// (0 for none) of `parts`.
+struct Drawn {
+    image: GrayImage,
+    labels: GrayImage,
+    parts: usize,
+}
+
+/// `scene` from `seed` at every one of [`SCALES`], drawn as `view` says: rendered at each, or
+/// rendered once at the finest and box-averaged down.
+fn draw(scene: ScenePreset, view: View, seed: u64) -> Result<Vec<Drawn>, BoxError> {
+    let render = |scale: f64| -> Result<Scene, BoxError> {
+        let mut config = scene.config();
+        config.sonar = config.sonar.at_resolution(scale);
+        Ok(config.generate(seed)?)
     };
-    let mut config = scene.config();
-    config.sonar = config.sonar.at_resolution(finest);
-    let mut rendered = config.generate(seed)?;
-    let factor = (finest / scale).round() as u32;
-    if factor > 1 {
-        rendered.image = box_average(&rendered.image, factor);
-        // Each coarse pixel's part is the one under its block's centre.
-        let labels = &rendered.labels;
-        rendered.labels =
-            GrayImage::from_fn(labels.width() / factor, labels.height() / factor, |x, y| {
-                *labels.get_pixel(x * factor + factor / 2, y * factor + factor / 2)
-            });
+    let finest = SCALES[SCALES.len() - 1];
+    match view {
+        View::Rendered => SCALES
+            .iter()
+            .map(|&scale| Ok(coarsened(&render(scale)?, 1)))
+            .collect(),
+        View::Resampled => {
+            let scene = render(finest)?;
+            Ok(SCALES
+                .iter()
+                .map(|&scale| coarsened(&scene, (finest / scale).round() as u32))
+                .collect())
+        }
     }
-    Ok(rendered)
+}
+
+/// `scene` box-averaged over blocks of `factor` × `factor` pixels (1: as it is), each coarse
+/// pixel's part the one under its block's centre.
+fn coarsened(scene: &Scene, factor: u32) -> Drawn {
+    let labels = &scene.labels;
+    Drawn {
+        image: box_average(&scene.image, factor),
+        labels: GrayImage::from_fn(labels.width() / factor, labels.height() / factor, |x, y| {
+            *labels.get_pixel(x * factor + factor / 2, y * factor + factor / 2)
+        }),
+        parts: scene.parts.len(),
+    }
 }
 
 /// `image` averaged over blocks of `factor` × `factor` pixels (a partial block at the right
@@ -139,16 +162,13 @@ const RESAMPLED_PROBES: [Probe; 3] = [
     },
 ];
 
-/// `(parts hit, other detections)` of `probe` on `scene` drawn at `scale` from `seed`.
+/// `(parts hit, other detections)` of `probe` on `drawn`, drawn at `scale`.
 fn score(
-    scene: ScenePreset,
+    drawn: &Drawn,
     preset: Preset,
     probe: &Probe,
-    view: View,
     scale: f64,
-    seed: u64,
 ) -> Result<(usize, usize), BoxError> {
-    let rendered = draw(scene, view, scale, seed)?;
     let mut detector = Detector::new(probe.method, preset);
     if let Some(k) = probe.min_contrast {
         detector = detector.with_min_contrast(k)?;
@@ -159,19 +179,15 @@ fn score(
             .max(1.0);
         detector = detector.with_open_area(x as u64)?;
     }
-    let segmentation = detector.segment(&rendered.image)?;
-    let mut hit = vec![false; rendered.parts.len() + 1];
+    let segmentation = detector.segment(&drawn.image)?;
+    let mut hit = vec![false; drawn.parts + 1];
     let (mut parts_hit, mut others) = (0, 0);
     for (k, region) in segmentation.regions.regions.iter().enumerate() {
         if !segmentation.is_detection(k) {
             continue;
         }
         let (x, y) = region.centroid();
-        let part = usize::from(
-            rendered
-                .labels
-                .get_pixel(x.round() as u32, y.round() as u32)[0],
-        );
+        let part = usize::from(drawn.labels.get_pixel(x.round() as u32, y.round() as u32)[0]);
         if part > 0 && !std::mem::replace(&mut hit[part], true) {
             parts_hit += 1;
         } else {
@@ -189,12 +205,14 @@ fn table(probes: &[&Probe], view: View) -> Result<(), BoxError> {
     for (scene, preset) in SCENES {
         let parts = scene.config().generate(1)?.parts.len();
         for seed in [1, 2] {
+            let views = draw(scene, view, seed)?;
             let mut cells = Vec::new();
             for probe in probes {
-                let scores = SCALES
+                let scores = views
                     .iter()
-                    .map(|&scale| {
-                        let (hit, others) = score(scene, preset, probe, view, scale, seed)?;
+                    .zip(SCALES)
+                    .map(|(drawn, scale)| {
+                        let (hit, others) = score(drawn, preset, probe, scale)?;
                         Ok(format!("{hit}+{others}"))
                     })
                     .collect::<Result<Vec<_>, BoxError>>()?;

@@ -59,7 +59,8 @@ impl LandmarkRule {
 /// it: what the command line's and `xtask evaluate`'s flags set.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Overrides {
-    /// Algorithm 2's area opening, pixels ([`Detector::with_open_area`]).
+    /// Algorithm 2's area opening, pixels, or cells on a fan segmented in cells
+    /// ([`Detector::with_open_area`]).
     pub open_area: Option<u64>,
     /// Landmarks' size in openings ([`Detector::with_landmark_factor`]).
     pub landmark_factor: Option<u64>,
