@@ -403,7 +403,11 @@ pub fn detect_file(
             level: found.segmentation.level,
             rule: found.segmentation.rule,
         };
-        for d in &found.detections {
+        // Landmarks first: a reader who takes the first row on an object as its detection
+        // (spec §8's "first centroid per part") then never takes a rejected fragment of it.
+        let (landmarks, rejected): (Vec<_>, Vec<_>) =
+            found.detections.iter().partition(|d| d.landmark);
+        for d in landmarks.into_iter().chain(rejected) {
             rows.push(&Row::new(&file, &source, d, &how))?;
         }
         Ok::<(), CliError>(())

@@ -82,7 +82,9 @@ const COLUMNS: &str = "Columns (CSV header; the same fields in JSON):
   cross_range_extent_m XTF, ARIS, Oculus: size across it, m (side-scan: along track, from
                        the pings' navigation; forward-looking: across the beams at the
                        region's range)
-The improved-Otsu columns are empty for other methods.";
+The improved-Otsu columns are empty for other methods.
+Rows: inputs in order, each image's in file order; of one image, its landmarks first, then
+the regions not reported, each group in Algorithm 2's order.";
 
 #[derive(Subcommand)]
 enum Command {

@@ -145,6 +145,54 @@ fn mannequin_tiles_ppv_and_recall() {
     insta::assert_snapshot!("mannequin_tiles", table);
 }
 
+/// Spec §8 counts the first centroid on a part; a reader who takes rows in order must meet an
+/// image's landmarks before its rejected regions, or a fragment listed above its echo's
+/// landmark would take the hit.
+#[test]
+fn each_image_lists_its_landmarks_before_its_rejected_regions() {
+    let dir = path("reference/inputs");
+    let mut args = vec![
+        "detect".to_string(),
+        "--preset".into(),
+        "low-res-sss".into(),
+        "--json".into(),
+    ];
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let tile = entry.unwrap().path();
+        let name = tile.file_name().unwrap().to_str().unwrap();
+        if name.starts_with("sdvds_") && !name.ends_with("_mask.png") {
+            args.push(tile.display().to_string());
+        }
+    }
+    let o = run(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = json_rows(&o);
+    let top = |r: &serde_json::Value| r["bbox_y"].as_u64().unwrap();
+    let mut reordered = 0;
+    for tile in &args[4..] {
+        let of_tile: Vec<&serde_json::Value> =
+            rows.iter().filter(|r| r["file"] == tile.as_str()).collect();
+        let first_rejected = of_tile.iter().position(|r| r["landmark"] == false);
+        if let Some(i) = first_rejected {
+            assert!(
+                of_tile[i..].iter().all(|r| r["landmark"] == false),
+                "{tile}: a landmark after a rejected region"
+            );
+        }
+        let (landmarks, rejected) = of_tile.split_at(first_rejected.unwrap_or(of_tile.len()));
+        if rejected
+            .iter()
+            .any(|r| landmarks.iter().any(|l| top(r) < top(l)))
+        {
+            reordered += 1;
+        }
+    }
+    assert!(
+        reordered > 0,
+        "no tile has a rejected region above a landmark: the order is not exercised"
+    );
+}
+
 #[test]
 fn detect_writes_csv_and_overlays() {
     let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-overlays");
@@ -233,7 +281,14 @@ fn detect_aris_frames_and_every_method_runs() {
     // --max-size-m drops the regions larger than it.
     let small = frame_1(&["--max-size-m", "5"]);
     assert_eq!(small.len(), rows.len());
-    for (r, s) in rows.iter().zip(&small) {
+    let bbox = |r: &serde_json::Value| {
+        ["bbox_x", "bbox_y", "bbox_w", "bbox_h"].map(|k| r[k].as_u64().unwrap())
+    };
+    for s in &small {
+        let r = rows
+            .iter()
+            .find(|r| bbox(r) == bbox(s))
+            .expect("the same region");
         let fits = r["range_extent_m"].as_f64().unwrap() <= 5.0
             && r["cross_range_extent_m"].as_f64().unwrap() <= 5.0;
         assert_eq!(
@@ -668,13 +723,16 @@ fn every_decision_is_a_column_and_every_knob_a_flag() {
 #[test]
 fn the_bottom_line_at_nadir_is_not_a_landmark() {
     let rows = |extra: &[&str]| scotsman_starboard(extra).0;
-    // The first region is a 9 × 461 px stripe along the nadir edge: the first bottom return.
+    // A 9 × 461 px stripe along the nadir edge: the first bottom return.
+    let is_stripe = |r: &&serde_json::Value| {
+        (
+            r["bbox_x"].as_u64(),
+            r["bbox_w"].as_u64(),
+            r["bbox_h"].as_u64(),
+        ) == (Some(0), Some(9), Some(461))
+    };
     let default = rows(&[]);
-    let stripe = &default[0];
-    assert_eq!(
-        (stripe["bbox_w"].as_u64(), stripe["bbox_h"].as_u64()),
-        (Some(9), Some(461))
-    );
+    let stripe = default.iter().find(is_stripe).expect("the nadir stripe");
     assert_eq!(
         (
             stripe["water_column"].as_bool(),
@@ -690,7 +748,7 @@ fn the_bottom_line_at_nadir_is_not_a_landmark() {
     );
     // --keep-water-column restores the paper's rule.
     let kept = rows(&["--keep-water-column"]);
-    assert_eq!(kept[0]["landmark"], true);
+    assert_eq!(kept.iter().find(is_stripe).unwrap()["landmark"], true);
     assert_eq!(kept.len(), default.len());
 }
 
