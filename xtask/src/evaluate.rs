@@ -9,7 +9,7 @@
 //! lies on are false negatives, also in an image with no detections.
 
 use crate::bootstrap::{Interval, Target, resample_totals, share_at_least, spread};
-use crate::reproduce::{Counts, Truth, classify};
+use crate::reproduce::{Counts, Truth, classify, classify_centroids};
 use crate::table::Table;
 use edge_morph::{Connectivity, Mask, MaskView, label};
 use image::GrayImage;
@@ -176,14 +176,127 @@ fn grey_mask(path: &Path) -> Result<GrayImage, BoxError> {
     }
 }
 
+/// A table of detections already made, one scored entry: its label and, per input image
+/// in order, each row's centroid `(x, y)` and whether it is a landmark.
+pub struct Rows {
+    /// The entry's name in the tables: the rows' `method`, else the file's stem.
+    pub label: String,
+    /// Per input image, its rows' centroids and `landmark` values, in the file's order.
+    pub images: Vec<Vec<(f64, f64, bool)>>,
+}
+
+/// The detections of the CSV `path` on `inputs`: the columns `file`, `centroid_x`,
+/// `centroid_y` and `landmark` (`true` or `false`), as `sonar-landmarks detect` writes them;
+/// a row's image is the input of the same file name. With a `method` column, one [`Rows`]
+/// per method, in the order they first appear; with a `source` column, every row must be a
+/// still image's (`image`). A missing column, a value that does not parse, a centroid off the
+/// image or a file that is not among `inputs` is one error naming the file and line; images
+/// with no rows have no detections.
+pub fn read_rows(path: &Path, inputs: &[Scored]) -> Result<Vec<Rows>, BoxError> {
+    let at = |line: u64, what: String| -> BoxError {
+        format!("{}: line {line}: {what}", path.display()).into()
+    };
+    let mut reader =
+        csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let header = reader
+        .headers()
+        .map_err(|e| format!("{}: {e}", path.display()))?
+        .clone();
+    let column = |name: &str| header.iter().position(|h| h == name);
+    let required = |name: &str| {
+        column(name).ok_or_else(|| format!("{}: no column \"{name}\"", path.display()))
+    };
+    let (file, x, y, landmark) = (
+        required("file")?,
+        required("centroid_x")?,
+        required("centroid_y")?,
+        required("landmark")?,
+    );
+    let (method, source) = (column("method"), column("source"));
+    let default_label = path
+        .file_stem()
+        .map_or_else(|| "rows".into(), |s| s.to_string_lossy().into_owned());
+    let by_name: std::collections::HashMap<&str, usize> = inputs
+        .iter()
+        .enumerate()
+        .map(|(k, i)| (i.name.as_str(), k))
+        .collect();
+    let mut entries: Vec<Rows> = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| format!("{}: {e}", path.display()))?;
+        let line = record.position().map_or(0, |p| p.line());
+        let field = |k: usize| record.get(k).unwrap_or_default();
+        let name = Path::new(field(file))
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        let image = *by_name.get(name).ok_or_else(|| {
+            at(
+                line,
+                format!("{:?} is not one of the images scored", field(file)),
+            )
+        })?;
+        if let Some(k) = source.filter(|&k| field(k) != "image") {
+            return Err(at(
+                line,
+                format!("source {:?}: masks score still images only", field(k)),
+            ));
+        }
+        let (w, h) = inputs[image].image.dimensions();
+        let coordinate = |k: usize, size: u32| -> Result<f64, BoxError> {
+            let (name, text) = (&header[k], field(k));
+            let v: f64 = text
+                .parse()
+                .map_err(|_| at(line, format!("{name} {text:?} is not a number")))?;
+            // A centroid is a mean of pixel positions: within the image's first and last.
+            if (0.0..=f64::from(size) - 1.0).contains(&v) {
+                Ok(v)
+            } else {
+                Err(at(line, format!("{name} {v} lies off the {w} x {h} image")))
+            }
+        };
+        let centroid = (coordinate(x, w)?, coordinate(y, h)?);
+        let reported = match field(landmark) {
+            "true" => true,
+            "false" => false,
+            other => {
+                return Err(at(
+                    line,
+                    format!("landmark {other:?} is neither true nor false"),
+                ));
+            }
+        };
+        let label = method.map_or_else(|| default_label.clone(), |k| field(k).to_string());
+        let entry = match entries.iter().position(|e| e.label == label) {
+            Some(e) => e,
+            None => {
+                entries.push(Rows {
+                    label,
+                    images: vec![Vec::new(); inputs.len()],
+                });
+                entries.len() - 1
+            }
+        };
+        entries[entry].images[image].push((centroid.0, centroid.1, reported));
+    }
+    if entries.is_empty() {
+        entries.push(Rows {
+            label: default_label,
+            images: vec![Vec::new(); inputs.len()],
+        });
+    }
+    Ok(entries)
+}
+
 /// The scores: one summary row per method, and one row per image and method.
 pub struct Evaluation {
     /// TP, FN, FP, TN, PPV, recall and F1 per method.
     pub summary: Table,
     /// The same per image.
     pub per_image: Table,
-    /// Each method's counts, one per image in the inputs' order.
-    pub counts: Vec<(Method, Vec<Counts>)>,
+    /// Each method's counts (or each table of rows', [`evaluate_rows`]), labelled as in the
+    /// tables, one per image in the inputs' order.
+    pub counts: Vec<(String, Vec<Counts>)>,
 }
 
 impl Evaluation {
@@ -196,7 +309,7 @@ impl Evaluation {
         resamples: usize,
         seed: u64,
         target: Option<Target>,
-        against: Option<Method>,
+        against: Option<&str>,
     ) -> Table {
         let mut columns = vec![
             "method".to_string(),
@@ -219,10 +332,10 @@ impl Evaluation {
             "How far the images vouch for others like them",
             &columns,
         );
-        let totals: Vec<(Method, Vec<Counts>)> = self
+        let totals: Vec<(&str, Vec<Counts>)> = self
             .counts
             .iter()
-            .map(|(m, images)| (*m, resample_totals(images, resamples, seed)))
+            .map(|(m, images)| (m.as_str(), resample_totals(images, resamples, seed)))
             .collect();
         let reference = against.and_then(|r| totals.iter().find(|(m, _)| *m == r));
         let share = |m: Option<f64>| m.map_or("—".into(), |m| format!("{:.1} %", 100.0 * m));
@@ -293,6 +406,79 @@ pub fn evaluate(
     settings: Settings,
     methods: &[Method],
 ) -> Result<Evaluation, BoxError> {
+    let truths: Vec<Truth> = inputs
+        .iter()
+        .map(|i| Truth::Parts(i.parts.clone()))
+        .collect();
+    let mut entries = Vec::with_capacity(methods.len());
+    for &method in methods {
+        let mut params = sonar_detect::ImprovedOtsuParams::preset(preset);
+        params.limit = settings.limit.unwrap_or(params.limit);
+        let detector = Detector::new(method, preset)
+            .with_params(params)
+            .with_overrides(&settings.overrides)?;
+        let (mut fired, mut has_rule) = (0, false);
+        let mut images = Vec::with_capacity(inputs.len());
+        for (input, truth) in inputs.iter().zip(&truths) {
+            let s = detector.segment(&input.image)?;
+            fired += usize::from(s.rule.is_some_and(|r| r.fired));
+            has_rule |= s.rule.is_some();
+            images.push(counts_of(&s, truth));
+        }
+        entries.push(Entry {
+            label: method.to_string(),
+            images,
+            fired: has_rule.then_some(fired),
+        });
+    }
+    Ok(tabulate(
+        &format!("Detection scores, preset {preset}"),
+        "a region that passes the landmark rule (at least 4·x pixels; x for recommended on fls) and is not rejected as clutter is detected as object; a fragment merged into a stronger one of its echo is no centroid of its own",
+        inputs,
+        entries,
+    ))
+}
+
+/// Scores tables of detections already made (`rows`, from [`read_rows`]) on `inputs`, by the
+/// same rule as [`evaluate`]: each row is a centroid, detected as object when its `landmark`
+/// is true.
+pub fn evaluate_rows(inputs: &[Scored], rows: Vec<Rows>) -> Evaluation {
+    let entries = rows
+        .into_iter()
+        .map(|r| Entry {
+            images: inputs
+                .iter()
+                .zip(&r.images)
+                .map(|(input, centroids)| {
+                    Counts::of(
+                        &classify_centroids(centroids, &input.parts),
+                        input.parts.len(),
+                    )
+                })
+                .collect(),
+            label: r.label,
+            fired: None,
+        })
+        .collect();
+    tabulate(
+        "Detection scores of the rows given",
+        "a row whose landmark is true is detected as object (a fragment that `detect` merged into its echo's strongest is a row, not detected)",
+        inputs,
+        entries,
+    )
+}
+
+/// One scored method or table of rows: its per-image counts.
+struct Entry {
+    label: String,
+    images: Vec<Counts>,
+    /// Images on which the improved Otsu's rule fired, for methods that have it.
+    fired: Option<usize>,
+}
+
+/// The summary and per-image tables of `entries` on `inputs`; `detected` says, for the
+/// summary's comment, what counts as detected as object.
+fn tabulate(title: &str, detected: &str, inputs: &[Scored], entries: Vec<Entry>) -> Evaluation {
     const COLUMNS: [&str; 10] = [
         "method",
         "images",
@@ -305,48 +491,28 @@ pub fn evaluate(
         "F1",
         "rule fired",
     ];
-    let mut summary = Table::new(
-        "evaluation",
-        &format!("Detection scores, preset {preset}"),
-        &COLUMNS,
-    );
+    let mut summary = Table::new("evaluation", title, &COLUMNS);
     let mut per_image = Table::new(
         "evaluation_per_image",
         "Detection scores per image",
         &["image", "parts", "method", "TP", "FN", "FP", "TN"],
     );
-    let truths: Vec<Truth> = inputs
-        .iter()
-        .map(|i| Truth::Parts(i.parts.clone()))
-        .collect();
-    let mut counts = Vec::new();
-    for &method in methods {
-        let mut images = Vec::with_capacity(inputs.len());
-        let mut params = sonar_detect::ImprovedOtsuParams::preset(preset);
-        params.limit = settings.limit.unwrap_or(params.limit);
-        let detector = Detector::new(method, preset)
-            .with_params(params)
-            .with_overrides(&settings.overrides)?;
-        let (mut fired, mut has_rule) = (0, false);
-        for (input, truth) in inputs.iter().zip(&truths) {
-            let s = detector.segment(&input.image)?;
-            fired += usize::from(s.rule.is_some_and(|r| r.fired));
-            has_rule |= s.rule.is_some();
-            let c = counts_of(&s, truth);
-            images.push(c);
+    let mut counts = Vec::with_capacity(entries.len());
+    for entry in entries {
+        for (input, c) in inputs.iter().zip(&entry.images) {
             per_image.row(vec![
                 input.name.clone(),
                 input.parts.len().to_string(),
-                method.to_string(),
+                entry.label.clone(),
                 c.true_positives.to_string(),
                 c.false_negatives.to_string(),
                 c.false_positives.to_string(),
                 c.true_negatives.to_string(),
             ]);
         }
-        let total: Counts = images.iter().sum();
+        let total: Counts = entry.images.iter().sum();
         summary.row(vec![
-            method.to_string(),
+            entry.label.clone(),
             inputs.len().to_string(),
             total.true_positives.to_string(),
             total.false_negatives.to_string(),
@@ -355,24 +521,22 @@ pub fn evaluate(
             fraction(total.ppv_value()),
             fraction(total.recall()),
             fraction(total.f1()),
-            if has_rule {
-                format!("{fired} of {}", inputs.len())
-            } else {
-                "—".into()
-            },
+            entry
+                .fired
+                .map_or("—".into(), |fired| format!("{fired} of {}", inputs.len())),
         ]);
-        counts.push((method, images));
+        counts.push((entry.label, entry.images));
     }
     summary.comment = format!(
-        "{} images, {} parts. Counting rule of spec §8: a centroid on a part is a real object (one per part: a detected one when any lies on it), a region that passes the landmark rule (at least 4·x pixels; x for recommended on fls) and is not rejected as clutter is detected as object; a fragment merged into a stronger one of its echo is no centroid of its own; parts without a centroid are FN. \"rule fired\": images where the improved Otsu's N_x exceeded its limit, so that it refined Otsu's threshold.",
+        "{} images, {} parts. Counting rule of spec §8: a centroid on a part is a real object (one per part: a detected one when any lies on it), {detected}; parts without a centroid are FN. \"rule fired\": images where the improved Otsu's N_x exceeded its limit, so that it refined Otsu's threshold.",
         inputs.len(),
         inputs.iter().map(|i| i.parts.len()).sum::<usize>()
     );
-    Ok(Evaluation {
+    Evaluation {
         summary,
         per_image,
         counts,
-    })
+    }
 }
 
 fn fraction(v: Option<f64>) -> String {

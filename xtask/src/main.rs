@@ -43,7 +43,8 @@ enum Task {
     /// mosaics of 8 and 40 Mpx unless --images), in bytes per pixel against the 12 B/px target.
     BenchMemory(BenchMemoryArgs),
     /// Score segmentation methods side by side on images with ground-truth masks (spec §8
-    /// counting rule): TP, FN, FP, TN, PPV, recall and F1 per method, and a per-image CSV.
+    /// counting rule): TP, FN, FP, TN, PPV, recall and F1 per method, and a per-image CSV;
+    /// or score the rows of a detections CSV (--rows), such as `sonar-landmarks detect` writes.
     Evaluate(Box<EvaluateArgs>),
     /// Our side of bench-peers on one image, as JSON on standard output (run by bench-peers).
     #[command(hide = true)]
@@ -77,11 +78,17 @@ struct EvaluateArgs {
     #[arg(long)]
     masks: PathBuf,
     /// Parameter preset (high-res-sss, low-res-sss, fls).
-    #[arg(long, value_parser = |s: &str| s.parse::<sonar_detect::Preset>())]
-    preset: sonar_detect::Preset,
-    /// A method to score (repeat for several) [default: improved-otsu and max-entropy].
+    #[arg(long, value_parser = |s: &str| s.parse::<sonar_detect::Preset>(), required_unless_present = "rows")]
+    preset: Option<sonar_detect::Preset>,
+    /// A method to score (repeat for several) [default: improved-otsu, max-entropy and
+    /// recommended].
     #[arg(long, value_parser = |s: &str| s.parse::<sonar_detect::Method>())]
     method: Vec<sonar_detect::Method>,
+    /// Score the detections of this CSV instead of running a method: rows with `file`,
+    /// `centroid_x`, `centroid_y` and `landmark`, as `sonar-landmarks detect` writes them (one
+    /// entry per value of its `method` column).
+    #[arg(long, conflicts_with_all = ["method", "preset"])]
+    rows: Option<PathBuf>,
     /// Improved Otsu: override the preset's limit on N_x (0 always refines).
     #[arg(long)]
     limit: Option<usize>,
@@ -120,8 +127,8 @@ struct EvaluateArgs {
     /// With --bootstrap: also report, per method, the share of the same resamples in which its
     /// PPV and recall are both at least this method's (one of the --method list), and with a
     /// target, the share that also meets it.
-    #[arg(long, requires = "bootstrap", value_parser = |s: &str| s.parse::<sonar_detect::Method>())]
-    against: Option<sonar_detect::Method>,
+    #[arg(long, requires = "bootstrap")]
+    against: Option<String>,
     /// Output directory for evaluation.csv and evaluation_per_image.csv [default:
     /// target/evaluate].
     #[arg(long)]
@@ -440,29 +447,12 @@ masks). Where a number cannot be compared, the table's note says so. Everything 
 is deterministic and pinned by snapshot tests (`cargo test -p xtask`).\n\n";
 
 fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
-    use xtask::evaluate::{MaskKind, evaluate, load};
+    use xtask::evaluate::{MaskKind, evaluate, evaluate_rows, load, read_rows};
     let kind = match args.mask_kind.as_deref() {
         Some("binary") => Some(MaskKind::Binary),
         Some(_) => Some(MaskKind::Classes),
         None => None,
     };
-    let methods = if args.method.is_empty() {
-        vec![
-            sonar_detect::Method::ImprovedOtsu,
-            sonar_detect::Method::MaxEntropy,
-            sonar_detect::Method::default(),
-        ]
-    } else {
-        args.method.clone()
-    };
-    if let Some(reference) = args.against.filter(|r| !methods.contains(r)) {
-        return Err(format!(
-            "--against {reference}: not among the methods scored (add --method {reference})"
-        )
-        .into());
-    }
-    // Everything is loaded and checked before anything is scored or written.
-    let inputs = load(&args.images, &args.masks, kind, &args.ignore_class)?;
     let direction = match args.shadow_direction.as_deref() {
         Some("right") => sonar_detect::ShadowDirection::Right,
         Some("left") => sonar_detect::ShadowDirection::Left,
@@ -475,7 +465,51 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
             ..args.detector.overrides()
         },
     };
-    let scores = evaluate(&inputs, args.preset, settings, &methods)?;
+    if args.rows.is_some() && settings != xtask::evaluate::Settings::default() {
+        return Err("--rows scores the rows as they are: --limit, --min-shadow and the detector's flags do not apply".into());
+    }
+    let methods = if args.method.is_empty() {
+        vec![
+            sonar_detect::Method::ImprovedOtsu,
+            sonar_detect::Method::MaxEntropy,
+            sonar_detect::Method::default(),
+        ]
+    } else {
+        args.method.clone()
+    };
+    if let Some(reference) = &args.against {
+        let known = methods.iter().any(|m| m.to_string() == *reference);
+        if args.rows.is_none() && !known {
+            return Err(format!(
+                "--against {reference}: not among the methods scored (add --method {reference})"
+            )
+            .into());
+        }
+    }
+    // Everything is loaded and checked before anything is scored or written.
+    let inputs = load(&args.images, &args.masks, kind, &args.ignore_class)?;
+    let scores = match (&args.rows, args.preset) {
+        (Some(rows), _) => {
+            let rows = read_rows(rows, &inputs)?;
+            if let Some(reference) = args
+                .against
+                .as_ref()
+                .filter(|r| !rows.iter().any(|e| e.label == **r))
+            {
+                return Err(format!(
+                    "--against {reference}: not among the rows' methods ({})",
+                    rows.iter()
+                        .map(|e| e.label.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+                .into());
+            }
+            evaluate_rows(&inputs, rows)
+        }
+        (None, Some(preset)) => evaluate(&inputs, preset, settings, &methods)?,
+        (None, None) => return Err("--preset is needed to run a method".into()),
+    };
     let out = args
         .out
         .clone()
@@ -494,7 +528,7 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
             .target_ppv
             .zip(args.target_recall)
             .map(|(ppv, recall)| xtask::bootstrap::Target { ppv, recall });
-        let spread = scores.bootstrap(resamples.get(), args.seed, target, args.against);
+        let spread = scores.bootstrap(resamples.get(), args.seed, target, args.against.as_deref());
         spread.write_csv(&out)?;
         print!("\n{}", spread.markdown());
         eprintln!("wrote {}", out.join("bootstrap.csv").display());

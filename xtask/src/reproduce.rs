@@ -327,12 +327,36 @@ pub fn classify(
     truth: &Truth,
     detected: impl Fn(usize) -> Option<bool>,
 ) -> Vec<Classified> {
-    let located: Vec<(usize, Option<usize>, bool)> = regions
-        .iter()
-        .enumerate()
-        .filter_map(|(region, r)| Some((region, part_under(r, truth), detected(region)?)))
-        .collect();
-    let mut claimant = vec![None; truth.parts()];
+    claim(
+        regions
+            .iter()
+            .enumerate()
+            .filter_map(|(region, r)| Some((region, part_under(r, truth), detected(region)?))),
+        truth.parts(),
+    )
+}
+
+/// [`classify`] for centroids alone, each `(x, y, detected)`: rows of a detections table.
+/// `truth` is a set of part masks, on which each centroid is looked up rounded to the nearest
+/// pixel (a centroid outside the masks lies on no part).
+pub fn classify_centroids(centroids: &[(f64, f64, bool)], truth: &[Mask]) -> Vec<Classified> {
+    claim(
+        centroids
+            .iter()
+            .enumerate()
+            .map(|(k, &(x, y, detected))| (k, part_at(truth, x, y), detected)),
+        truth.len(),
+    )
+}
+
+/// The claims of [`classify`]: each `(index, part under it, detected)`, a detected centroid
+/// taking its part before a rejected one, then the first in order.
+fn claim(
+    located: impl Iterator<Item = (usize, Option<usize>, bool)>,
+    parts: usize,
+) -> Vec<Classified> {
+    let located: Vec<(usize, Option<usize>, bool)> = located.collect();
+    let mut claimant = vec![None; parts];
     for detections_first in [true, false] {
         for (i, &(_, on, detected)) in located.iter().enumerate() {
             if let Some(part) = on.filter(|_| detected == detections_first) {
@@ -351,6 +375,15 @@ pub fn classify(
         .collect()
 }
 
+/// The part whose mask holds `(x, y)` rounded to the nearest pixel, if any.
+fn part_at(masks: &[Mask], x: f64, y: f64) -> Option<usize> {
+    let (x, y) = (x.round(), y.round());
+    if !(x >= 0.0 && y >= 0.0) {
+        return None;
+    }
+    masks.iter().position(|m| m.get(x as usize, y as usize))
+}
+
 /// The ground-truth part region `r` lies on, if any: its centroid (rounded to the nearest
 /// pixel) on a part's mask, or, for a single hit point, the point inside its bounding box.
 fn part_under(r: &Region, truth: &Truth) -> Option<usize> {
@@ -364,9 +397,7 @@ fn part_under(r: &Region, truth: &Truth) -> Option<usize> {
         }
         Truth::Parts(masks) => {
             let (cx, cy) = r.centroid();
-            masks
-                .iter()
-                .position(|m| m.get(cx.round() as usize, cy.round() as usize))
+            part_at(masks, cx, cy)
         }
     }
 }

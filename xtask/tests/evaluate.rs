@@ -2,7 +2,7 @@
 //! inputs: one error naming the file, before anything is scored.
 
 use std::path::{Path, PathBuf};
-use xtask::evaluate::{evaluate, load};
+use xtask::evaluate::{evaluate, evaluate_rows, load, read_rows};
 
 /// A fresh folder pair `images/`, `masks/` under the test's temporary directory.
 fn folders(name: &str) -> (PathBuf, PathBuf) {
@@ -71,7 +71,7 @@ fn the_mannequin_tiles_scored_side_by_side() {
     // Against maximum entropy on the same draws: it finds more mannequins than Otsu and the
     // improved Otsu with about as many false alarms, so neither is at least it in most
     // resamples; the reference's own row has nothing to compare.
-    let against = scores.bootstrap(2000, 1, Some(target), "max-entropy".parse().ok());
+    let against = scores.bootstrap(2000, 1, Some(target), Some("max-entropy"));
     assert_eq!(against.rows[1][7..], ["—", "—"]);
     let share = |row: usize| {
         against.rows[row][7]
@@ -129,6 +129,105 @@ fn the_mannequin_tiles_scored_side_by_side() {
         ..Default::default()
     };
     assert_eq!(counts(any_thickness), ["10", "0", "9"]);
+}
+
+/// A detections CSV of `rows` (each `file,centroid_x,centroid_y,landmark,method`) at `path`.
+fn write_rows(path: &Path, rows: &[String]) {
+    let mut text = String::from("file,centroid_x,centroid_y,landmark,method\n");
+    for row in rows {
+        text.push_str(row);
+        text.push('\n');
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+#[test]
+fn rows_of_detections_score_as_the_detector_does() {
+    let (images, masks) = sdvds_tiles("evaluate-rows");
+    let inputs = load(&images, &masks, None, &[]).unwrap();
+    let preset: sonar_detect::Preset = "low-res-sss".parse().unwrap();
+    let methods = ["recommended", "max-entropy"].map(|m| m.parse().unwrap());
+    let scored = evaluate(&inputs, preset, Default::default(), &methods).unwrap();
+    // Each tile's detections as `detect` reports them, listed bottom row first: the count
+    // must not depend on the rows' order.
+    let mut rows = Vec::new();
+    for method in methods {
+        let detector = sonar_detect::Detector::new(method, preset);
+        for input in &inputs {
+            let found = detector
+                .detect_image(
+                    &images.join(&input.name),
+                    sonar_detect::Source::Image,
+                    input.image.clone(),
+                )
+                .unwrap();
+            for d in found.detections.iter().rev() {
+                let (x, y) = d.region.centroid();
+                rows.push(format!(
+                    "dir/{},{x},{y},{},{method}",
+                    input.name, d.landmark
+                ));
+            }
+        }
+    }
+    let csv = images.parent().unwrap().join("rows.csv");
+    write_rows(&csv, &rows);
+    let from_rows = evaluate_rows(&inputs, read_rows(&csv, &inputs).unwrap());
+    assert_eq!(from_rows.summary.rows.len(), 2);
+    for (mine, theirs) in from_rows.summary.rows.iter().zip(&scored.summary.rows) {
+        assert_eq!(mine[0], theirs[0]);
+        // TP, FN and FP; TN differs, since merged fragments are rows (not detected).
+        assert_eq!(mine[2..5], theirs[2..5], "{}", mine[0]);
+    }
+    assert_eq!(from_rows.summary.rows[0][2..5], ["10", "0", "8"]);
+    // An image without rows has no detections: its mannequin is a false negative.
+    let first = &inputs[0].name;
+    let others: Vec<String> = rows
+        .iter()
+        .filter(|r| !r.starts_with(&format!("dir/{first},")))
+        .cloned()
+        .collect();
+    write_rows(&csv, &others);
+    let fewer = evaluate_rows(&inputs, read_rows(&csv, &inputs).unwrap());
+    assert_eq!(fewer.summary.rows[0][2..4], ["9", "1"]);
+    // Bad rows: one error naming the file and the line.
+    let bad = |rows: &[&str], needle: &str| {
+        let rows: Vec<String> = rows.iter().map(|r| r.to_string()).collect();
+        write_rows(&csv, &rows);
+        let e = read_rows(&csv, &inputs).err().expect("refused").to_string();
+        assert!(
+            e.starts_with(csv.to_str().unwrap()) && e.contains(needle),
+            "{e}"
+        );
+    };
+    let tile = |rest: &str| format!("{first},{rest}");
+    bad(
+        &["elsewhere.png,1,1,true,m"],
+        "line 2: \"elsewhere.png\" is not one of the images",
+    );
+    bad(
+        &[&tile("1,1,true,m"), &tile("x,1,true,m")],
+        "line 3: centroid_x \"x\" is not a number",
+    );
+    bad(
+        &[&tile("1,256,true,m")],
+        "centroid_y 256 lies off the 256 x 256 image",
+    );
+    bad(&[&tile("NaN,1,true,m")], "centroid_x NaN lies off");
+    bad(
+        &[&tile("1,1,yes,m")],
+        "landmark \"yes\" is neither true nor false",
+    );
+    std::fs::write(
+        &csv,
+        format!("file,source,centroid_x,centroid_y,landmark\n{first},frame 3,1,1,true\n"),
+    )
+    .unwrap();
+    let e = read_rows(&csv, &inputs).err().unwrap().to_string();
+    assert!(e.contains("line 2: source \"frame 3\""), "{e}");
+    std::fs::write(&csv, "file,centroid_x,landmark\n").unwrap();
+    let e = read_rows(&csv, &inputs).err().unwrap().to_string();
+    assert!(e.contains("no column \"centroid_y\""), "{e}");
 }
 
 fn error_of(images: &Path, masks: &Path) -> String {
