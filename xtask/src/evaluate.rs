@@ -193,11 +193,20 @@ pub struct Rows {
 /// image or a file that is not among `inputs` is one error naming the file and line; images
 /// with no rows have no detections.
 pub fn read_rows(path: &Path, inputs: &[Scored]) -> Result<Vec<Rows>, BoxError> {
+    let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    rows_from(std::io::BufReader::new(file), path, inputs)
+}
+
+/// [`read_rows`] from `source`, the contents of `path` (named in errors).
+pub fn rows_from(
+    source: impl std::io::Read,
+    path: &Path,
+    inputs: &[Scored],
+) -> Result<Vec<Rows>, BoxError> {
     let at = |line: u64, what: String| -> BoxError {
         format!("{}: line {line}: {what}", path.display()).into()
     };
-    let mut reader =
-        csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut reader = csv::Reader::from_reader(source);
     let header = reader
         .headers()
         .map_err(|e| format!("{}: {e}", path.display()))?

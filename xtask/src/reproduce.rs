@@ -546,4 +546,33 @@ mod tests {
         );
         assert_eq!((c.false_negatives, c.true_negatives), (1, 1));
     }
+
+    proptest::proptest! {
+        /// Centroids in any order count alike; every part is a true positive or a false
+        /// negative, and every detected centroid not a true positive is a false one.
+        #[test]
+        fn centroids_count_alike_in_any_order(
+            centroids in proptest::collection::vec(
+                (0.0..12.0f64, 0.0..9.0f64, proptest::bool::ANY),
+                0..24,
+            ),
+            rotation in 0usize..24,
+        ) {
+            let parts = [
+                Mask::from_fn(12, 9, |x, y| x < 5 && y < 4),
+                Mask::from_fn(12, 9, |x, _| x == 8),
+            ];
+            let counts = |c: &[(f64, f64, bool)]| Counts::of(&classify_centroids(c, &parts), 2);
+            let forward = counts(&centroids);
+            let mut turned = centroids.clone();
+            let shift = rotation.min(turned.len());
+            turned.rotate_left(shift);
+            let backward: Vec<_> = centroids.iter().rev().copied().collect();
+            proptest::prop_assert_eq!(counts(&turned), forward);
+            proptest::prop_assert_eq!(counts(&backward), forward);
+            proptest::prop_assert_eq!(forward.true_positives + forward.false_negatives, 2);
+            let detected = centroids.iter().filter(|c| c.2).count() as u32;
+            proptest::prop_assert_eq!(forward.false_positives, detected - forward.true_positives);
+        }
+    }
 }
