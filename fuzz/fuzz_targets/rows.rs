@@ -15,6 +15,6 @@ fuzz_target!(|data: &[u8]| {
     };
     let inputs = [image("a.png", 8, 8), image("b.png", 3, 5)];
     if let Ok(rows) = rows_from(data, Path::new("<fuzz>"), &inputs) {
-        let _ = evaluate_rows(&inputs, rows);
+        evaluate_rows(&inputs, rows).expect("rows read against these images count");
     }
 });

@@ -450,8 +450,17 @@ pub fn evaluate(
 
 /// Scores tables of detections already made (`rows`, from [`read_rows`]) on `inputs`, by the
 /// same rule as [`evaluate`]: each row is a centroid, detected as object when its `landmark`
-/// is true.
-pub fn evaluate_rows(inputs: &[Scored], rows: Vec<Rows>) -> Evaluation {
+/// is true. Each of `rows` must hold one list per input, as [`read_rows`] gives them.
+pub fn evaluate_rows(inputs: &[Scored], rows: Vec<Rows>) -> Result<Evaluation, BoxError> {
+    if let Some(r) = rows.iter().find(|r| r.images.len() != inputs.len()) {
+        return Err(format!(
+            "rows {:?}: {} lists of centroids for {} images",
+            r.label,
+            r.images.len(),
+            inputs.len()
+        )
+        .into());
+    }
     let entries = rows
         .into_iter()
         .map(|r| Entry {
@@ -469,12 +478,12 @@ pub fn evaluate_rows(inputs: &[Scored], rows: Vec<Rows>) -> Evaluation {
             fired: None,
         })
         .collect();
-    tabulate(
+    Ok(tabulate(
         "Detection scores of the rows given",
         "a row whose landmark is true is detected as object (a fragment that `detect` merged into its echo's strongest is a row, not detected)",
         inputs,
         entries,
-    )
+    ))
 }
 
 /// One scored method or table of rows: its per-image counts.

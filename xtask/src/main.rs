@@ -505,7 +505,7 @@ fn evaluate(args: &EvaluateArgs) -> Result<(), BoxError> {
                 )
                 .into());
             }
-            evaluate_rows(&inputs, rows)
+            evaluate_rows(&inputs, rows)?
         }
         (None, Some(preset)) => evaluate(&inputs, preset, settings, &methods)?,
         (None, None) => return Err("--preset is needed to run a method".into()),

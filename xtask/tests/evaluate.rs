@@ -172,7 +172,7 @@ fn rows_of_detections_score_as_the_detector_does() {
     }
     let csv = images.parent().unwrap().join("rows.csv");
     write_rows(&csv, &rows);
-    let from_rows = evaluate_rows(&inputs, read_rows(&csv, &inputs).unwrap());
+    let from_rows = evaluate_rows(&inputs, read_rows(&csv, &inputs).unwrap()).unwrap();
     assert_eq!(from_rows.summary.rows.len(), 2);
     for (mine, theirs) in from_rows.summary.rows.iter().zip(&scored.summary.rows) {
         assert_eq!(mine[0], theirs[0]);
@@ -188,8 +188,18 @@ fn rows_of_detections_score_as_the_detector_does() {
         .cloned()
         .collect();
     write_rows(&csv, &others);
-    let fewer = evaluate_rows(&inputs, read_rows(&csv, &inputs).unwrap());
+    let fewer = evaluate_rows(&inputs, read_rows(&csv, &inputs).unwrap()).unwrap();
     assert_eq!(fewer.summary.rows[0][2..4], ["9", "1"]);
+    // Rows made for other images are refused, not cut short.
+    let elsewhere = xtask::evaluate::Rows {
+        label: "other".into(),
+        images: vec![Vec::new(); 3],
+    };
+    let e = evaluate_rows(&inputs, vec![elsewhere]).err().unwrap();
+    assert!(
+        e.to_string().contains("3 lists of centroids for 10 images"),
+        "{e}"
+    );
     // Bad rows: one error naming the file and the line.
     let bad = |rows: &[&str], needle: &str| {
         let rows: Vec<String> = rows.iter().map(|r| r.to_string()).collect();
