@@ -63,7 +63,8 @@ const COLUMNS: &str = "Columns (CSV header; the same fields in JSON):
   water_column         XTF: the region lies in or touches the water column
   contrast             the region's mean against the seabed around it, in units of the
                        seabed's speckle spread (local contrast: a score to rank detections
-                       by); empty unless measured (the default method, or --min-contrast)
+                       by; 0 when less seabed than a quarter of the region's area is around
+                       it); empty unless measured (the default method, or --min-contrast)
   level                threshold level used, in [0, 1]
   method, preset       the segmentation method and the parameter preset
   x                    Algorithm 2's area opening, pixels (--open-area)

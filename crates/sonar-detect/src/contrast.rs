@@ -12,6 +12,15 @@ use std::cell::OnceCell;
 /// Pixels of seabed around a region's box that it is compared with.
 pub const RING: usize = 8;
 
+/// The least seabed a region is compared with, as a share of the region's own pixels: with
+/// less seabed within [`RING`] pixels of its box, the region covers nearly everything around
+/// it (a threshold below the seabed's level makes a whole bright tile or fan one region), and
+/// the few pixels left (shadows, a corner) are no measure of the seabed, so
+/// [`local_contrast`] scores it 0. On the visible sets any floor from 0.1 to 0.5 drops the
+/// same detections, regions spanning a whole tile or crop with at most 0.03, and nothing
+/// else (docs/DETECTION.md, "Regions with no seabed around them").
+pub const MIN_SEABED_SHARE: f64 = 0.25;
+
 /// Pixels beyond a region, away from the sonar, where its shadow is looked for.
 pub const SHADOW_LENGTH: usize = 12;
 
@@ -194,6 +203,12 @@ impl Seabed {
         m
     }
 
+    /// Whether there is enough of it to compare `region` with: [`MIN_SEABED_SHARE`] of the
+    /// region's pixels.
+    fn surrounds(&self, region: &Region) -> bool {
+        self.n >= MIN_SEABED_SHARE * region.area as f64
+    }
+
     /// The seabed's mean and spread (its standard deviation, at least 1), when it has at least
     /// two pixels.
     fn mean_and_spread(&self) -> Option<(f64, f64)> {
@@ -221,7 +236,7 @@ fn ring_box(r: &Region, filled: &Mask, ring: usize) -> (usize, usize, usize, usi
 /// The contrast of each region of `filled` (`regions`: its 8-connected regions in raster
 /// order): `(mean inside − mean of the seabed) / spread`, the seabed being the pixels of no
 /// region within `ring` pixels of the region's box (the detector uses [`RING`]). A region
-/// without seabed around it scores 0.
+/// with fewer seabed pixels around it than [`MIN_SEABED_SHARE`] of its own scores 0.
 ///
 /// ```
 /// use edge_morph::{Connectivity, Mask, regions};
@@ -234,6 +249,10 @@ fn ring_box(r: &Region, filled: &Mask, ring: usize) -> (usize, usize, usize, usi
 /// let found = regions(filled.view(), Connectivity::Eight);
 /// let c = sonar_detect::local_contrast(&image, &filled, &found, 8)?;
 /// assert!((c[0] - 15.0).abs() < 1e-9);
+/// // The whole image but its four corners: four pixels are no seabed to stand out of.
+/// let all = Mask::from_fn(20, 20, |x, y| !((x == 0 || x == 19) && (y == 0 || y == 19)));
+/// let everything = regions(all.view(), Connectivity::Eight);
+/// assert_eq!(sonar_detect::local_contrast(&image, &all, &everything, 8)?, [0.0]);
 /// // A mask of another image is refused.
 /// let other = Mask::from_fn(10, 40, |_, _| false);
 /// assert!(sonar_detect::local_contrast(&image, &other, &found, 8).is_err());
@@ -258,7 +277,9 @@ fn contrast_of(sums: &GreySums<'_>, ring: usize) -> Result<Vec<f64>> {
         .map(|(r, &sum)| {
             let seabed = Seabed::of(image, filled, ring_box(r, filled, ring));
             match seabed.mean_and_spread() {
-                Some((mean, spread)) if r.area > 0 => (sum as f64 / r.area as f64 - mean) / spread,
+                Some((mean, spread)) if r.area > 0 && seabed.surrounds(r) => {
+                    (sum as f64 / r.area as f64 - mean) / spread
+                }
                 _ => 0.0,
             }
         })

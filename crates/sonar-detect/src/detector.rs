@@ -754,9 +754,10 @@ mod tests {
             .with_open_area(20)
             .unwrap();
         assert!(paper.segment(&image).unwrap().contrast.is_empty());
-        // The far seabed (a contrast of 2.8) is taken for clutter, the object (6.3) is not.
+        // The far seabed, a band across the frame's bright end with less seabed around it
+        // than a quarter of its area, scores 0 and is clutter; the object (2.8) is not.
         let s = paper
-            .with_min_contrast(3.0)
+            .with_min_contrast(2.0)
             .unwrap()
             .segment(&image)
             .unwrap();
@@ -765,7 +766,7 @@ mod tests {
         for k in 0..n {
             assert_eq!(
                 s.clutter[k],
-                s.contrast[k] < 3.0,
+                s.contrast[k] < 2.0,
                 "region {k}: {}",
                 s.contrast[k]
             );
