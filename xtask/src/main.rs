@@ -125,8 +125,8 @@ struct EvaluateArgs {
     #[arg(long, requires_all = ["bootstrap", "target_ppv"])]
     target_recall: Option<f64>,
     /// With --bootstrap: also report, per method, the share of the same resamples in which its
-    /// PPV and recall are both at least this method's (one of the --method list), and with a
-    /// target, the share that also meets it.
+    /// PPV and recall are both at least this method's (one of the --method list, or of the
+    /// rows' methods with --rows), and with a target, the share that also meets it.
     #[arg(long, requires = "bootstrap")]
     against: Option<String>,
     /// Output directory for evaluation.csv and evaluation_per_image.csv [default:
