@@ -41,21 +41,10 @@ pub struct Spread {
     pub met: Option<f64>,
 }
 
-/// `resamples` bootstrap resamples of `images` (one method's counts, one per image), drawn
-/// from `seed`: the same seed and images give the same spread. `None` when there is no image
-/// or no resample.
-pub fn bootstrap(
-    images: &[Counts],
-    resamples: usize,
-    seed: u64,
-    target: Option<Target>,
-) -> Option<Spread> {
-    spread(&resample_totals(images, resamples, seed), target)
-}
-
 /// The summed counts of each of `resamples` resamples of `images`, drawn from `seed`. The draws
 /// depend only on the seed and the number of images, so two methods scored on the same images
-/// get the same draws: their totals pair up resample by resample ([`share_at_least`]).
+/// get the same draws: their totals pair up resample by resample ([`share_at_least`]). None
+/// when there is no image.
 pub fn resample_totals(images: &[Counts], resamples: usize, seed: u64) -> Vec<Counts> {
     if images.is_empty() {
         return Vec::new();
@@ -148,6 +137,17 @@ fn interval(values: &mut [f64]) -> Option<Interval> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The [`spread`] of `resamples` resamples of `images` drawn from `seed`, as `evaluate`
+    /// takes it.
+    fn bootstrap(
+        images: &[Counts],
+        resamples: usize,
+        seed: u64,
+        target: Option<Target>,
+    ) -> Option<Spread> {
+        spread(&resample_totals(images, resamples, seed), target)
+    }
 
     #[test]
     fn paired_resamples_compare_two_methods_draw_by_draw() {

@@ -9,7 +9,7 @@
 //! lies on are false negatives, also in an image with no detections.
 
 use crate::bootstrap::{Interval, Target, resample_totals, share_at_least, spread};
-use crate::reproduce::{Counts, Truth, classify, classify_centroids};
+use crate::reproduce::{Counts, Truth, class_masks, classify, classify_centroids};
 use crate::table::Table;
 use edge_morph::{Connectivity, Mask, MaskView, label};
 use image::GrayImage;
@@ -65,13 +65,10 @@ pub fn parts_of(mask: &GrayImage, kind: Option<MaskKind>, ignore: &[u8]) -> Vec<
                 .map(|k| Mask::from_fn(w, h, |x, y| labels.labels[y * w + x] == k))
                 .collect()
         }
-        MaskKind::Classes => {
-            let raw = mask.as_raw();
-            (1..=255u8)
-                .filter(|&c| values.count(c) > 0 && !ignore.contains(&c))
-                .map(|c| Mask::from_fn(w, h, |x, y| raw[y * w + x] == c))
-                .collect()
-        }
+        MaskKind::Classes => class_masks(
+            mask,
+            (1..=255u8).filter(|&c| values.count(c) > 0 && !ignore.contains(&c)),
+        ),
     }
 }
 

@@ -39,16 +39,7 @@ impl Truth {
     /// One mask per part of a label image, `labels` holding each pixel's part id (0 for
     /// none), for each of `ids`: a synthetic scene's ground truth.
     pub fn of_labels(labels: &GrayImage, ids: impl IntoIterator<Item = u8>) -> Self {
-        let (w, h) = labels.dimensions();
-        Truth::Parts(
-            ids.into_iter()
-                .map(|id| {
-                    Mask::from_fn(w as usize, h as usize, |x, y| {
-                        labels.get_pixel(x as u32, y as u32).0[0] == id
-                    })
-                })
-                .collect(),
-        )
+        Truth::Parts(class_masks(labels, ids))
     }
 
     /// How many ground-truth parts there are.
@@ -58,6 +49,16 @@ impl Truth {
             Truth::Parts(masks) => masks.len(),
         }
     }
+}
+
+/// The mask of each of `ids` in the label image `labels` (a pixel is in it when its value is
+/// the id): a scene's parts, or a class mask's classes.
+pub fn class_masks(labels: &GrayImage, ids: impl IntoIterator<Item = u8>) -> Vec<Mask> {
+    let (w, h) = (labels.width() as usize, labels.height() as usize);
+    let raw = labels.as_raw();
+    ids.into_iter()
+        .map(|id| Mask::from_fn(w, h, |x, y| raw[y * w + x] == id))
+        .collect()
 }
 
 /// One image to reproduce the paper's steps on.

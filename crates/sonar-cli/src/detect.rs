@@ -405,9 +405,13 @@ pub fn detect_file(
         };
         // Landmarks first: a reader who takes the first row on an object as its detection
         // (spec §8's "first centroid per part") then never takes a rejected fragment of it.
-        let (landmarks, rejected): (Vec<_>, Vec<_>) =
-            found.detections.iter().partition(|d| d.landmark);
-        for d in landmarks.into_iter().chain(rejected) {
+        let of_kind = |landmark: bool| {
+            found
+                .detections
+                .iter()
+                .filter(move |d| d.landmark == landmark)
+        };
+        for d in of_kind(true).chain(of_kind(false)) {
             rows.push(&Row::new(&file, &source, d, &how))?;
         }
         Ok::<(), CliError>(())
